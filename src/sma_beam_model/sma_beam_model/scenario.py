@@ -1,0 +1,155 @@
+"""The scenario file: one experiment's settings, every value overridable with `key=value`.
+
+    format: sma-scenario/1
+    name: paper-simulation
+    description: ...
+    model: paper-eq29          # a shipped model, or a model file path relative to the scenario
+    sample_time_s: 0.01        # controller period Ts
+    duration_s: 30.0
+    ambient_temperature_c: 22.0
+    mode: closed_loop          # or chirp: open-loop identification run
+    controller: {horizon, output_weight, input_weight, voltage_min_v, voltage_max_v,
+                 temperature_min_c, temperature_max_c, power_min_w, power_max_w, soft_state_limits}
+    initial: {deflection_m, velocity_m_s, temperature_c, power_w}
+    chirp: {amplitude_v, start_hz, end_hz}     # mode chirp only
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+
+from .config import from_mapping, require, with_overrides
+from .errors import ConfigError
+
+FORMAT = "sma-scenario/1"
+
+
+class Mode(enum.Enum):
+    CLOSED_LOOP = "closed_loop"  # MPC run, with the open-loop (u = 0) reference beside it
+    CHIRP = "chirp"  # open-loop chirp excitation, recorded for identification
+
+
+@dataclass(frozen=True, kw_only=True)
+class ControllerSettings:
+    """The MPC problem: horizon, cost weights and limits (Sect. 3.3-3.5)."""
+
+    horizon: int = 10  # np, prediction steps
+    output_weight: float = 1.0  # Q = output_weight * Cd' Cd; 1e6 weighs deflection in mm
+    input_weight: float = 1e-4  # R
+    voltage_min_v: float = -8.0
+    voltage_max_v: float = 8.0
+    temperature_min_c: float | None = None  # None: no limit
+    temperature_max_c: float | None = None
+    power_min_w: float | None = None
+    power_max_w: float | None = None
+    soft_state_limits: bool = True  # thermal limits as soft constraints with an exact penalty
+
+    def __post_init__(self) -> None:
+        require(1 <= self.horizon <= 200, "horizon", f"must be 1 to 200 steps, got {self.horizon}")
+        require(math.isfinite(self.output_weight) and self.output_weight > 0, "output_weight",
+                f"must be positive, got {self.output_weight}")
+        require(math.isfinite(self.input_weight) and self.input_weight > 0, "input_weight",
+                f"must be positive, got {self.input_weight}")
+        require(math.isfinite(self.voltage_min_v) and math.isfinite(self.voltage_max_v), "voltage_min_v",
+                "voltage limits must be finite")
+        require(self.voltage_min_v < self.voltage_max_v, "voltage_min_v",
+                f"must be below voltage_max_v ({self.voltage_min_v} >= {self.voltage_max_v})")
+        require(self.voltage_min_v <= 0 <= self.voltage_max_v, "voltage_min_v",
+                "the limits must admit 0 V, the wire's safe state")
+        for low, high in (("temperature_min_c", "temperature_max_c"), ("power_min_w", "power_max_w")):
+            lo, hi = getattr(self, low), getattr(self, high)
+            if lo is not None and hi is not None:
+                require(lo < hi, low, f"must be below {high} ({lo} >= {hi})")
+
+    @property
+    def has_thermal_limits(self) -> bool:
+        limits = (self.temperature_min_c, self.temperature_max_c, self.power_min_w, self.power_max_w)
+        return any(limit is not None for limit in limits)
+
+
+@dataclass(frozen=True, kw_only=True)
+class InitialState:
+    """The beam and wire at t = 0."""
+
+    deflection_m: float = 0.0
+    velocity_m_s: float = 0.0
+    temperature_c: float | None = None  # None: ambient
+    power_w: float = 0.0
+
+
+@dataclass(frozen=True, kw_only=True)
+class Chirp:
+    """Linear chirp excitation u(t) = a sin(2 pi (f0 t + (f1 - f0) t^2 / (2 T))) over the run."""
+
+    amplitude_v: float = 8.0
+    start_hz: float = 1.0
+    end_hz: float = 15.0
+
+    def __post_init__(self) -> None:
+        require(self.amplitude_v > 0, "amplitude_v", f"must be positive, got {self.amplitude_v}")
+        require(0 < self.start_hz < self.end_hz, "start_hz",
+                f"must be positive and below end_hz ({self.start_hz}, {self.end_hz})")
+
+
+@dataclass(frozen=True, kw_only=True)
+class Scenario:
+    """One experiment of the paper (or the user's), as run by `sma run`."""
+
+    format: str = FORMAT
+    name: str
+    description: str = ""
+    model: str = "paper-eq29"
+    sample_time_s: float
+    duration_s: float
+    ambient_temperature_c: float = 22.0
+    mode: Mode = Mode.CLOSED_LOOP
+    controller: ControllerSettings = ControllerSettings()
+    initial: InitialState = InitialState()
+    chirp: Chirp | None = None
+
+    def __post_init__(self) -> None:
+        require(self.format == FORMAT, "format", f"must be {FORMAT!r}, got {self.format!r}")
+        require(math.isfinite(self.sample_time_s) and self.sample_time_s > 0, "sample_time_s",
+                f"must be a positive time in seconds, got {self.sample_time_s}")
+        require(math.isfinite(self.duration_s) and self.duration_s >= self.sample_time_s, "duration_s",
+                f"must be at least one sample time, got {self.duration_s}")
+        if self.mode is Mode.CHIRP:
+            require(self.chirp is not None, "chirp", "mode chirp needs a chirp section")
+            assert self.chirp is not None
+            require(self.chirp.end_hz < 0.5 / self.sample_time_s, "chirp.end_hz",
+                    f"must be below the Nyquist frequency {0.5 / self.sample_time_s:g} Hz")
+
+    @property
+    def ticks(self) -> int:
+        """Controller periods in the run."""
+        return round(self.duration_s / self.sample_time_s)
+
+    @property
+    def initial_temperature_c(self) -> float:
+        t0 = self.initial.temperature_c
+        return self.ambient_temperature_c if t0 is None else t0
+
+
+def parse_scenario(data: object, overrides: Mapping[str, object] | None = None) -> Scenario:
+    """Validate a scenario mapping, then apply dotted-key overrides (validated the same way)."""
+    scenario = from_mapping(Scenario, data)
+    return with_overrides(scenario, overrides) if overrides else scenario
+
+
+def load_scenario_file(path: str | Path, overrides: Mapping[str, object] | None = None) -> Scenario:
+    """Read and validate a scenario file; every error names the file and the field."""
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as error:
+        raise ConfigError(str(path), f"cannot read scenario file: {error}") from None
+    try:
+        return parse_scenario(data, overrides)
+    except ConfigError as error:
+        raise ConfigError(f"{path}: {error.field}", error.problem) from None

@@ -1,0 +1,19 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>sma_bringup</name>
+  <version>0.1.0</version>
+  <description>Scenario files, launch files, the `sma` command line (describe, run, report, play, bench) and the recorder of the SMA beam vibration controller.</description>
+  <maintainer email="maintainers@sma-beam-mpc.org">sma-beam-mpc maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>sma_beam_model</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

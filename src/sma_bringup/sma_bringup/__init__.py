@@ -1,0 +1,1 @@
+"""Scenario files, launch files, the `sma` command line and the recorder."""

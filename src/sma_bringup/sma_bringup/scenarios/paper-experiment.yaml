@@ -1,0 +1,27 @@
+# Sect. 4.2, Fig. 5: MPC with input limits only, as in the paper's experiment at 1 ms. The paper's
+# experimental model came from the laser sensor's signal, so its Q = Cd' Cd weighs deflection in
+# millimetres: output_weight 1e6 does that for our SI model (in metres, R = 1e-4 makes it inert).
+format: sma-scenario/1
+name: paper-experiment
+description: "Paper Sect. 4.2 / Fig. 5: input-constrained MPC at Ts = 1 ms"
+model: paper-eq29
+sample_time_s: 0.001
+duration_s: 30.0
+ambient_temperature_c: 22.0
+mode: closed_loop
+controller:
+  horizon: 10
+  output_weight: 1.0e+6     # Q = Cd' Cd with deflection in millimetres
+  input_weight: 1.0e-4      # R
+  voltage_min_v: -7.0
+  voltage_max_v: 7.0
+  temperature_min_c: null
+  temperature_max_c: null
+  power_min_w: null
+  power_max_w: null
+  soft_state_limits: true
+initial:
+  deflection_m: 0.006
+  velocity_m_s: 0.0
+  temperature_c: null       # ambient
+  power_w: 0.0

@@ -1,0 +1,57 @@
+# One MPC tick: what the solver did, what the safety layer did, and the plan (on `mpc_diagnostics`).
+
+# stamp: the stamp of the tip_deflection measurement this tick answered.
+std_msgs/Header header
+
+# Solver status [-]; mirrors sma_mpc_controller.status.SolverStatus.
+uint8 STATUS_SOLVED=0
+uint8 STATUS_MAX_ITERATIONS=1
+uint8 STATUS_INFEASIBLE=2
+uint8 STATUS_NUMERICAL_ERROR=3
+uint8 STATUS_NOT_SOLVED=4
+uint8 status
+# Name of that status, e.g. "SOLVED" [-].
+string status_name
+# Solver back end, e.g. "daqp" [-].
+string solver_name
+# Solver iterations this tick [-].
+uint32 iterations
+# Time the QP solver took [s].
+float64 solve_time
+# Whole tick: state estimate, QP vectors, solve and safety layer [s].
+float64 tick_time
+# QP objective at the solution, u'Hu + 2 x0'G'u plus the slack penalty, in the QP's normalised units [-].
+float64 objective
+
+# Largest excess over the soft temperature limits that the plan allows [K].
+float64 slack_temperature
+# Largest excess over the soft power limits that the plan allows [W].
+float64 slack_power
+
+# Voltage the solver planned for this tick, before the safety layer [V]; NaN when there was no plan.
+float64 planned_voltage
+# Voltage published on voltage_command this tick [V].
+float64 voltage
+
+# Safety layer action [-]; mirrors sma_mpc_controller.safety.SafetyAction.
+uint8 SAFETY_NONE=0
+uint8 SAFETY_CLAMPED=1
+uint8 SAFETY_SHIFTED_PLAN=2
+uint8 SAFETY_ZERO_SOLVER_FAILURE=3
+uint8 SAFETY_ZERO_NON_FINITE=4
+uint8 SAFETY_ZERO_STALE_DATA=5
+uint8 SAFETY_ZERO_OVER_TEMPERATURE=6
+uint8 SAFETY_ZERO_INACTIVE=7
+uint8 safety_action
+# True when the published voltage is not the solver's first planned input [-].
+bool fallback_active
+
+# Predicted tip deflection q(k+1) .. q(k+np) [m].
+float64[] predicted_deflection
+# Predicted wire temperature T(k+1) .. T(k+np) [degC].
+float64[] predicted_temperature
+# Predicted wire power P(k+1) .. P(k+np) [W].
+float64[] predicted_power
+
+# Ticks since activation whose computation took longer than the sample period [-].
+uint32 deadline_misses

@@ -1,0 +1,23 @@
+"""The workspace is ruff-clean, and the pure packages are mypy-clean (strict), as CI requires."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+WORKSPACE = Path(__file__).resolve().parent.parent
+PURE_PACKAGES = ["src/sma_beam_model/sma_beam_model", "src/sma_bringup/sma_bringup"]
+
+
+def run(*command: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", *command], cwd=WORKSPACE, capture_output=True, text=True,
+                          timeout=600)
+
+
+def test_ruff_finds_nothing_in_the_workspace():
+    result = run("ruff", "check", "--no-cache", "src", "tests")
+    assert result.returncode == 0, result.stdout + result.stderr
+
+
+def test_mypy_strict_passes_on_the_pure_packages():
+    result = run("mypy", "--cache-dir", str(WORKSPACE / "build" / ".mypy_cache"), *PURE_PACKAGES)
+    assert result.returncode == 0, result.stdout + result.stderr
