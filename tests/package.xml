@@ -11,6 +11,8 @@
   <test_depend>sma_beam_model</test_depend>
   <test_depend>sma_bringup</test_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>sma_common</test_depend>
+  <test_depend>sma_mpc_controller</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

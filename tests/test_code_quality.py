@@ -5,7 +5,8 @@ import sys
 from pathlib import Path
 
 WORKSPACE = Path(__file__).resolve().parent.parent
-PURE_PACKAGES = ["src/sma_beam_model/sma_beam_model", "src/sma_bringup/sma_bringup"]
+PURE_PACKAGES = ["src/sma_beam_model/sma_beam_model", "src/sma_mpc_controller/sma_mpc_controller",
+                 "src/sma_bringup/sma_bringup"]
 
 
 def run(*command: str) -> subprocess.CompletedProcess[str]:

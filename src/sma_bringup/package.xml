@@ -8,6 +8,7 @@
   <license>Apache-2.0</license>
 
   <exec_depend>sma_beam_model</exec_depend>
+  <exec_depend>sma_mpc_controller</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
 

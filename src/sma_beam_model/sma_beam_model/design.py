@@ -23,8 +23,10 @@ class MpcDesign:
     deformation: StateSpace  # discrete at the scenario's Ts
     thermal: StateSpace  # discrete at the scenario's Ts
     cost: DualModeCost  # eq. 12-16, from the deformation model
+    deformation_prediction: tuple[Matrix, Matrix]  # M_d, N_d
     thermal_prediction: tuple[Matrix, Matrix]  # M_t, N_t
-    input_limits: LinearConstraints  # hard, eq. 18 left
+    voltage_limits: tuple[float, float]  # u_min, u_max [V]
+    input_limits: LinearConstraints  # hard, eq. 18 left: the same box as rows
     thermal_limits: LinearConstraints  # soft or hard, eq. 18 right; no rows without limits
 
 
@@ -49,4 +51,7 @@ def mpc_design(scenario: Scenario, models: BeamModels) -> MpcDesign:
         soft=c.soft_state_limits,
     )
     inputs = input_constraints(c.horizon, c.voltage_min_v, c.voltage_max_v)
-    return MpcDesign(deformation, thermal, cost, (m_t, n_t), inputs, thermal_limits)
+    return MpcDesign(deformation=deformation, thermal=thermal, cost=cost,
+                     deformation_prediction=prediction_matrices(deformation, c.horizon),
+                     thermal_prediction=(m_t, n_t), voltage_limits=(c.voltage_min_v, c.voltage_max_v),
+                     input_limits=inputs, thermal_limits=thermal_limits)

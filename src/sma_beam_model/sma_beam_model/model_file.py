@@ -17,7 +17,6 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -31,7 +30,6 @@ from .statespace import StateSpace
 from .thermal import WireParameters, thermal_model
 
 FORMAT = "sma-beam-model/1"
-SHIPPED_MODELS = ("paper-eq29",)
 
 
 @dataclass(frozen=True)
@@ -72,23 +70,6 @@ def load_model_file(path: str | Path) -> BeamModels:
         return parse_models(data)
     except ConfigError as error:
         raise ConfigError(f"{path}: {error.field}", error.problem) from None
-
-
-def shipped_model_path(name: str) -> Path:
-    """The path of a model file shipped with this package."""
-    if name not in SHIPPED_MODELS:
-        raise ConfigError("model", f"no shipped model {name!r} (shipped: {', '.join(SHIPPED_MODELS)})")
-    return Path(str(resources.files(__package__) / "data" / f"{name}.yaml"))
-
-
-def load_model(reference: str, relative_to: Path | None = None) -> BeamModels:
-    """A shipped model by name, or a model file by path (relative paths against `relative_to`)."""
-    if reference in SHIPPED_MODELS:
-        return load_model_file(shipped_model_path(reference))
-    path = Path(reference)
-    if not path.is_absolute() and relative_to is not None:
-        path = relative_to / path
-    return load_model_file(path)
 
 
 def parse_models(data: object) -> BeamModels:

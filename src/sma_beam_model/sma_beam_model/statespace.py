@@ -33,7 +33,7 @@ def _shape_text(shape: tuple[int | None, int | None]) -> str:
     return "(" + ", ".join("any" if s is None else str(s) for s in shape) + ")"
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class StateSpace:
     """x' = A x + B u (continuous, sample_time_s None) or x(k+1) = A x(k) + B u(k); y = C x.
 
@@ -55,6 +55,15 @@ class StateSpace:
         object.__setattr__(self, "C", frozen_matrix(self.C, "C", (None, n)))
         if self.sample_time_s is not None and not (np.isfinite(self.sample_time_s) and self.sample_time_s > 0):
             raise ConfigError("sample_time_s", f"must be a positive time in seconds, got {self.sample_time_s}")
+
+    def __eq__(self, other: object) -> bool:
+        """Equal matrices and sample time (the generated __eq__ cannot compare arrays)."""
+        if not isinstance(other, StateSpace):
+            return NotImplemented
+        return self.sample_time_s == other.sample_time_s and all(
+            np.array_equal(getattr(self, name), getattr(other, name)) for name in "ABC")
+
+    __hash__ = None  # type: ignore[assignment]
 
     @property
     def n_states(self) -> int:

@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from sma_beam_model.model_file import BeamModels, load_model
+from sma_beam_model.catalog import load_model
+from sma_beam_model.model_file import BeamModels
 
 
 @pytest.fixture(scope="session")

@@ -6,10 +6,11 @@ import numpy as np
 import pytest
 import yaml
 
+from sma_beam_model.catalog import load_model, model_path
 from sma_beam_model.errors import ConfigError
-from sma_beam_model.model_file import load_model, load_model_file, parse_models, shipped_model_path
+from sma_beam_model.model_file import load_model_file, parse_models
 
-GOOD = yaml.safe_load(shipped_model_path("paper-eq29").read_text())
+GOOD = yaml.safe_load(model_path("paper-eq29").read_text())
 
 
 def test_shipped_default_is_eq29(paper):
@@ -89,3 +90,9 @@ def test_unreadable_model_file_names_the_file(tmp_path):
 def test_not_a_mapping_is_refused():
     with pytest.raises(ConfigError, match="must be a mapping"):
         parse_models([1, 2, 3])
+
+
+def test_models_compare_by_their_matrices(paper):
+    again = load_model("paper-eq29")
+    assert again == paper and again is not paper
+    assert again.deformation != again.thermal

@@ -5,8 +5,8 @@ import json
 import numpy as np
 import pytest
 
+from sma_beam_model import catalog
 from sma_beam_model.design import mpc_design
-from sma_bringup import scenarios
 from sma_bringup.cli import main
 
 
@@ -22,7 +22,7 @@ def test_every_design_scenario_is_shipped_and_describes_itself(name, capsys):
 def test_json_matches_the_design_it_describes(capsys):
     assert main(["describe", "paper-simulation", "--json"]) == 0
     description = json.loads(capsys.readouterr().out)
-    loaded = scenarios.load("paper-simulation")
+    loaded = catalog.load_scenario("paper-simulation")
     design = mpc_design(loaded.scenario, loaded.models)
     np.testing.assert_array_equal(description["cost"]["H"], design.cost.H)
     np.testing.assert_array_equal(description["cost"]["K"], design.cost.K)
@@ -63,9 +63,8 @@ def test_bad_input_is_a_clear_error(argv, named, capsys):
 
 
 def test_a_scenario_file_with_a_relative_model_path_loads(tmp_path, capsys):
-    from sma_beam_model.model_file import shipped_model_path
-    (tmp_path / "beam.yaml").write_text(shipped_model_path("paper-eq29").read_text())
-    scenario = scenarios.scenario_path("paper-simulation").read_text().replace(
+    (tmp_path / "beam.yaml").write_text(catalog.model_path("paper-eq29").read_text())
+    scenario = catalog.scenario_path("paper-simulation").read_text().replace(
         "model: paper-eq29", "model: beam.yaml")
     (tmp_path / "mine.yaml").write_text(scenario)
     assert main(["describe", str(tmp_path / "mine.yaml")]) == 0

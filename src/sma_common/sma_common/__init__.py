@@ -1,0 +1,1 @@
+"""What the SMA beam nodes share on the ROS side."""

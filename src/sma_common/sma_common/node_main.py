@@ -1,0 +1,55 @@
+"""The `main()` of every node: init, spin on the EventsExecutor, a safe stop on SIGINT and SIGTERM."""
+
+from __future__ import annotations
+
+import os
+import signal
+import threading
+from collections.abc import Callable, Sequence
+from typing import Protocol, runtime_checkable
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.experimental import EventsExecutor
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+
+
+@runtime_checkable
+class SafeStop(Protocol):
+    """A node with something to do before it goes: publish 0 V, finalise a bag."""
+
+    def stop_safely(self) -> None: ...
+
+
+def run_node(make_node: Callable[[], Node], args: Sequence[str] | None = None) -> None:
+    """Spin the node made by `make_node` until Ctrl-C, SIGTERM or an external shutdown.
+
+    rclpy's own signal handler would shut the context down before the node could publish its
+    last message, so this one only asks the spin loop to stop; `stop_safely()` then runs with the
+    middleware still up. The EventsExecutor handles about ten times the messages per second of
+    the default executor on this machine kind (see the performance notes).
+    """
+    # DDS must not leave loopback unless the user chose otherwise.
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop = threading.Event()
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda *_: stop.set())
+    node = None
+    executor = EventsExecutor()
+    try:
+        node = make_node()
+        executor.add_node(node)
+        # spin_once with a timeout, so that the signal handler runs between calls.
+        while not stop.is_set() and rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if isinstance(node, SafeStop) and rclpy.ok():
+            node.stop_safely()
+        executor.shutdown()
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()

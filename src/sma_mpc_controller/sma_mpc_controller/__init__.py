@@ -1,0 +1,1 @@
+"""The thermally constrained MPC of the SMA beam: QP, solver back ends, estimation, safety, node."""

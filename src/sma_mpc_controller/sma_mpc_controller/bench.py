@@ -1,0 +1,96 @@
+"""Closed-loop benchmark of the controller core: the figures `sma bench` prints.
+
+For each scenario and back end: the whole closed loop (controller core + linear eq. 29 plant),
+timing every tick's solve and whole tick (estimate + QP vectors + solve + safety layer +
+predictions for the diagnostics), counting statuses, and solving each tick's QP again with the
+reference to measure how far the applied plan's first voltage is from the exact one.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from sma_beam_model.catalog import LoadedScenario
+from sma_beam_model.plant import LinearPlant
+
+from .config import MpcConfig
+from .controller import MpcController
+from .safety import Reading
+from .solver_reference import ReferenceSolver
+from .status import SolverStatus
+
+
+@dataclass(frozen=True)
+class Timing:
+    """Microseconds."""
+
+    median: float
+    p99: float
+    max: float
+
+    @classmethod
+    def of(cls, seconds: list[float]) -> Timing:
+        us = np.array(seconds) * 1e6
+        return cls(float(np.median(us)), float(np.percentile(us, 99)), float(np.max(us)))
+
+
+@dataclass(frozen=True)
+class BenchResult:
+    scenario: str
+    solver: str
+    ticks: int
+    solve_time_us: Timing
+    tick_time_us: Timing
+    status_counts: dict[str, int]
+    fallback_ticks: int
+    max_deviation_from_reference_v: float  # |u(k) - u_ref(k)| over ticks where both solved
+    deadline_misses: int
+
+
+def bench(loaded: LoadedScenario, solver: str, ticks: int | None = None) -> BenchResult:
+    scenario = loaded.scenario
+    ticks = scenario.ticks if ticks is None else ticks
+    controller = MpcController(MpcConfig(scenario, loaded.models, solver=solver))
+    reference = ReferenceSolver(controller.qp)
+    plant = LinearPlant(scenario, loaded.models, scenario.sample_time_s)
+    solve_times, tick_times, deviations = [], [], []
+    statuses: Counter[str] = Counter()
+    fallbacks = 0
+    for k in range(ticks):
+        now = k * scenario.sample_time_s
+        sensed = plant.measure()
+        result = controller.step(now, Reading(sensed.deflection_m, now), Reading(sensed.temperature_c, now),
+                                 Reading(sensed.power_w, now))
+        statuses[result.status.name] += 1
+        fallbacks += result.fallback_active
+        if result.status is SolverStatus.SOLVED:
+            solve_times.append(result.solve_time_s)
+            tick_times.append(result.tick_time_s)
+            exact = reference.solve()  # the QP of this tick, still in controller.qp
+            if exact.status is SolverStatus.SOLVED:
+                deviations.append(abs(result.planned_voltage - float(exact.z[0])))
+        plant.advance(result.voltage, scenario.sample_time_s)
+    return BenchResult(scenario.name, solver, ticks, Timing.of(solve_times), Timing.of(tick_times),
+                       dict(statuses), fallbacks, max(deviations, default=float("nan")),
+                       controller.deadline_misses)
+
+
+def as_table(results: list[BenchResult]) -> str:
+    header = (f"{'scenario':18} {'solver':10} {'ticks':>6} | {'solve med':>9} {'p99':>7} {'max':>7} | "
+              f"{'tick med':>8} {'p99':>7} {'max':>7} | {'max |du| [V]':>12} | statuses")
+    lines = [header, "-" * len(header)]
+    for r in results:
+        statuses = ", ".join(f"{name} {count}" for name, count in sorted(r.status_counts.items()))
+        lines.append(f"{r.scenario:18} {r.solver:10} {r.ticks:>6} | {r.solve_time_us.median:>9.1f} "
+                     f"{r.solve_time_us.p99:>7.1f} {r.solve_time_us.max:>7.0f} | {r.tick_time_us.median:>8.1f} "
+                     f"{r.tick_time_us.p99:>7.1f} {r.tick_time_us.max:>7.0f} | "
+                     f"{r.max_deviation_from_reference_v:>12.2e} | {statuses}")
+    lines.append("times in microseconds; tick = estimate + QP vectors + solve + safety + predictions")
+    return "\n".join(lines)
+
+
+def as_dict(result: BenchResult) -> dict[str, object]:
+    return asdict(result)

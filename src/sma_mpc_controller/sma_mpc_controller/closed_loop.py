@@ -1,0 +1,57 @@
+"""The closed loop without ROS: the controller core acting on a plant model, tick by tick."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sma_beam_model.plant import LinearPlant
+from sma_beam_model.statespace import Matrix
+
+from .controller import MpcController, TickResult
+from .safety import Reading
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Per tick k (time k Ts): the measurements the controller saw and what it did."""
+
+    time_s: Matrix
+    deflection_m: Matrix
+    temperature_c: Matrix
+    power_w: Matrix
+    ticks: list[TickResult]
+
+    @property
+    def voltage_v(self) -> Matrix:
+        return np.array([tick.voltage for tick in self.ticks])
+
+
+def run_closed_loop(controller: MpcController, plant: LinearPlant, ticks: int) -> Trajectory:
+    """`ticks` controller periods of the closed loop."""
+    return _run(controller, plant, ticks, controller.sample_time_s)
+
+
+def run_open_loop(plant: LinearPlant, ticks: int, sample_time_s: float) -> Trajectory:
+    """The reference of the paper's figures: the same plant with u = 0."""
+    return _run(None, plant, ticks, sample_time_s)
+
+
+def _run(controller: MpcController | None, plant: LinearPlant, ticks: int, ts: float) -> Trajectory:
+    times, deflections, temperatures, powers, results = [], [], [], [], []
+    for k in range(ticks):
+        now = k * ts
+        sensed = plant.measure()
+        times.append(now)
+        deflections.append(sensed.deflection_m)
+        temperatures.append(sensed.temperature_c)
+        powers.append(sensed.power_w)
+        voltage = 0.0
+        if controller is not None:
+            result = controller.step(now, Reading(sensed.deflection_m, now), Reading(sensed.temperature_c, now),
+                                     Reading(sensed.power_w, now))
+            results.append(result)
+            voltage = result.voltage
+        plant.advance(voltage, ts)
+    return Trajectory(np.array(times), np.array(deflections), np.array(temperatures), np.array(powers), results)

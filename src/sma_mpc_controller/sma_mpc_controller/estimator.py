@@ -1,0 +1,95 @@
+"""State estimation: the deformation state from the deflection alone, the thermal state from P and T.
+
+Each `update` is one controller tick: a time update with the voltage applied over the last period,
+then a measurement update if a new measurement arrived since the last tick. A late or missing
+measurement thus leaves the model's prediction in its place.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import solve_discrete_are
+
+from sma_beam_model.config import require
+from sma_beam_model.statespace import Matrix, StateSpace
+from sma_beam_model.thermal import POWER, TEMPERATURE
+
+
+@dataclass(frozen=True)
+class EstimatorSettings:
+    """Noise levels of the Kalman filter (standard deviations)."""
+
+    deflection_noise_m: float = 5e-6  # laser sensor noise
+    process_noise_m_s: float = 2e-4  # unmodelled disturbance of the tip velocity per sample
+
+    def __post_init__(self) -> None:
+        require(self.deflection_noise_m > 0, "deflection_noise_m", "must be positive")
+        require(self.process_noise_m_s > 0, "process_noise_m_s", "must be positive")
+
+
+class DeformationEstimator:
+    """Steady-state Kalman filter on the discrete deformation model (deflection and velocity).
+
+    Prediction and correction in one product: x(k|k) = (I - L C)(A x + B u) + L y, as
+    [(I - L C) A, (I - L C) B, L] @ [x; u; y], so a tick costs one small matrix product.
+    """
+
+    def __init__(self, model: StateSpace, settings: EstimatorSettings) -> None:
+        require(model.sample_time_s is not None, "deformation", "the estimator needs the discrete model")
+        a, b, c = model.A, model.B, model.C
+        ts = float(model.sample_time_s or 0.0)
+        # Disturbance on the velocity, and a little on the deflection so W is positive definite.
+        w = np.diag(np.array([(settings.process_noise_m_s * ts) ** 2, settings.process_noise_m_s**2]))
+        v = np.array([[settings.deflection_noise_m**2]])
+        prior = solve_discrete_are(a.T, c.T, w, v)
+        self.gain = prior @ c.T @ np.linalg.inv(c @ prior @ c.T + v)
+        correct = np.eye(2) - self.gain @ c
+        self._filter = np.hstack([correct @ a, correct @ b, self.gain])
+        self._predict = np.hstack([a, b, np.zeros((2, 1))])
+        self._inputs = np.zeros(4)
+        self.state: Matrix | None = None
+
+    def update(self, applied_voltage: float, deflection_m: float | None) -> Matrix | None:
+        """x(k|k) after applying `applied_voltage` over the last period and seeing `deflection_m` (or None)."""
+        if self.state is None:
+            if deflection_m is None:
+                return None
+            self.state = np.array([deflection_m, 0.0])
+            return self.state
+        inputs = self._inputs
+        inputs[0:2] = self.state
+        inputs[2] = applied_voltage
+        if deflection_m is None:
+            self.state = self._predict @ inputs
+        else:
+            inputs[3] = deflection_m
+            self.state = self._filter @ inputs
+        return self.state
+
+
+class ThermalEstimator:
+    """Thermal state [P, T above ambient]: measured where measured, else predicted by the model."""
+
+    def __init__(self, model: StateSpace) -> None:
+        self._predict = np.hstack([model.A, model.B])
+        self._inputs = np.zeros(3)
+        self.state: Matrix | None = None
+
+    def update(self, applied_voltage: float, power_w: float | None,
+               temperature_above_ambient_k: float | None) -> Matrix | None:
+        """The state now; None until both quantities have been measured once."""
+        if self.state is None:
+            if power_w is None or temperature_above_ambient_k is None:
+                return None
+            self.state = np.array([power_w, temperature_above_ambient_k])
+            return self.state
+        self._inputs[0:2] = self.state
+        self._inputs[2] = applied_voltage
+        self.state = self._predict @ self._inputs
+        if power_w is not None:
+            self.state[POWER] = power_w
+        if temperature_above_ambient_k is not None:
+            self.state[TEMPERATURE] = temperature_above_ambient_k
+        return self.state

@@ -1,0 +1,44 @@
+"""Writes stored_problems.json: QPs along closed-loop trajectories with their reference solutions.
+
+Run from this directory after a change of the QP's formulation, and commit the result:
+    python make_stored_problems.py
+Each problem is the state pair the QP was built from, and the quadprog reference's plan and
+slacks. The back-end tests compare every back end with these stored solutions.
+"""
+
+import json
+from pathlib import Path
+
+from sma_beam_model.catalog import load_scenario
+from sma_beam_model.plant import LinearPlant
+from sma_mpc_controller.config import MpcConfig
+from sma_mpc_controller.controller import MpcController
+from sma_mpc_controller.safety import Reading
+
+EVERY = {"paper-simulation": 10, "paper-experiment": 100}  # 300 problems each
+
+
+def problems(name: str) -> list[dict[str, list[float]]]:
+    loaded = load_scenario(name)
+    scenario = loaded.scenario
+    controller = MpcController(MpcConfig(scenario, loaded.models, solver="reference"))
+    plant = LinearPlant(scenario, loaded.models, scenario.sample_time_s)
+    stored = []
+    for k in range(scenario.ticks):
+        now = k * scenario.sample_time_s
+        sensed = plant.measure()
+        result = controller.step(now, Reading(sensed.deflection_m, now), Reading(sensed.temperature_c, now),
+                                 Reading(sensed.power_w, now))
+        if k % EVERY[name] == 0:
+            x_d, x_t = controller.estimates
+            z = controller.solver.solve().z  # the same QP again, for the whole plan and the slacks
+            stored.append({"tick": k, "x_d": list(x_d), "x_t": list(x_t),
+                           "u": list(z[: controller.qp.horizon]), "slacks": list(controller.qp.slacks(z))})
+        plant.advance(result.voltage, scenario.sample_time_s)
+    return stored
+
+
+if __name__ == "__main__":
+    data = {name: problems(name) for name in EVERY}
+    Path(__file__).with_name("stored_problems.json").write_text(json.dumps(data, indent=1))
+    print({name: len(p) for name, p in data.items()})

@@ -1,0 +1,201 @@
+"""The MPC node in-process with real rclpy: lifecycle, parameters, and a tick from a measurement."""
+
+import math
+import os
+import time
+
+import pytest
+import rclpy
+from lifecycle_msgs.msg import State
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.lifecycle import TransitionCallbackReturn
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import Temperature
+
+from sma_common import topics
+from sma_common.stamps import to_seconds
+from sma_interfaces.msg import MpcDiagnostics, TipDeflection, VoltageCommand, WirePower
+from sma_mpc_controller.mpc_node import MpcNode
+
+DOMAIN_ID = 21  # this file's graph only
+TIMEOUT_S = 60.0
+
+
+@pytest.fixture
+def graph():
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=DOMAIN_ID)
+    executor = SingleThreadedExecutor(context=context)
+    nodes = []
+
+    def add(node):
+        nodes.append(node)
+        executor.add_node(node)
+        return node
+
+    yield context, executor, add
+    for node in nodes:
+        executor.remove_node(node)
+        node.destroy_node()
+    executor.shutdown()
+    rclpy.shutdown(context=context)
+
+
+class Rig:
+    """A stand-in for the plant: publishes measurements, records what the MPC sends back."""
+
+    def __init__(self, context):
+        self.node = rclpy.create_node("rig", context=context)
+        qos = topics.CONTROL_QOS
+        self.deflection = self.node.create_publisher(TipDeflection, topics.TIP_DEFLECTION, qos)
+        self.temperature = self.node.create_publisher(Temperature, topics.WIRE_TEMPERATURE, qos)
+        self.power = self.node.create_publisher(WirePower, topics.WIRE_POWER, qos)
+        self.commands: list[VoltageCommand] = []
+        self.diagnostics: list[MpcDiagnostics] = []
+        self.node.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND, self.commands.append, qos)
+        self.node.create_subscription(MpcDiagnostics, topics.MPC_DIAGNOSTICS, self.diagnostics.append, qos)
+
+    def measure(self, executor, mpc, deflection=5e-3, temperature=50.0, power=0.0):
+        """One sample of each sensor; the deflection, which triggers the tick, once the others are in."""
+        stamp = self.node.get_clock().now().to_msg()
+        t = Temperature(temperature=temperature)
+        p = WirePower(power=power, voltage=0.0, current=0.0)
+        d = TipDeflection(deflection=deflection)
+        for msg in (t, p, d):
+            msg.header.stamp = stamp
+        self.temperature.publish(t)
+        self.power.publish(p)
+        received = {"temperature", "power"}
+        assert spin_until(executor, lambda: all(mpc._readings[name] is not None
+                                                and mpc._readings[name].stamp_s >= to_seconds(stamp)
+                                                for name in received))
+        self.deflection.publish(d)
+        return stamp
+
+
+def spin_until(executor, condition, timeout=TIMEOUT_S):
+    deadline = time.monotonic() + timeout
+    while not condition() and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.05)
+    return condition()
+
+
+def connected(executor, rig, mpc):
+    return spin_until(executor, lambda: rig.deflection.get_subscription_count() > 0
+                      and mpc._command_pub.get_subscription_count() > 0)
+
+
+def test_lifecycle_builds_the_qp_publishes_only_when_active_and_zero_on_deactivate(graph):
+    context, executor, add = graph
+    mpc = add(MpcNode(context=context))
+    rig = Rig(context)
+    add(rig.node)
+    assert mpc._state_machine.current_state[1] == "unconfigured" and mpc.controller is None
+    assert mpc.trigger_configure() == TransitionCallbackReturn.SUCCESS
+    assert mpc.controller is not None and mpc.controller.qp.horizon == 10
+    assert connected(executor, rig, mpc)
+
+    rig.measure(executor, mpc)
+    spin_until(executor, lambda: bool(rig.commands), timeout=1.0)
+    assert rig.commands == []  # inactive: no command
+
+    assert mpc.trigger_activate() == TransitionCallbackReturn.SUCCESS
+    stamp = rig.measure(executor, mpc)
+    assert spin_until(executor, lambda: rig.commands and rig.diagnostics)
+    command, diagnostics = rig.commands[-1], rig.diagnostics[-1]
+    assert command.header.stamp == stamp  # answers that measurement
+    assert command.voltage == pytest.approx(8.0)  # the first inputs saturate
+    assert diagnostics.status_name == "SOLVED" and diagnostics.solver_name == "daqp"
+    assert len(diagnostics.predicted_deflection) == 10 and len(diagnostics.predicted_temperature) == 10
+    assert diagnostics.header.stamp == stamp and not diagnostics.fallback_active
+
+    count = len(rig.commands)
+    assert mpc.trigger_deactivate() == TransitionCallbackReturn.SUCCESS
+    assert spin_until(executor, lambda: len(rig.commands) > count)
+    assert rig.commands[-1].voltage == 0.0
+    assert mpc.trigger_cleanup() == TransitionCallbackReturn.SUCCESS
+    assert mpc.controller is None
+    assert mpc.trigger_shutdown() == TransitionCallbackReturn.SUCCESS
+    assert mpc._state_machine.current_state[0] == State.PRIMARY_STATE_FINALIZED
+
+
+def test_shutdown_while_active_publishes_zero(graph):
+    context, executor, add = graph
+    mpc = add(MpcNode(context=context))
+    rig = Rig(context)
+    add(rig.node)
+    mpc.trigger_configure()
+    assert connected(executor, rig, mpc)
+    mpc.trigger_activate()
+    rig.measure(executor, mpc)
+    assert spin_until(executor, lambda: rig.commands)
+    mpc.trigger_shutdown()
+    assert spin_until(executor, lambda: rig.commands[-1].voltage == 0.0)
+
+
+def test_silence_gives_zero_volts_after_the_stale_limit(graph):
+    context, executor, add = graph
+    mpc = add(MpcNode(context=context))
+    rig = Rig(context)
+    add(rig.node)
+    mpc.trigger_configure()
+    assert connected(executor, rig, mpc)
+    mpc.trigger_activate()
+    rig.measure(executor, mpc)
+    # No more measurements: the silence timer ticks, the data goes stale, the command goes to 0 V.
+    assert spin_until(executor, lambda: rig.diagnostics and rig.diagnostics[-1].safety_action
+                      == MpcDiagnostics.SAFETY_ZERO_STALE_DATA)
+    assert rig.commands[-1].voltage == 0.0
+
+
+def test_invalid_parameter_changes_are_rejected_with_a_reason_and_change_nothing(graph):
+    context, _, add = graph
+    mpc = add(MpcNode(context=context))
+    mpc.trigger_configure()
+    before = mpc.config
+    cases = {
+        Parameter("temperature_min_c", value=60.0): "temperature_min_c",  # above the upper limit
+        Parameter("voltage_min_v", value=-200.0): "voltage_min_v",  # outside the declared range
+        Parameter("horizon", value=0): "horizon",
+        Parameter("solver", value="cplex"): "solver",
+        Parameter("scenario", value="paper-experiment"): "scenario",  # read-only
+    }
+    for parameter, name in cases.items():
+        result = mpc.set_parameters([parameter])[0]
+        assert not result.successful, name
+        assert result.reason
+        if name in ("temperature_min_c", "solver"):
+            assert name in result.reason
+    assert mpc.config is before
+    assert mpc.get_parameter("temperature_min_c").value == 50.0
+
+
+def test_a_valid_change_rebuilds_the_qp(graph):
+    context, _, add = graph
+    mpc = add(MpcNode(context=context))
+    mpc.trigger_configure()
+    changes = [Parameter("horizon", value=5), Parameter("temperature_max_c", value=math.nan)]
+    assert all(result.successful for result in mpc.set_parameters(changes))
+    assert mpc.controller.qp.horizon == 5
+    assert mpc.controller.design.thermal_limits.group_names == ("P upper", "P lower", "T lower")
+
+
+def test_every_parameter_is_declared_with_a_description(graph):
+    context, _, add = graph
+    mpc = add(MpcNode(context=context))
+    names = mpc._specs.keys()
+    descriptors = mpc.describe_parameters(list(names))
+    assert all(d.description for d in descriptors)
+    read_only = {d.name for d in descriptors if d.read_only}
+    assert read_only == {"scenario", "model_file", "sample_time_s", "ambient_temperature_c"}
+    horizon = next(d for d in descriptors if d.name == "horizon")
+    assert (horizon.integer_range[0].from_value, horizon.integer_range[0].to_value) == (1, 200)
+
+
+def test_a_scenario_parameter_file_sets_the_defaults(graph):
+    context, _, add = graph
+    mpc = add(MpcNode(context=context, parameter_overrides=[Parameter("scenario", value="paper-experiment")]))
+    assert mpc.get_parameter("sample_time_s").value == 0.001
+    assert mpc.get_parameter("voltage_max_v").value == 7.0
+    assert math.isnan(mpc.get_parameter("temperature_max_c").value)
