@@ -1,34 +1,31 @@
-"""Plant models for simulation: the beam and wire that the controller acts on.
+"""Plant models for simulation: the beam and wires that the controller acts on.
 
-`LinearPlant` is the paper's pair of linear models (eq. 29) integrated exactly: a ZOH at the
-plant's own step, which may be finer than the controller's period. Sensors add seeded Gaussian
-noise. The amplifier current is u / R with the model's wire resistance R = 2 / B_t[0].
+Both plants integrate exactly under a held voltage (ZOH at the plant's own step, which may be
+finer than the controller's period), and their sensors add seeded Gaussian noise.
+
+- `LinearPlant`: the paper's linear models of eq. 29, exactly as the controller knows them.
+- `PhysicalPlant`: Joule heating P = u^2 / R through the rectifier of Sect. 2: the positive half
+  of u heats one wire, the negative half the other, each wire with its own first-order thermal
+  dynamics (eq. 4 with eq. 29's heat capacity and cooling). The beam is pulled by the heated wire
+  with the same force per volt as eq. 29 (so only the thermal physics differ from the model). The
+  temperature sensor reads the hotter wire; the power sensor the electrical power U I = u^2 / R.
+
+Wire resistance R = 2 / B_t[0] (from P' = (2/R) u); the amplifier current is u / R.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
-from .config import require
 from .discretize import at_sample_time
 from .model_file import BeamModels
-from .scenario import Scenario
+from .scenario import PlantKind, Scenario
+from .statespace import StateSpace
 from .thermal import POWER, TEMPERATURE, above_ambient_k, temperature_c
-
-
-@dataclass(frozen=True)
-class SensorNoise:
-    """Standard deviations of the sensors' noise."""
-
-    deflection_m: float = 0.0
-    temperature_c: float = 0.0
-    power_w: float = 0.0
-
-    def __post_init__(self) -> None:
-        for name in ("deflection_m", "temperature_c", "power_w"):
-            require(getattr(self, name) >= 0, name, "noise must be >= 0")
 
 
 @dataclass(frozen=True)
@@ -42,47 +39,133 @@ class PlantOutput:
     current_a: float
 
 
+class Plant(Protocol):
+    step_s: float
+    time_s: float
+
+    def advance(self, voltage_v: float, duration_s: float) -> None: ...
+
+    def measure(self) -> PlantOutput: ...
+
+
+class _Sensors:
+    """Seeded sensor noise, shared by both plants."""
+
+    def __init__(self, scenario: Scenario) -> None:
+        settings = scenario.plant
+        self._sigma = (settings.deflection_noise_m, settings.temperature_noise_c, settings.power_noise_w)
+        self._rng = np.random.default_rng(settings.seed)
+
+    def read(self, deflection_m: float, temperature_c: float, power_w: float) -> tuple[float, float, float]:
+        noise = self._rng.standard_normal(3) * self._sigma
+        return deflection_m + noise[0], temperature_c + noise[1], power_w + noise[2]
+
+
+class _Beam:
+    """The deformation model (eq. 1-3) advanced under a held voltage."""
+
+    def __init__(self, scenario: Scenario, models: BeamModels) -> None:
+        self.step_s = scenario.plant_step_s
+        self._model = at_sample_time(models.deformation, self.step_s, "deformation")
+        self.state = np.array([scenario.initial.deflection_m, scenario.initial.velocity_m_s])
+
+    def advance(self, voltage_v: float, steps: int) -> None:
+        a, b = self._model.A, self._model.B[:, 0] * voltage_v
+        for _ in range(steps):
+            self.state = a @ self.state + b
+
+
+def _steps(step_s: float, duration_s: float) -> int:
+    steps = round(duration_s / step_s)
+    if not math.isclose(steps * step_s, duration_s, rel_tol=1e-9, abs_tol=1e-12):
+        raise ValueError(f"duration {duration_s} s is not a whole number of plant steps of {step_s} s")
+    return steps
+
+
+def _check_voltage(voltage_v: float) -> None:
+    if not math.isfinite(voltage_v):
+        raise ValueError(f"voltage must be finite, got {voltage_v}")
+
+
 class LinearPlant:
     """Deformation and thermal models of eq. 29, advanced exactly under a held voltage."""
 
-    def __init__(self, scenario: Scenario, models: BeamModels, step_s: float, noise: SensorNoise | None = None,
-                 seed: int = 0) -> None:
-        require(step_s > 0, "plant.step_s", f"must be positive, got {step_s}")
-        substeps = scenario.sample_time_s / step_s
-        require(abs(substeps - round(substeps)) < 1e-9, "plant.step_s",
-                f"must divide the sample time {scenario.sample_time_s} s")
-        self.step_s = step_s
-        self._deformation = at_sample_time(models.deformation, step_s, "deformation")
-        self._thermal = at_sample_time(models.thermal, step_s, "thermal")
+    def __init__(self, scenario: Scenario, models: BeamModels) -> None:
+        self._beam = _Beam(scenario, models)
+        self.step_s = self._beam.step_s
+        self._thermal = at_sample_time(models.thermal, self.step_s, "thermal")
         self._resistance_ohm = 2.0 / float(models.thermal.B[POWER, 0])
         self._ambient_c = scenario.ambient_temperature_c
-        self._noise = noise or SensorNoise()
-        self._rng = np.random.default_rng(seed)
-        initial = scenario.initial
-        self.deformation_state = np.array([initial.deflection_m, initial.velocity_m_s])
-        self.thermal_state = np.array([initial.power_w,
+        self._sensors = _Sensors(scenario)
+        self.thermal_state = np.array([scenario.initial.power_w,
                                        above_ambient_k(scenario.initial_temperature_c, self._ambient_c)])
         self.voltage_v = 0.0
         self.time_s = 0.0
 
+    @property
+    def deformation_state(self) -> np.ndarray:
+        return self._beam.state
+
     def advance(self, voltage_v: float, duration_s: float) -> None:
         """Hold `voltage_v` for `duration_s` (a whole number of plant steps)."""
-        require(np.isfinite(voltage_v), "voltage", f"must be finite, got {voltage_v}")
-        steps = round(duration_s / self.step_s)
-        a_d, b_d = self._deformation.A, self._deformation.B[:, 0] * voltage_v
-        a_t, b_t = self._thermal.A, self._thermal.B[:, 0] * voltage_v
+        _check_voltage(voltage_v)
+        steps = _steps(self.step_s, duration_s)
+        self._beam.advance(voltage_v, steps)
+        a, b = self._thermal.A, self._thermal.B[:, 0] * voltage_v
         for _ in range(steps):
-            self.deformation_state = a_d @ self.deformation_state + b_d
-            self.thermal_state = a_t @ self.thermal_state + b_t
+            self.thermal_state = a @ self.thermal_state + b
         self.voltage_v = voltage_v
         self.time_s += steps * self.step_s
 
     def measure(self) -> PlantOutput:
         """The sensors' readings now, with their noise."""
-        noise = self._noise
-        deflection = self.deformation_state[0] + noise.deflection_m * self._rng.standard_normal()
-        temperature = (temperature_c(self.thermal_state[TEMPERATURE], self._ambient_c)
-                       + noise.temperature_c * self._rng.standard_normal())
-        power = self.thermal_state[POWER] + noise.power_w * self._rng.standard_normal()
-        return PlantOutput(float(deflection), float(temperature), float(power), self.voltage_v,
-                           self.voltage_v / self._resistance_ohm)
+        deflection, temperature, power = self._sensors.read(
+            float(self._beam.state[0]), float(temperature_c(self.thermal_state[TEMPERATURE], self._ambient_c)),
+            float(self.thermal_state[POWER]))
+        return PlantOutput(deflection, temperature, power, self.voltage_v, self.voltage_v / self._resistance_ohm)
+
+
+class PhysicalPlant:
+    """Joule-heated wires behind the rectifier; the beam as in eq. 2."""
+
+    def __init__(self, scenario: Scenario, models: BeamModels) -> None:
+        self._beam = _Beam(scenario, models)
+        self.step_s = self._beam.step_s
+        a_t = models.thermal.A
+        # One wire: T' = (1 / (m_w c_p)) P - (h_c A_c / (m_w c_p)) T, from eq. 5's second row.
+        wire = StateSpace(np.array([[a_t[TEMPERATURE, TEMPERATURE]]]), np.array([[a_t[TEMPERATURE, POWER]]]),
+                          np.eye(1))
+        self._wire = at_sample_time(wire, self.step_s, "thermal")
+        self._resistance_ohm = 2.0 / float(models.thermal.B[POWER, 0])
+        self._ambient_c = scenario.ambient_temperature_c
+        self._sensors = _Sensors(scenario)
+        start = above_ambient_k(scenario.initial_temperature_c, self._ambient_c)
+        self.wire_temperatures_k = np.array([start, start])  # above ambient: [positive wire, negative wire]
+        self.voltage_v = 0.0
+        self.time_s = 0.0
+
+    def advance(self, voltage_v: float, duration_s: float) -> None:
+        _check_voltage(voltage_v)
+        steps = _steps(self.step_s, duration_s)
+        self._beam.advance(voltage_v, steps)
+        power = voltage_v**2 / self._resistance_ohm
+        heating = np.array([power if voltage_v > 0 else 0.0, power if voltage_v < 0 else 0.0])
+        a, b = float(self._wire.A[0, 0]), float(self._wire.B[0, 0])
+        for _ in range(steps):
+            self.wire_temperatures_k = a * self.wire_temperatures_k + b * heating
+        self.voltage_v = voltage_v
+        self.time_s += steps * self.step_s
+
+    def measure(self) -> PlantOutput:
+        hottest = float(np.max(self.wire_temperatures_k))
+        deflection, temperature, power = self._sensors.read(
+            float(self._beam.state[0]), float(temperature_c(hottest, self._ambient_c)),
+            self.voltage_v**2 / self._resistance_ohm)
+        return PlantOutput(deflection, temperature, power, self.voltage_v, self.voltage_v / self._resistance_ohm)
+
+
+def make_plant(scenario: Scenario, models: BeamModels) -> Plant:
+    """The plant the scenario asks for."""
+    plants: dict[PlantKind, type[LinearPlant] | type[PhysicalPlant]] = {
+        PlantKind.LINEAR: LinearPlant, PlantKind.PHYSICAL: PhysicalPlant}
+    return plants[scenario.plant.kind](scenario, models)

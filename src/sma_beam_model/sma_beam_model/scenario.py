@@ -12,6 +12,7 @@
                  temperature_min_c, temperature_max_c, power_min_w, power_max_w, soft_state_limits}
     initial: {deflection_m, velocity_m_s, temperature_c, power_w}
     chirp: {amplitude_v, start_hz, end_hz}     # mode chirp only
+    plant: {kind, step_s, deflection_noise_m, temperature_noise_c, power_noise_w, seed}
 """
 
 from __future__ import annotations
@@ -97,6 +98,32 @@ class Chirp:
                 f"must be positive and below end_hz ({self.start_hz}, {self.end_hz})")
 
 
+class PlantKind(enum.Enum):
+    LINEAR = "linear"  # the paper's linear models of eq. 29, as the controller knows them
+    PHYSICAL = "physical"  # Joule heating u^2/R through the rectifier, one thermal model per wire
+
+
+@dataclass(frozen=True, kw_only=True)
+class PlantSettings:
+    """The simulated plant and its sensors."""
+
+    kind: PlantKind = PlantKind.LINEAR
+    step_s: float | None = None  # integration step; None: the sample time. Must divide it.
+    deflection_noise_m: float = 0.0  # sensor noise, standard deviations
+    temperature_noise_c: float = 0.0
+    power_noise_w: float = 0.0
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.step_s is not None:
+            require(math.isfinite(self.step_s) and self.step_s > 0, "step_s",
+                    f"must be a positive time in seconds, got {self.step_s}")
+        for name in ("deflection_noise_m", "temperature_noise_c", "power_noise_w"):
+            value = getattr(self, name)
+            require(math.isfinite(value) and value >= 0, name, f"must be >= 0, got {value}")
+        require(self.seed >= 0, "seed", f"must be >= 0, got {self.seed}")
+
+
 @dataclass(frozen=True, kw_only=True)
 class Scenario:
     """One experiment of the paper (or the user's), as run by `sma run`."""
@@ -112,6 +139,7 @@ class Scenario:
     controller: ControllerSettings = ControllerSettings()
     initial: InitialState = InitialState()
     chirp: Chirp | None = None
+    plant: PlantSettings = PlantSettings()
 
     def __post_init__(self) -> None:
         require(self.format == FORMAT, "format", f"must be {FORMAT!r}, got {self.format!r}")
@@ -119,6 +147,9 @@ class Scenario:
                 f"must be a positive time in seconds, got {self.sample_time_s}")
         require(math.isfinite(self.duration_s) and self.duration_s >= self.sample_time_s, "duration_s",
                 f"must be at least one sample time, got {self.duration_s}")
+        step = self.plant_step_s
+        require(step <= self.sample_time_s and abs(self.sample_time_s / step - round(self.sample_time_s / step))
+                < 1e-6, "plant.step_s", f"must divide the sample time {self.sample_time_s} s, got {step}")
         if self.mode is Mode.CHIRP:
             require(self.chirp is not None, "chirp", "mode chirp needs a chirp section")
             assert self.chirp is not None
@@ -129,6 +160,10 @@ class Scenario:
     def ticks(self) -> int:
         """Controller periods in the run."""
         return round(self.duration_s / self.sample_time_s)
+
+    @property
+    def plant_step_s(self) -> float:
+        return self.sample_time_s if self.plant.step_s is None else self.plant.step_s
 
     @property
     def initial_temperature_c(self) -> float:

@@ -106,3 +106,17 @@ def test_chirp_above_nyquist_is_refused():
 def test_assignment_needs_an_equals_sign():
     with pytest.raises(ConfigError, match="key=value"):
         parse_assignment("controller.horizon")
+
+
+def test_plant_step_must_divide_the_sample_time():
+    with pytest.raises(ConfigError) as error:
+        parse_scenario(dict(GOOD, plant={"step_s": 0.003}))
+    assert error.value.field == "plant.step_s"
+    assert parse_scenario(dict(GOOD, plant={"step_s": 0.001})).plant_step_s == 0.001
+
+
+@pytest.mark.parametrize(("key", "value"), [("kind", "quantum"), ("deflection_noise_m", -1.0), ("seed", -3)])
+def test_bad_plant_settings_are_refused(key, value):
+    with pytest.raises(ConfigError) as error:
+        parse_scenario(dict(GOOD, plant={key: value}))
+    assert error.value.field == f"plant.{key}"

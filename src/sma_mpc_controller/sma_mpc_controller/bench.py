@@ -1,6 +1,6 @@
 """Closed-loop benchmark of the controller core: the figures `sma bench` prints.
 
-For each scenario and back end: the whole closed loop (controller core + linear eq. 29 plant),
+For each scenario and back end: the whole closed loop (controller core + the scenario's plant),
 timing every tick's solve and whole tick (estimate + QP vectors + solve + safety layer +
 predictions for the diagnostics), counting statuses, and solving each tick's QP again with the
 reference to measure how far the applied plan's first voltage is from the exact one.
@@ -14,7 +14,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from sma_beam_model.catalog import LoadedScenario
-from sma_beam_model.plant import LinearPlant
+from sma_beam_model.plant import make_plant
 
 from .config import MpcConfig
 from .controller import MpcController
@@ -55,7 +55,7 @@ def bench(loaded: LoadedScenario, solver: str, ticks: int | None = None) -> Benc
     ticks = scenario.ticks if ticks is None else ticks
     controller = MpcController(MpcConfig(scenario, loaded.models, solver=solver))
     reference = ReferenceSolver(controller.qp)
-    plant = LinearPlant(scenario, loaded.models, scenario.sample_time_s)
+    plant = make_plant(scenario, loaded.models)
     solve_times, tick_times, deviations = [], [], []
     statuses: Counter[str] = Counter()
     fallbacks = 0

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sma_beam_model.plant import LinearPlant
+from sma_beam_model.plant import Plant
 from sma_beam_model.statespace import Matrix
 
 from .controller import MpcController, TickResult
@@ -28,17 +28,17 @@ class Trajectory:
         return np.array([tick.voltage for tick in self.ticks])
 
 
-def run_closed_loop(controller: MpcController, plant: LinearPlant, ticks: int) -> Trajectory:
+def run_closed_loop(controller: MpcController, plant: Plant, ticks: int) -> Trajectory:
     """`ticks` controller periods of the closed loop."""
     return _run(controller, plant, ticks, controller.sample_time_s)
 
 
-def run_open_loop(plant: LinearPlant, ticks: int, sample_time_s: float) -> Trajectory:
+def run_open_loop(plant: Plant, ticks: int, sample_time_s: float) -> Trajectory:
     """The reference of the paper's figures: the same plant with u = 0."""
     return _run(None, plant, ticks, sample_time_s)
 
 
-def _run(controller: MpcController | None, plant: LinearPlant, ticks: int, ts: float) -> Trajectory:
+def _run(controller: MpcController | None, plant: Plant, ticks: int, ts: float) -> Trajectory:
     times, deflections, temperatures, powers, results = [], [], [], [], []
     for k in range(ticks):
         now = k * ts

@@ -19,14 +19,17 @@ def settling_time_s(trajectory) -> float:
     return float(trajectory.time_s[over[-1]]) if over.size else 0.0
 
 
+# The eq. 29 models as the plant, exactly as the controller knows them.
+NOISE_FREE_AT_TS = {"plant.kind": "linear", "plant.step_s": None, "plant.deflection_noise_m": 0.0,
+                    "plant.temperature_noise_c": 0.0, "plant.power_noise_w": 0.0}
+
+
 def run(name: str):
-    loaded = load_scenario(name)
+    loaded = load_scenario(name, NOISE_FREE_AT_TS)
     scenario = loaded.scenario
     controller = MpcController(MpcConfig(scenario, loaded.models))
-    closed = run_closed_loop(controller, LinearPlant(scenario, loaded.models, scenario.sample_time_s),
-                             scenario.ticks)
-    opened = run_open_loop(LinearPlant(scenario, loaded.models, scenario.sample_time_s), scenario.ticks,
-                           scenario.sample_time_s)
+    closed = run_closed_loop(controller, LinearPlant(scenario, loaded.models), scenario.ticks)
+    opened = run_open_loop(LinearPlant(scenario, loaded.models), scenario.ticks, scenario.sample_time_s)
     return scenario, closed, opened
 
 

@@ -15,14 +15,17 @@ from sma_mpc_controller.config import MpcConfig
 from sma_mpc_controller.controller import MpcController
 from sma_mpc_controller.safety import Reading
 
+# The eq. 29 models as the plant, exactly as the controller knows them.
+NOISE_FREE_AT_TS = {"plant.kind": "linear", "plant.step_s": None, "plant.deflection_noise_m": 0.0,
+                    "plant.temperature_noise_c": 0.0, "plant.power_noise_w": 0.0}
 EVERY = {"paper-simulation": 10, "paper-experiment": 100}  # 300 problems each
 
 
 def problems(name: str) -> list[dict[str, list[float]]]:
-    loaded = load_scenario(name)
+    loaded = load_scenario(name, NOISE_FREE_AT_TS)
     scenario = loaded.scenario
     controller = MpcController(MpcConfig(scenario, loaded.models, solver="reference"))
-    plant = LinearPlant(scenario, loaded.models, scenario.sample_time_s)
+    plant = LinearPlant(scenario, loaded.models)
     stored = []
     for k in range(scenario.ticks):
         now = k * scenario.sample_time_s

@@ -17,3 +17,10 @@ initial:
   velocity_m_s: 0.0
   temperature_c: null       # ambient
   power_w: 0.0
+plant:
+  kind: linear
+  step_s: 0.001
+  deflection_noise_m: 2.0e-6
+  temperature_noise_c: 0.02
+  power_noise_w: 0.002
+  seed: 1

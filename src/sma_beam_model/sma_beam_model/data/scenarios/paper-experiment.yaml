@@ -25,3 +25,10 @@ initial:
   velocity_m_s: 0.0
   temperature_c: null       # ambient
   power_w: 0.0
+plant:
+  kind: linear              # or physical: Joule heating u^2/R through the rectifier
+  step_s: 0.001
+  deflection_noise_m: 2.0e-6
+  temperature_noise_c: 0.02
+  power_noise_w: 0.002
+  seed: 42
