@@ -18,7 +18,7 @@ PACKAGE_FILES := $(shell find src tests -type f \
 .PHONY: help setup build demo test clean
 
 help:
-	@echo "make demo   set up, build, and run the paper-simulation scenario"
+	@echo "make demo   set up, build, and run the paper-simulation scenario (bags + report in runs/)"
 	@echo "make test   set up, build, and run every test (colcon test + colcon test-result)"
 	@echo "make build  set up and build the workspace only"
 	@echo "make clean  remove build/, install/, log/ (keeps .venv)"
@@ -35,7 +35,7 @@ $(BUILD_STAMP): $(SETUP_STAMP) $(PACKAGE_FILES)
 build: $(BUILD_STAMP)
 
 demo: $(BUILD_STAMP)
-	$(IN_ENV) sma describe paper-simulation
+	$(IN_ENV) sma run paper-simulation --out runs/paper-simulation-demo
 
 test: $(BUILD_STAMP)
 	rm -rf build/*/test_results build/*/Testing build/*/pytest.xml

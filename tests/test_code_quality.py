@@ -6,6 +6,7 @@ from pathlib import Path
 
 WORKSPACE = Path(__file__).resolve().parent.parent
 PURE_PACKAGES = ["src/sma_beam_model/sma_beam_model", "src/sma_mpc_controller/sma_mpc_controller",
+                 "src/sma_plant_sim/sma_plant_sim",
                  "src/sma_bringup/sma_bringup"]
 
 

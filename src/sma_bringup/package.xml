@@ -9,6 +9,16 @@
 
   <exec_depend>sma_beam_model</exec_depend>
   <exec_depend>sma_mpc_controller</exec_depend>
+  <exec_depend>sma_common</exec_depend>
+  <exec_depend>sma_interfaces</exec_depend>
+  <exec_depend>sma_plant_sim</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>lifecycle_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <!-- rosbags, mcap: from requirements/python.txt (pip) -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
 

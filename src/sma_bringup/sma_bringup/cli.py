@@ -6,6 +6,7 @@ import argparse
 import json
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 
 from sma_beam_model import catalog
 from sma_beam_model.config import parse_assignment
@@ -45,6 +46,61 @@ def _bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _run(args: argparse.Namespace) -> int:
+    from .run import RunError, RunOptions, run
+
+    try:
+        run(RunOptions(args.scenario, _overrides(args.overrides), args.out, args.realtime))
+    except RunError as error:
+        print(f"sma run: {error}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _report(args: argparse.Namespace) -> int:
+    from .report import summary, write_report
+
+    report = write_report(args.run_dir)
+    print(json.dumps(report, indent=2) if args.json else summary(report))
+    return 0
+
+
+def _ros_node(name: str):  # type: ignore[no-untyped-def]
+    import os
+
+    import rclpy
+
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    rclpy.init()
+    return rclpy.create_node(name)
+
+
+def _play(args: argparse.Namespace) -> int:
+    import rclpy
+
+    from .play import play
+
+    node = _ros_node("sma_play")
+    try:
+        sent = play(node, args.bag, args.rate, args.clock, args.topics)
+    except KeyboardInterrupt:
+        return 130
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    print(f"sma play: {sent} messages from {args.bag}")
+    return 0
+
+
+def _replay_controller(args: argparse.Namespace) -> int:
+    from .replay import replay_controller
+
+    result = replay_controller(args.bag)
+    print(f"{result.ticks} ticks, {result.compared} with a recorded command; identical: {result.identical}; "
+          f"largest difference {result.max_abs_difference_v:.3g} V")
+    return 0 if result.exact else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="sma", description="SMA beam vibration control with MPC.")
     commands = parser.add_subparsers(dest="command", required=True)
@@ -65,6 +121,30 @@ def build_parser() -> argparse.ArgumentParser:
                               help="override a scenario value (repeatable)")
     bench_parser.add_argument("--json", action="store_true", help="machine-readable output")
     bench_parser.set_defaults(handler=_bench)
+
+    run_parser = commands.add_parser("run", help="run a scenario closed loop and open loop, record, report")
+    _add_scenario_arguments(run_parser)
+    run_parser.add_argument("--out", type=Path, help="output directory (default: runs/SCENARIO-TIME)")
+    run_parser.add_argument("--realtime", action="store_true",
+                            help="wall-clock timing instead of lockstep on /clock")
+    run_parser.set_defaults(handler=_run)
+
+    report_parser = commands.add_parser("report", help="recompute report.json and report.png from a run's bags")
+    report_parser.add_argument("run_dir", type=Path, help="directory of a run (holds closed_loop/, open_loop/)")
+    report_parser.add_argument("--json", action="store_true", help="print the whole report")
+    report_parser.set_defaults(handler=_report)
+
+    play_parser = commands.add_parser("play", help="republish a bag with its original timing")
+    play_parser.add_argument("bag", type=Path, help="bag directory")
+    play_parser.add_argument("--rate", type=float, default=1.0, help="speed factor (default 1)")
+    play_parser.add_argument("--clock", action="store_true", help="also publish /clock with the bag's time")
+    play_parser.add_argument("--topic", dest="topics", action="append", help="only this topic (repeatable)")
+    play_parser.set_defaults(handler=_play)
+
+    replay_parser = commands.add_parser("replay-controller",
+                                        help="feed a run's measurements through the controller, compare commands")
+    replay_parser.add_argument("bag", type=Path, help="closed-loop bag directory")
+    replay_parser.set_defaults(handler=_replay_controller)
     return parser
 
 
@@ -77,6 +157,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(args.handler(args))
     except ConfigError as error:
         print(f"sma: error: {error}", file=sys.stderr)
+        return 2
+    except (FileNotFoundError, ValueError) as error:
+        print(f"sma {args.command}: error: {error}", file=sys.stderr)
         return 2
 
 

@@ -17,7 +17,11 @@ from rclpy.signals import SignalHandlerOptions
 
 @runtime_checkable
 class SafeStop(Protocol):
-    """A node with something to do before it goes: publish 0 V, finalise a bag."""
+    """A node with something to do before it goes (publish 0 V, write its statistics), and that
+    may finish its job by itself (a simulation run that reached its end)."""
+
+    @property
+    def finished(self) -> bool: ...
 
     def stop_safely(self) -> None: ...
 
@@ -42,7 +46,7 @@ def run_node(make_node: Callable[[], Node], args: Sequence[str] | None = None) -
         node = make_node()
         executor.add_node(node)
         # spin_once with a timeout, so that the signal handler runs between calls.
-        while not stop.is_set() and rclpy.ok():
+        while not stop.is_set() and rclpy.ok() and not (isinstance(node, SafeStop) and node.finished):
             executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

@@ -1,8 +1,9 @@
 """Topic names (relative, so a namespace or remap puts several beams on one graph) and their QoS.
 
-Measurements and commands are reliable with a short history: the closed loop and the recorder
-must see every message (the recorder counts drops), and a late sample is useless, so the history
-stays short. /clock is the standard ROS clock topic.
+Measurements and commands are reliable: the closed loop and the recorder must see every message
+(the recorder counts drops). The writers keep 100 samples for resending, enough for a recorder
+that lags a moment behind a fast lockstep run; the recorder's own queue is deeper still. /clock
+is the standard ROS clock topic.
 """
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -16,9 +17,11 @@ CLOCK = "/clock"
 
 CONTROL_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
-    depth=10,
+    depth=100,
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.VOLATILE,
 )
 DIAGNOSTICS_QOS = CONTROL_QOS
-CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE)
+CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.RELIABLE)
+RECORDER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.VOLATILE)

@@ -1,12 +1,15 @@
 """`mpc_node`: the MPC as a lifecycle node. Thin: messages in, `MpcController.step()`, messages out.
 
 configure builds the QP; only an active node publishes commands; deactivate and shutdown publish
-0 V. One tick per tip_deflection message, and a timer at Ts ticks when the deflection falls
-silent, so the safety layer can give 0 V for stale data.
+0 V. One tick per new tip_deflection sample, as soon as the wire temperature and power of the
+same sample are in too (when thermal limits need them), so that a lockstep run is
+deterministic; a repeated deflection stamp gives no tick. A timer at Ts ticks when the data
+falls silent, so the safety layer can give 0 V for stale data.
 """
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType, SetParametersResult
@@ -55,7 +58,8 @@ class MpcNode(LifecycleNode):
         self.controller: MpcController | None = None
         self._active = False
         self._readings: dict[str, Reading | None] = {"deflection": None, "temperature": None, "power": None}
-        self._deflection_stamp = None
+        self._deflection_stamp: Any = None
+        self._ticked_stamp_s = -math.inf  # the deflection stamp of the last tick
         self._last_tick_s = 0.0
 
     def _declare_text(self, name: str, default: str, description: str) -> str:
@@ -95,7 +99,7 @@ class MpcNode(LifecycleNode):
                                                             topics.CONTROL_QOS)
         self._diagnostics_pub = self.create_lifecycle_publisher(MpcDiagnostics, topics.MPC_DIAGNOSTICS,
                                                                 topics.DIAGNOSTICS_QOS)
-        self._subscriptions = [
+        self._measurement_subscriptions = [
             self.create_subscription(TipDeflection, topics.TIP_DEFLECTION, self._on_deflection, topics.CONTROL_QOS),
             self.create_subscription(Temperature, topics.WIRE_TEMPERATURE, self._on_temperature,
                                      topics.CONTROL_QOS),
@@ -110,6 +114,9 @@ class MpcNode(LifecycleNode):
         assert self.controller is not None
         self.controller.reset()
         self._last_tick_s = self._now_s()
+        deflection = self._readings["deflection"]
+        if deflection is not None:  # a sample from before activation gets no tick
+            self._ticked_stamp_s = deflection.stamp_s
         self._active = True
         return super().on_activate(state)
 
@@ -126,6 +133,10 @@ class MpcNode(LifecycleNode):
         self.stop_safely()
         return TransitionCallbackReturn.SUCCESS
 
+    @property
+    def finished(self) -> bool:
+        return False  # runs until stopped
+
     def stop_safely(self) -> None:
         """0 V on the wire before the node goes (also from the SIGINT/SIGTERM path)."""
         if self._active:
@@ -135,7 +146,7 @@ class MpcNode(LifecycleNode):
     def _destroy_entities(self) -> None:
         if self.controller is None:
             return
-        for subscription in self._subscriptions:
+        for subscription in self._measurement_subscriptions:
             self.destroy_subscription(subscription)
         self.destroy_timer(self._silence_timer)
         self.destroy_lifecycle_publisher(self._command_pub)
@@ -146,13 +157,26 @@ class MpcNode(LifecycleNode):
     def _on_deflection(self, msg: TipDeflection) -> None:
         self._readings["deflection"] = Reading(msg.deflection, to_seconds(msg.header.stamp))
         self._deflection_stamp = msg.header.stamp
-        self._tick()
+        self._tick_if_sample_complete()
 
     def _on_temperature(self, msg: Temperature) -> None:
         self._readings["temperature"] = Reading(msg.temperature, to_seconds(msg.header.stamp))
+        self._tick_if_sample_complete()
 
     def _on_power(self, msg: WirePower) -> None:
         self._readings["power"] = Reading(msg.power, to_seconds(msg.header.stamp))
+        self._tick_if_sample_complete()
+
+    def _tick_if_sample_complete(self) -> None:
+        deflection = self._readings["deflection"]
+        if deflection is None or deflection.stamp_s <= self._ticked_stamp_s:
+            return
+        if self.config.scenario.controller.has_thermal_limits:
+            for name in ("temperature", "power"):
+                reading = self._readings[name]
+                if reading is None or reading.stamp_s < deflection.stamp_s:
+                    return  # the rest of this sample is still on its way
+        self._tick()
 
     def _on_silence(self) -> None:
         now = self._now_s()
@@ -163,6 +187,8 @@ class MpcNode(LifecycleNode):
         if not self._active or self.controller is None:
             return
         self._last_tick_s = now = self._now_s()
+        if self._readings["deflection"] is not None:
+            self._ticked_stamp_s = self._readings["deflection"].stamp_s
         r = self._readings
         result = self.controller.step(now, r["deflection"], r["temperature"], r["power"])
         stamp = self._deflection_stamp or self.get_clock().now().to_msg()

@@ -1,0 +1,47 @@
+"""What our bags hold: the recorded topics and their types, and a rosbags type store that knows
+the sma_interfaces messages (read from the installed .msg files) beside the standard ones."""
+
+from __future__ import annotations
+
+import struct
+from functools import cache
+from pathlib import Path
+
+from ament_index_python.packages import get_package_share_directory
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+from rosbags.typesys.store import Typestore
+
+from sma_common import topics
+
+TOPIC_TYPES = {
+    topics.TIP_DEFLECTION: "sma_interfaces/msg/TipDeflection",
+    topics.WIRE_TEMPERATURE: "sensor_msgs/msg/Temperature",
+    topics.WIRE_POWER: "sma_interfaces/msg/WirePower",
+    topics.VOLTAGE_COMMAND: "sma_interfaces/msg/VoltageCommand",
+    topics.MPC_DIAGNOSTICS: "sma_interfaces/msg/MpcDiagnostics",
+    topics.CLOCK: "rosgraph_msgs/msg/Clock",
+}
+# Keys of the bag's metadata custom_data (rosbag2 format 9).
+SCENARIO_KEY = "sma.scenario"  # the scenario file (YAML) the run was made with
+RUN_KEY = "sma.run"  # closed_loop or open_loop
+RECORDER_KEY = "sma.recorder"  # JSON: messages received and dropped per topic
+
+
+@cache
+def typestore() -> Typestore:
+    """Jazzy's standard types plus sma_interfaces, from the package's installed message files."""
+    store = get_typestore(Stores.ROS2_JAZZY)
+    message_dir = Path(get_package_share_directory("sma_interfaces")) / "msg"
+    types = {}
+    for path in sorted(message_dir.glob("*.msg")):
+        types.update(get_types_from_msg(path.read_text(), f"sma_interfaces/msg/{path.stem}"))
+    store.register(types)
+    return store
+
+
+def stamp_ns(cdr: bytes) -> int:
+    """The leading builtin_interfaces/Time of a serialised message (every recorded type starts with
+    one: header.stamp, or Clock.clock) in nanoseconds."""
+    little_endian = cdr[1] == 1  # CDR encapsulation: 0x0001 little endian, 0x0000 big endian
+    sec, nanosec = struct.unpack("<iI" if little_endian else ">iI", cdr[4:12])
+    return int(sec) * 1_000_000_000 + int(nanosec)

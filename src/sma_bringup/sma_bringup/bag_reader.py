@@ -1,0 +1,89 @@
+"""A run's bag read back into arrays: what the plant measured and what the MPC did, per tick."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from rosbags.rosbag2 import Reader
+
+from sma_beam_model.scenario import Scenario, parse_scenario
+from sma_beam_model.statespace import Matrix
+from sma_common import topics
+
+from .bag_format import RECORDER_KEY, RUN_KEY, SCENARIO_KEY, stamp_ns, typestore
+
+
+@dataclass(frozen=True)
+class Series:
+    """One topic's messages in bag order: stamps [ns] and the fields asked for."""
+
+    stamp_ns: np.ndarray
+    fields: dict[str, Matrix]
+
+    def __len__(self) -> int:
+        return int(self.stamp_ns.size)
+
+
+@dataclass(frozen=True)
+class RunBag:
+    path: Path
+    run: str  # closed_loop or open_loop
+    scenario: Scenario
+    scenario_text: str
+    recorder: dict[str, dict[str, int]]  # topic -> received, dropped
+    message_counts: dict[str, int]  # topic -> messages in the bag
+    series: dict[str, Series]  # topic -> series
+
+    def get(self, topic: str) -> Series | None:
+        return self.series.get("/" + topic.lstrip("/"))
+
+
+FIELDS: dict[str, tuple[str, ...]] = {
+    topics.TIP_DEFLECTION: ("deflection",),
+    topics.WIRE_TEMPERATURE: ("temperature",),
+    topics.WIRE_POWER: ("power", "voltage", "current"),
+    topics.VOLTAGE_COMMAND: ("voltage",),
+    topics.MPC_DIAGNOSTICS: ("status", "solve_time", "tick_time", "iterations", "fallback_active",
+                             "deadline_misses", "slack_temperature", "slack_power", "planned_voltage",
+                             "status_name", "solver_name"),
+}
+
+
+def read_run(path: Path) -> RunBag:
+    """Read a bag written by the recorder (its metadata holds the scenario and the counts)."""
+    store = typestore()
+    with Reader(path) as reader:
+        custom = _custom_data(path)
+        wanted = {"/" + name: fields for name, fields in FIELDS.items()}
+        columns: dict[str, dict[str, list[Any]]] = {topic: {f: [] for f in fields} for topic, fields in wanted.items()}
+        stamps: dict[str, list[int]] = {topic: [] for topic in wanted}
+        counts: dict[str, int] = {}
+        for connection, _, raw in reader.messages():
+            counts[connection.topic] = counts.get(connection.topic, 0) + 1
+            fields = wanted.get(connection.topic)
+            if fields is None:
+                continue
+            msg = store.deserialize_cdr(raw, connection.msgtype)
+            stamps[connection.topic].append(stamp_ns(raw))
+            for name in fields:
+                columns[connection.topic][name].append(getattr(msg, name))
+    series = {topic: Series(np.array(stamps[topic], dtype=np.int64),
+                            {name: np.array(values) for name, values in columns[topic].items()})
+              for topic in wanted if stamps[topic]}
+    text = custom[SCENARIO_KEY]
+    return RunBag(path, custom[RUN_KEY], parse_scenario(yaml.safe_load(text)), text,
+                  json.loads(custom[RECORDER_KEY]), counts, series)
+
+
+def _custom_data(path: Path) -> dict[str, str]:
+    metadata = yaml.safe_load((path / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    custom = metadata.get("custom_data") or {}
+    missing = [key for key in (SCENARIO_KEY, RUN_KEY, RECORDER_KEY) if key not in custom]
+    if missing:
+        raise ValueError(f"{path}: not a bag of `sma run` (metadata lacks {', '.join(missing)})")
+    return dict(custom)

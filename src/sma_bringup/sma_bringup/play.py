@@ -1,0 +1,46 @@
+"""`sma play BAG`: republish a bag's messages with their original timing (scaled by --rate), and
+optionally /clock with the bag's time, so that nodes on sim time follow the recording."""
+
+from __future__ import annotations
+
+import importlib
+import time
+from pathlib import Path
+
+from rclpy.node import Node
+from rosbags.rosbag2 import Reader
+from rosgraph_msgs.msg import Clock
+
+from sma_common import topics
+from sma_common.stamps import from_nanoseconds
+
+
+def _message_class(msgtype: str) -> type:
+    package, _, name = msgtype.split("/")
+    return getattr(importlib.import_module(f"{package}.msg"), name)
+
+
+def play(node: Node, bag_path: Path, rate: float = 1.0, clock: bool = False,
+         only: list[str] | None = None) -> int:
+    """Publish the bag's messages in order at their bag times / rate; returns how many were sent."""
+    if not rate > 0:
+        raise ValueError(f"rate must be positive, got {rate}")
+    sent = 0
+    with Reader(bag_path) as reader:
+        wanted = [c for c in reader.connections if c.topic != topics.CLOCK
+                  and (only is None or c.topic.lstrip("/") in only)]
+        publishers = {c.id: node.create_publisher(_message_class(c.msgtype), c.topic, topics.CONTROL_QOS)
+                      for c in wanted}
+        clock_publisher = node.create_publisher(Clock, topics.CLOCK, topics.CLOCK_QOS) if clock else None
+        wall_start, bag_start = time.monotonic(), None
+        for connection, timestamp, raw in reader.messages(connections=wanted):
+            bag_start = timestamp if bag_start is None else bag_start
+            delay = wall_start + (timestamp - bag_start) * 1e-9 / rate - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)  # pacing the replay, not waiting on an event
+            if clock_publisher is not None:
+                clock_publisher.publish(Clock(clock=from_nanoseconds(timestamp)))
+            publishers[connection.id].publish(raw)
+            sent += 1
+    return sent
+

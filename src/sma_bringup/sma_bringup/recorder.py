@@ -1,0 +1,132 @@
+"""The recorder: the run's topics into a rosbag2 directory with MCAP storage (metadata.yaml +
+.mcap), readable by `ros2 bag info/play` and by rosbags.
+
+Messages are taken serialised, straight from the middleware (rclpy's wait set, as
+`rclpy.wait_for_message` does: the EventsExecutor cannot hand over a message's info), and
+written as they are; the bag time of a message is its own stamp (header.stamp, or /clock's
+clock), so a lockstep run's bag is on its simulated timeline. What it receives is counted
+against the publishers' sequence numbers (one publisher per topic, numbered from 1): the
+difference is reported as dropped. On SIGINT or SIGTERM it takes what is still queued,
+writes the counts into the bag's metadata and closes the bag.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import sys
+import threading
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import rclpy
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.signals import SignalHandlerOptions
+from rosbags.rosbag2 import StoragePlugin, Writer
+
+from sma_beam_model.catalog import scenario_path
+from sma_common import topics
+
+from .bag_format import RECORDER_KEY, RUN_KEY, SCENARIO_KEY, TOPIC_TYPES, stamp_ns, typestore
+
+WAIT_NS = 100_000_000  # wake at least every 0.1 s to see a stop request
+
+
+@dataclass
+class TopicCount:
+    received: int = 0
+    last_sequence: int = 0
+
+    @property
+    def dropped(self) -> int:
+        return max(self.last_sequence - self.received, 0)
+
+
+@dataclass
+class Counts:
+    topics: dict[str, TopicCount] = field(default_factory=dict)
+
+    def add(self, topic: str, sequence: int | None) -> None:
+        count = self.topics.setdefault(topic, TopicCount())
+        count.received += 1
+        if sequence is not None:
+            count.last_sequence = max(count.last_sequence, sequence)
+
+    def as_dict(self) -> dict[str, dict[str, int]]:
+        return {topic: {"received": c.received, "dropped": c.dropped} for topic, c in sorted(self.topics.items())}
+
+
+def record(output: Path, topic_names: list[str], scenario: str, run: str, stop: threading.Event) -> Counts:
+    """Record until `stop` is set; returns what was received."""
+    node = rclpy.create_node("recorder")
+    subscriptions = [node.create_subscription(_msg_class(TOPIC_TYPES[name]), name, lambda _: None,
+                                              topics.RECORDER_QOS, raw=True)
+                     for name in topic_names]
+    store = typestore()
+    writer = Writer(output, version=9, storage_plugin=StoragePlugin.MCAP)
+    writer.open()
+    connections = [writer.add_connection(sub.topic_name, TOPIC_TYPES[name], typestore=store)
+                   for sub, name in zip(subscriptions, topic_names, strict=True)]
+    counts = Counts({sub.topic_name: TopicCount() for sub in subscriptions})
+    wait_set = _rclpy.WaitSet(len(subscriptions), 0, 0, 0, 0, 0, node.context.handle)
+    try:
+        while not stop.is_set():
+            wait_set.clear_entities()
+            for sub in subscriptions:
+                wait_set.add_subscription(sub.handle)
+            wait_set.wait(WAIT_NS)
+            _take_all(subscriptions, connections, writer, counts)
+        _take_all(subscriptions, connections, writer, counts)  # what is still queued
+    finally:
+        writer.set_custom_data(SCENARIO_KEY, scenario_path(scenario).read_text())
+        writer.set_custom_data(RUN_KEY, run)
+        writer.set_custom_data(RECORDER_KEY, json.dumps(counts.as_dict()))
+        writer.close()
+        node.destroy_node()
+    return counts
+
+
+def _take_all(subscriptions: list, connections: list, writer: Writer, counts: Counts) -> None:
+    for sub, connection in zip(subscriptions, connections, strict=True):
+        while True:
+            taken = sub.handle.take_message(sub.msg_type, True)
+            if taken is None:
+                break
+            data, info = taken
+            writer.write(connection, stamp_ns(data), data)
+            counts.add(connection.topic, info.get("publication_sequence_number"))
+
+
+def _msg_class(msgtype: str) -> type:
+    package, _, name = msgtype.split("/")
+    module = __import__(f"{package}.msg", fromlist=[name])
+    return getattr(module, name)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """recorder OUTPUT_DIR --scenario S --run closed_loop|open_loop [--topic T ...] [--ros-args ...]"""
+    import argparse
+
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    args = rclpy.utilities.remove_ros_args(sys.argv if argv is None else ["recorder", *argv])[1:]
+    parser = argparse.ArgumentParser(prog="recorder", description=__doc__.split("\n\n")[0])
+    parser.add_argument("output", type=Path, help="bag directory to create (must not exist)")
+    parser.add_argument("--scenario", required=True, help="the run's scenario (stored in the bag)")
+    parser.add_argument("--run", required=True, choices=["closed_loop", "open_loop"])
+    parser.add_argument("--topic", dest="topics", action="append", choices=sorted(TOPIC_TYPES),
+                        help="topic to record (repeatable; default: all)")
+    options = parser.parse_args(args)
+    rclpy.init(args=sys.argv if argv is None else ["recorder", *argv],
+               signal_handler_options=SignalHandlerOptions.NO)
+    stop = threading.Event()
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda *_: stop.set())
+    try:
+        counts = record(options.output, options.topics or sorted(TOPIC_TYPES), options.scenario, options.run, stop)
+    finally:
+        rclpy.try_shutdown()
+    received = sum(c.received for c in counts.topics.values())
+    dropped = sum(c.dropped for c in counts.topics.values())
+    print(f"recorder: {received} messages in {options.output}, {dropped} dropped", flush=True)
+    return 0

@@ -1,0 +1,137 @@
+"""The run report (design: `report.json` beside the bags, and `report.png`), from the bags alone."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from collections import Counter
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sma_beam_model.statespace import Matrix
+from sma_common import topics
+
+from .bag_reader import RunBag, read_run
+
+CLOSED, OPEN = "closed_loop", "open_loop"
+SIM_STATS = "plant_sim_stats.json"  # real-time runs: the simulator's command latencies
+
+
+def settling_time_5pct_s(time_s: Matrix, deflection_m: Matrix) -> float:
+    """Last time |y| exceeds 5 % of its initial value (0 if it never does)."""
+    over = np.nonzero(np.abs(deflection_m) > 0.05 * abs(deflection_m[0]))[0]
+    return float(time_s[over[-1]]) if over.size else 0.0
+
+
+def iae(deflection_m: Matrix, sample_time_s: float) -> float:
+    """Integral of the absolute deflection, sum |y| Ts [m s]."""
+    return float(np.sum(np.abs(deflection_m)) * sample_time_s)
+
+
+def excess_integral(values: Matrix, limit: float | None, upper: bool, sample_time_s: float) -> float:
+    """Integral of the excess over a limit [unit s]; 0 without a limit."""
+    if limit is None:
+        return 0.0
+    excess = values - limit if upper else limit - values
+    return float(np.sum(np.clip(excess, 0.0, None)) * sample_time_s)
+
+
+def _timing_us(seconds: Matrix) -> dict[str, float]:
+    us = np.asarray(seconds, dtype=float) * 1e6
+    if us.size == 0:
+        return {"median": float("nan"), "p99": float("nan"), "max": float("nan")}
+    return {"median": float(np.median(us)), "p99": float(np.percentile(us, 99)), "max": float(us.max())}
+
+
+def _response(bag: RunBag) -> dict[str, float]:
+    deflection = bag.get(topics.TIP_DEFLECTION)
+    assert deflection is not None, f"{bag.path}: no tip_deflection"
+    ts = bag.scenario.sample_time_s
+    y = deflection.fields["deflection"]
+    time_s = (deflection.stamp_ns - deflection.stamp_ns[0]) * 1e-9
+    return {"settling_time_5pct_s": settling_time_5pct_s(time_s, y), "iae": iae(y, ts)}
+
+
+def compute_report(closed: RunBag, opened: RunBag, run_dir: Path | None = None) -> dict[str, Any]:
+    """Every figure of the design's run report, from the two bags of a run."""
+    scenario, c = closed.scenario, closed.scenario.controller
+    ts = scenario.sample_time_s
+    temperature = closed.get(topics.WIRE_TEMPERATURE)
+    power = closed.get(topics.WIRE_POWER)
+    commands = closed.get(topics.VOLTAGE_COMMAND)
+    diagnostics = closed.get(topics.MPC_DIAGNOSTICS)
+    assert temperature is not None and power is not None
+    t_c, p_w = temperature.fields["temperature"], power.fields["power"]
+    closed_response, open_response = _response(closed), _response(opened)
+    report: dict[str, Any] = {
+        "scenario": scenario.name,
+        "config_hash": hashlib.sha256(closed.scenario_text.encode()).hexdigest()[:16],
+        "Ts": ts,
+        "duration_s": scenario.duration_s,
+        "ticks": len(closed.get(topics.TIP_DEFLECTION) or ()),
+        CLOSED: closed_response,
+        OPEN: open_response,
+        "iae_ratio": closed_response["iae"] / open_response["iae"] if open_response["iae"] else float("nan"),
+        "max_abs_voltage_v": float(np.max(np.abs(commands.fields["voltage"]))) if commands else 0.0,
+        "temperature_c": {"min": float(t_c.min()), "max": float(t_c.max())},
+        "power_w": {"min": float(p_w.min()), "max": float(p_w.max())},
+        "constraint_violation": {
+            "temperature_upper_k_s": excess_integral(t_c, c.temperature_max_c, True, ts),
+            "temperature_lower_k_s": excess_integral(t_c, c.temperature_min_c, False, ts),
+            "power_upper_w_s": excess_integral(p_w, c.power_max_w, True, ts),
+            "power_lower_w_s": excess_integral(p_w, c.power_min_w, False, ts),
+        },
+        "messages": {CLOSED: closed.message_counts, OPEN: opened.message_counts},
+        "dropped_messages": sum(t["dropped"] for bag in (closed, opened) for t in bag.recorder.values()),
+    }
+    if diagnostics is not None:
+        statuses = Counter(diagnostics.fields["status_name"].tolist())
+        solved = diagnostics.fields["status"] == 0
+        report["solver"] = {"name": str(diagnostics.fields["solver_name"][-1]), "status_counts": dict(statuses),
+                            "solve_time_us": _timing_us(diagnostics.fields["solve_time"][solved])}
+        report["tick_time_us"] = _timing_us(diagnostics.fields["tick_time"])
+        report["deadline_misses"] = int(diagnostics.fields["deadline_misses"].max())
+        report["fallback_ticks"] = int(np.sum(diagnostics.fields["fallback_active"]))
+    if run_dir is not None and (run_dir / SIM_STATS).is_file():
+        report["realtime"] = json.loads((run_dir / SIM_STATS).read_text())
+    return report
+
+
+def report_from_run_dir(run_dir: Path) -> tuple[dict[str, Any], RunBag, RunBag]:
+    closed, opened = read_run(run_dir / CLOSED), read_run(run_dir / OPEN)
+    return compute_report(closed, opened, run_dir), closed, opened
+
+
+def write_report(run_dir: Path) -> dict[str, Any]:
+    """report.json and report.png in `run_dir`, from its two bags."""
+    from .plot import plot_run
+
+    report, closed, opened = report_from_run_dir(run_dir)
+    (run_dir / "report.json").write_text(json.dumps(report, indent=2))
+    plot_run(closed, opened, run_dir / "report.png")
+    return report
+
+
+def summary(report: dict[str, Any]) -> str:
+    """A few lines for the terminal."""
+    lines = [
+        f"scenario {report['scenario']} ({report['ticks']} ticks at Ts = {report['Ts']} s)",
+        f"settling time (5 %): closed loop {report[CLOSED]['settling_time_5pct_s']:.2f} s, "
+        f"open loop {report[OPEN]['settling_time_5pct_s']:.2f} s",
+        f"IAE: closed/open = {report['iae_ratio']:.3f}; max |u| = {report['max_abs_voltage_v']:.2f} V",
+        f"temperature {report['temperature_c']['min']:.2f} .. {report['temperature_c']['max']:.2f} degC, "
+        f"power {report['power_w']['min']:.3f} .. {report['power_w']['max']:.3f} W",
+    ]
+    if "solver" in report:
+        solve = report["solver"]["solve_time_us"]
+        lines.append(f"solver {report['solver']['name']}: {report['solver']['status_counts']}, solve median "
+                     f"{solve['median']:.1f} us, p99 {solve['p99']:.1f} us; fallback ticks "
+                     f"{report['fallback_ticks']}; deadline misses {report['deadline_misses']}")
+    lines.append(f"messages dropped: {report['dropped_messages']}")
+    if "realtime" in report and "command_latency_us" in report["realtime"]:
+        latency = report["realtime"]["command_latency_us"]
+        lines.append(f"command latency: median {latency['median']:.0f} us, p99 {latency['p99']:.0f} us; "
+                     f"late commands {report['realtime']['late_commands']}")
+    return "\n".join(lines)

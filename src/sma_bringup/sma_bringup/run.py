@@ -1,0 +1,246 @@
+"""`sma run`: the closed loop and its open-loop reference as separate processes, as a launch would.
+
+For each phase it starts the recorder, the MPC node (closed loop only) and the plant simulator
+from their installed executables, brings the MPC node through configure and activate with the
+lifecycle services, starts the simulator with its ~/start service, shows progress, and stops the
+MPC and the recorder (SIGINT: 0 V, bag finalised) when the simulator has finished. A node that
+dies stops the run: it says which node and why, and keeps what was recorded. Then it writes
+report.json and report.png from the bags.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, TextIO
+
+import rclpy
+import yaml
+from ament_index_python.packages import get_package_prefix
+from lifecycle_msgs.msg import Transition
+from lifecycle_msgs.srv import ChangeState
+from rclpy.experimental import EventsExecutor
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+from rosgraph_msgs.msg import Clock
+from std_srvs.srv import Trigger
+
+from sma_beam_model.catalog import LoadedScenario, load_scenario, model_path
+from sma_beam_model.config import to_mapping
+from sma_common import topics
+
+from .report import CLOSED, OPEN, SIM_STATS, summary, write_report
+
+STARTUP_TIMEOUT_S = 60.0  # processes up, services answered, topics matched
+STOP_TIMEOUT_S = 30.0
+LOG_TAIL_LINES = 15
+
+
+class RunError(RuntimeError):
+    """The run could not go on; the message says which node and why."""
+
+
+@dataclass
+class Process:
+    name: str
+    popen: subprocess.Popen[bytes]
+    log_path: Path
+    log: TextIO
+
+    def tail(self) -> str:
+        self.log.flush()
+        lines = self.log_path.read_text(errors="replace").splitlines()[-LOG_TAIL_LINES:]
+        return "\n".join("    " + line for line in lines)
+
+
+@dataclass
+class RunOptions:
+    scenario: str
+    overrides: dict[str, object] = field(default_factory=dict)
+    out: Path | None = None
+    realtime: bool = False
+
+
+def prepare(options: RunOptions) -> tuple[LoadedScenario, Path]:
+    """Validate the scenario and make the output directory, before anything starts."""
+    loaded = load_scenario(options.scenario, options.overrides)
+    out = options.out or Path("runs") / f"{loaded.scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
+    for phase in (CLOSED, OPEN):
+        if (out / phase).exists():
+            raise RunError(f"{out / phase} exists already: choose another --out")
+    out.mkdir(parents=True, exist_ok=True)
+    # The run's own scenario file, with the overrides applied and the model path made absolute, so
+    # that every node reads the same settings and the bags carry them.
+    mapping = to_mapping(loaded.scenario)
+    mapping["model"] = str(model_path(loaded.scenario.model, loaded.path.parent).resolve())
+    (out / "scenario.yaml").write_text(yaml.safe_dump(mapping, sort_keys=False))
+    return loaded, out
+
+
+def executable(package: str, name: str) -> str:
+    return str(Path(get_package_prefix(package)) / "lib" / package / name)
+
+
+class Orchestrator:
+    """The run's lifecycle manager and progress monitor (an rclpy node of its own)."""
+
+    def __init__(self, out: Path, realtime: bool, progress: Callable[[str], None]) -> None:
+        self.out, self.realtime, self.progress = out, realtime, progress
+        self.scenario_file = str((out / "scenario.yaml").resolve())
+        self.node = Node("sma_run")
+        self.executor = EventsExecutor()
+        self.executor.add_node(self.node)
+        self.sim_time_ns = 0
+        self.node.create_subscription(Clock, topics.CLOCK, self._on_clock, topics.CLOCK_QOS)
+        self.processes: list[Process] = []
+
+    def _on_clock(self, msg: Clock) -> None:
+        self.sim_time_ns = msg.clock.sec * 1_000_000_000 + msg.clock.nanosec
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
+
+    # -- processes -----------------------------------------------------------------------------------
+    def start(self, name: str, command: list[str]) -> Process:
+        log_path = self.out / "logs" / f"{name}.log"
+        log_path.parent.mkdir(exist_ok=True)
+        log = log_path.open("w")
+        popen = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, env=os.environ.copy())
+        process = Process(name, popen, log_path, log)
+        self.processes.append(process)
+        return process
+
+    def check_alive(self, finished_ok: Process | None = None) -> None:
+        for process in self.processes:
+            code = process.popen.poll()
+            if code is None or (process is finished_ok and code == 0):
+                continue
+            raise RunError(f"{process.name} exited with code {code} (log: {process.log_path}):\n{process.tail()}")
+
+    def stop_all(self) -> None:
+        """SIGINT to every process still running (0 V from the MPC, bags finalised), then wait."""
+        for process in self.processes:
+            if process.popen.poll() is None:
+                process.popen.send_signal(signal.SIGINT)
+        deadline = time.monotonic() + STOP_TIMEOUT_S
+        for process in self.processes:
+            try:
+                process.popen.wait(timeout=max(deadline - time.monotonic(), 0.1))
+            except subprocess.TimeoutExpired:
+                process.popen.kill()
+                process.popen.wait()
+            process.log.close()
+        self.processes.clear()
+
+    # -- one phase -----------------------------------------------------------------------------------
+    def run_phase(self, phase: str, ticks: int, sample_time_s: float) -> None:
+        closed = phase == CLOSED
+        self.sim_time_ns = 0
+        ros_args = ["--ros-args", "-p", f"scenario:={self.scenario_file}"]
+        sim_time = ["-p", f"use_sim_time:={'false' if self.realtime else 'true'}"]
+        recorder_topics = [t for t in (topics.TIP_DEFLECTION, topics.WIRE_TEMPERATURE, topics.WIRE_POWER,
+                                       topics.VOLTAGE_COMMAND, topics.MPC_DIAGNOSTICS) if closed or
+                           t in (topics.TIP_DEFLECTION, topics.WIRE_TEMPERATURE, topics.WIRE_POWER)]
+        if not self.realtime:
+            recorder_topics.append(topics.CLOCK)
+        self.start(f"{phase}-recorder", [executable("sma_bringup", "recorder"), str(self.out / phase),
+                                         "--scenario", self.scenario_file, "--run", phase,
+                                         *[a for t in recorder_topics for a in ("--topic", t)]])
+        if closed:
+            self.start(f"{phase}-mpc_node", [executable("sma_mpc_controller", "mpc_node"), *ros_args, *sim_time])
+        stats = ["-p", f"stats_file:={self.out / SIM_STATS}"] if self.realtime else []
+        sim = self.start(f"{phase}-plant_sim", [
+            executable("sma_plant_sim", "plant_sim_node"), *ros_args, "-p", f"lockstep:={not self.realtime}",
+            "-p", f"open_loop:={not closed}", "-p", f"expected_subscribers:={2 if closed else 1}", *stats])
+        if closed:
+            self._lifecycle("mpc_node", Transition.TRANSITION_CONFIGURE)
+            self._lifecycle("mpc_node", Transition.TRANSITION_ACTIVATE)
+        self._start_sim()
+        self._wait_for(sim, ticks, sample_time_s, phase)
+        self.stop_all()
+
+    def _call(self, client: Any, request: Any, what: str) -> Any:
+        deadline = time.monotonic() + STARTUP_TIMEOUT_S
+        while not client.wait_for_service(timeout_sec=0.2):
+            self.check_alive()
+            if time.monotonic() > deadline:
+                raise RunError(f"{what}: service {client.srv_name} did not appear in {STARTUP_TIMEOUT_S:.0f} s")
+        future = client.call_async(request)
+        while not future.done():
+            self.executor.spin_once(timeout_sec=0.1)
+            self.check_alive()
+            if time.monotonic() > deadline:
+                raise RunError(f"{what}: no answer from {client.srv_name} in {STARTUP_TIMEOUT_S:.0f} s")
+        return future.result()
+
+    def _lifecycle(self, node: str, transition: int) -> None:
+        client = self.node.create_client(ChangeState, f"/{node}/change_state")
+        label = {Transition.TRANSITION_CONFIGURE: "configure", Transition.TRANSITION_ACTIVATE: "activate"}
+        response = self._call(client, ChangeState.Request(transition=Transition(id=transition)),
+                              f"{node} {label[transition]}")
+        self.node.destroy_client(client)
+        if not response.success:
+            raise RunError(f"{node}: {label[transition]} failed (see {self.out / 'logs'})")
+
+    def _start_sim(self) -> None:
+        client = self.node.create_client(Trigger, "/plant_sim/start")
+        deadline = time.monotonic() + STARTUP_TIMEOUT_S
+        while True:
+            response = self._call(client, Trigger.Request(), "plant_sim start")
+            if response.success:
+                break
+            if time.monotonic() > deadline:
+                raise RunError(f"plant_sim did not start: {response.message}")
+            self.executor.spin_once(timeout_sec=0.1)  # subscribers still being matched
+        self.node.destroy_client(client)
+
+    def _wait_for(self, sim: Process, ticks: int, sample_time_s: float, phase: str) -> None:
+        start, shown = time.monotonic(), 0.0
+        while sim.popen.poll() is None:
+            self.executor.spin_once(timeout_sec=0.1)
+            self.check_alive(finished_ok=sim)
+            now = time.monotonic()
+            if now - shown >= 1.0:
+                shown = now
+                elapsed_s = now - start if self.realtime else self.sim_time_ns * 1e-9
+                self.progress(f"{phase}: {min(elapsed_s / (ticks * sample_time_s), 1.0):6.1%} "
+                              f"({now - start:5.1f} s)")
+        self.check_alive(finished_ok=sim)
+        self.progress(f"{phase}: done in {time.monotonic() - start:.1f} s")
+
+
+def _interrupt(_signum: int, _frame: object) -> None:
+    raise KeyboardInterrupt
+
+
+def run(options: RunOptions, progress: Callable[[str], None] | None = None) -> dict[str, Any]:
+    """The whole run; returns the report. RunError says what went wrong (bags kept)."""
+    loaded, out = prepare(options)
+    scenario = loaded.scenario
+    show = progress or (lambda text: print(text, file=sys.stderr, flush=True))
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    # Our own handling of SIGINT and SIGTERM: stop the nodes (0 V, bags finalised), then leave.
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+    previous = signal.signal(signal.SIGTERM, _interrupt)
+    orchestrator = Orchestrator(out, options.realtime, show)
+    try:
+        for phase in (CLOSED, OPEN):
+            orchestrator.run_phase(phase, scenario.ticks, scenario.sample_time_s)
+    except KeyboardInterrupt:
+        raise RunError(f"interrupted: the nodes were stopped, the bags so far are in {out}") from None
+    finally:
+        orchestrator.stop_all()
+        orchestrator.close()
+        rclpy.try_shutdown()
+        signal.signal(signal.SIGTERM, previous)
+    report = write_report(out)
+    show(f"wrote {out / CLOSED}, {out / OPEN}, {out / 'report.json'}, {out / 'report.png'}")
+    print(summary(report), flush=True)
+    return report

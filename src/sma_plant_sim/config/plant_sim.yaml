@@ -1,0 +1,7 @@
+# Parameters of plant_sim_node (ros2 run sma_plant_sim plant_sim_node --ros-args --params-file this-file).
+plant_sim:
+  ros__parameters:
+    scenario: paper-simulation
+    lockstep: true       # false: real time on a wall timer
+    open_loop: false
+    autostart: false     # true: start at once; else: ros2 service call /plant_sim/start std_srvs/srv/Trigger

@@ -1,0 +1,185 @@
+"""`plant_sim_node`: the simulated beam on the graph. Thin: `Simulation` does the physics.
+
+Publishes tip_deflection, wire_temperature and wire_power each controller period and applies
+voltage_command. Two modes:
+- lockstep (default): publishes /clock; after a sample it waits for the command answering that
+  sample (same stamp), then advances one period. Deterministic, and as fast as the graph runs.
+  The other nodes run on sim time (use_sim_time). In open loop there is no answer to wait
+  for: a wall timer paces the samples (open_loop_period_s).
+- real time: a wall timer at the plant's step applies the latest command; samples every period.
+The run starts on the ~/start service (std_srvs/Trigger) or at once with autostart, and the node
+exits when the scenario's duration is done. With open_loop the commands are ignored (u = 0, or
+the chirp of an identification scenario).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Temperature
+from std_srvs.srv import Trigger
+
+from sma_beam_model.catalog import load_scenario
+from sma_common import topics
+from sma_common.node_main import run_node
+from sma_common.stamps import from_nanoseconds, to_nanoseconds
+from sma_interfaces.msg import TipDeflection, VoltageCommand, WirePower
+
+from .simulation import Sample, Simulation
+
+
+class PlantSimNode(Node):
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__("plant_sim", **kwargs)
+
+        def declare(name: str, default: Any, description: str) -> Any:
+            return self.declare_parameter(name, default, ParameterDescriptor(
+                description=description, read_only=True)).value
+
+        scenario = declare("scenario", "paper-simulation", "Shipped scenario name or scenario YAML file")
+        model_file = declare("model_file", "", "Model YAML file or shipped model; empty: the scenario's")
+        self.lockstep = bool(declare("lockstep", True, "Lockstep with the controller on /clock (true) or "
+                                     "real time on a wall timer (false)"))
+        open_loop = bool(declare("open_loop", False, "Ignore commands: u = 0, or the scenario's chirp"))
+        autostart = bool(declare("autostart", False, "Start at once instead of waiting for ~/start"))
+        self._stats_file = str(declare("stats_file", "", "Where to write the run's statistics (JSON); "
+                                       "empty: nowhere"))
+        self._expected_subscribers = int(declare("expected_subscribers", 0, "~/start waits until every "
+                                                 "measurement topic has this many subscribers"))
+        self._open_loop_period_s = float(declare("open_loop_period_s", 0.0005, "Lockstep open loop: wall "
+                                                 "time between samples [s] (nothing to wait for, so paced)"))
+        loaded = load_scenario(scenario, model=model_file or None)
+        self.sim = Simulation(loaded.scenario, loaded.models, open_loop)
+        qos = topics.CONTROL_QOS
+        self._clock_publisher = self.create_publisher(Clock, topics.CLOCK, topics.CLOCK_QOS) if self.lockstep else None
+        self._deflection = self.create_publisher(TipDeflection, topics.TIP_DEFLECTION, qos)
+        self._temperature = self.create_publisher(Temperature, topics.WIRE_TEMPERATURE, qos)
+        self._power = self.create_publisher(WirePower, topics.WIRE_POWER, qos)
+        self.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND, self._on_command, qos)
+        self.create_service(Trigger, "~/start", self._on_start)
+        self._started = False
+        self._finished = False
+        self._voltage = 0.0
+        self._latencies_s: list[float] = []
+        self._late_commands = 0
+        if autostart:
+            self._start()
+
+    @property
+    def finished(self) -> bool:
+        return self._finished
+
+    def stop_safely(self) -> None:
+        self._write_stats()
+
+    # -- running -------------------------------------------------------------------------------------
+    def _on_start(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        matched = min(p.get_subscription_count() for p in (self._deflection, self._temperature, self._power))
+        if self._started:
+            response.success, response.message = False, "already running"
+        elif matched < self._expected_subscribers:
+            response.success = False
+            response.message = f"waiting for subscribers ({matched} of {self._expected_subscribers})"
+        else:
+            response.success, response.message = True, "started"
+            self._start()
+        return response
+
+    def _start(self) -> None:
+        self._started = True
+        mode = "lockstep" if self.lockstep else "real time"
+        loop = "open loop" if self.sim.open_loop else "closed loop"
+        self.get_logger().info(f"{self.sim.scenario.name}: {self.sim.ticks} ticks, {mode}, {loop}")
+        if not self.lockstep:
+            self.create_timer(self.sim.plant_step_s, self._on_plant_step)
+            self._publish(self.sim.sample())
+        elif self.sim.open_loop:
+            self.create_timer(self._open_loop_period_s, self._on_open_loop_tick)
+        else:
+            self._publish(self.sim.sample())
+
+    def _on_command(self, msg: VoltageCommand) -> None:
+        if not self._started or self._finished or self.sim.open_loop:
+            return
+        voltage = msg.voltage if math.isfinite(msg.voltage) else 0.0
+        if not math.isfinite(msg.voltage):
+            self.get_logger().error(f"non-finite command {msg.voltage}: applying 0 V")
+        if not self.lockstep:
+            self._voltage = voltage
+            latency = (self.get_clock().now().nanoseconds - to_nanoseconds(msg.header.stamp)) * 1e-9
+            self._latencies_s.append(latency)
+            self._late_commands += latency > self.sim.scenario.sample_time_s
+            return
+        if to_nanoseconds(msg.header.stamp) != self.sim.stamp_ns:
+            return  # not the answer to the current sample (e.g. the MPC's 0 V on deactivate)
+        self.sim.apply(voltage)
+        self._next_or_finish()
+
+    def _on_open_loop_tick(self) -> None:
+        if self._finished:
+            return
+        self._publish(self.sim.sample())
+        self.sim.apply(self.sim.open_loop_voltage())
+        if self.sim.done:
+            self._finish()
+
+    def _on_plant_step(self) -> None:
+        if self._finished:
+            return
+        voltage = self.sim.open_loop_voltage() if self.sim.open_loop else self._voltage
+        if self.sim.advance_step(voltage):
+            self._next_or_finish()
+
+    def _next_or_finish(self) -> None:
+        if self.sim.done:
+            self._finish()
+        else:
+            self._publish(self.sim.sample())
+
+    def _finish(self) -> None:
+        self._finished = True
+        self.get_logger().info(f"run complete: {self.sim.ticks} ticks")
+
+    # -- messages ------------------------------------------------------------------------------------
+    def _publish(self, sample: Sample) -> None:
+        if self.lockstep:
+            stamp = from_nanoseconds(sample.stamp_ns)
+            assert self._clock_publisher is not None
+            self._clock_publisher.publish(Clock(clock=stamp))
+        else:
+            stamp = self.get_clock().now().to_msg()
+        out = sample.output
+        temperature = Temperature(temperature=out.temperature_c, variance=0.0)
+        power = WirePower(power=out.power_w, voltage=out.voltage_v, current=out.current_a)
+        deflection = TipDeflection(deflection=out.deflection_m)
+        for msg in (temperature, power, deflection):
+            msg.header.stamp = stamp
+        temperature.header.frame_id = power.header.frame_id = "sma_wire"
+        deflection.header.frame_id = "laser_sensor"
+        self._temperature.publish(temperature)
+        self._power.publish(power)
+        self._deflection.publish(deflection)  # last: the MPC ticks on it
+
+    def _write_stats(self) -> None:
+        if not self._stats_file:
+            return
+        latencies_us = np.array(self._latencies_s) * 1e6
+        stats: dict[str, Any] = {"ticks_done": self.sim.tick, "ticks": self.sim.ticks,
+                                 "mode": "lockstep" if self.lockstep else "realtime"}
+        if latencies_us.size:
+            stats["command_latency_us"] = {"median": float(np.median(latencies_us)),
+                                           "p99": float(np.percentile(latencies_us, 99)),
+                                           "max": float(latencies_us.max()), "count": int(latencies_us.size)}
+            stats["late_commands"] = self._late_commands
+        Path(self._stats_file).write_text(json.dumps(stats, indent=2))
+
+
+def main(args: list[str] | None = None) -> None:
+    run_node(PlantSimNode, args)

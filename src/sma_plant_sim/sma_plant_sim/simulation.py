@@ -1,0 +1,81 @@
+"""The simulator's core, no ROS: samples at the controller's period, voltages held between them.
+
+Time is kept in integer nanoseconds so that a sample's stamp, the command that answers it and
+the clock all agree exactly.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from sma_beam_model.model_file import BeamModels
+from sma_beam_model.plant import PlantOutput, make_plant
+from sma_beam_model.scenario import Mode, Scenario
+
+NANOSECONDS = 1_000_000_000
+
+
+@dataclass(frozen=True)
+class Sample:
+    tick: int
+    stamp_ns: int  # simulated time of the sample
+    output: PlantOutput
+
+
+class Simulation:
+    """A scenario's plant, sampled `ticks` times; `apply` holds a voltage until the next sample."""
+
+    def __init__(self, scenario: Scenario, models: BeamModels, open_loop: bool = False) -> None:
+        self.scenario = scenario
+        self.ticks = scenario.ticks
+        self.period_ns = round(scenario.sample_time_s * NANOSECONDS)
+        self.open_loop = open_loop or scenario.mode is Mode.CHIRP
+        self._plant = make_plant(scenario, models)
+        self._steps_per_period = round(scenario.sample_time_s / self._plant.step_s)
+        self._steps_in_period = 0
+        self.tick = 0
+
+    @property
+    def done(self) -> bool:
+        return self.tick >= self.ticks
+
+    @property
+    def stamp_ns(self) -> int:
+        return self.tick * self.period_ns
+
+    def sample(self) -> Sample:
+        return Sample(self.tick, self.stamp_ns, self._plant.measure())
+
+    def open_loop_voltage(self) -> float:
+        """u with no controller: the chirp of an identification run, else 0 V (the paper's reference)."""
+        chirp = self.scenario.chirp
+        if self.scenario.mode is not Mode.CHIRP or chirp is None:
+            return 0.0
+        t, duration = self.tick * self.scenario.sample_time_s, self.scenario.duration_s
+        phase = 2 * math.pi * (chirp.start_hz * t + (chirp.end_hz - chirp.start_hz) * t * t / (2 * duration))
+        return chirp.amplitude_v * math.sin(phase)
+
+    def apply(self, voltage_v: float) -> None:
+        """Hold `voltage_v` over the period after the current sample, then move to the next one."""
+        if self.done:
+            raise RuntimeError("the simulation has finished")
+        self._plant.advance(voltage_v, self.scenario.sample_time_s)
+        self.tick += 1
+
+    @property
+    def plant_step_s(self) -> float:
+        return self._plant.step_s
+
+    def advance_step(self, voltage_v: float) -> bool:
+        """Real time: one plant step (the wall timer's period) under `voltage_v`; True when that
+        completes a period, so the next sample is due."""
+        if self.done:
+            raise RuntimeError("the simulation has finished")
+        self._plant.advance(voltage_v, self._plant.step_s)
+        self._steps_in_period += 1
+        if self._steps_in_period < self._steps_per_period:
+            return False
+        self._steps_in_period = 0
+        self.tick += 1
+        return True

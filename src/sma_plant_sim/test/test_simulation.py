@@ -1,0 +1,48 @@
+"""The simulator core: lockstep and real-time stepping agree; the chirp is the paper's."""
+
+import math
+
+import numpy as np
+import pytest
+
+from sma_beam_model.catalog import load_scenario
+from sma_plant_sim.simulation import Simulation
+
+
+def test_lockstep_samples_at_the_sample_time_in_exact_nanoseconds():
+    loaded = load_scenario("paper-simulation")
+    sim = Simulation(loaded.scenario, loaded.models)
+    stamps = []
+    while not sim.done:
+        stamps.append(sim.sample().stamp_ns)
+        sim.apply(1.0)
+    assert len(stamps) == 3000 and stamps[:3] == [0, 10_000_000, 20_000_000]
+    with pytest.raises(RuntimeError):
+        sim.apply(0.0)
+
+
+def test_real_time_steps_reach_the_same_samples_as_lockstep():
+    loaded = load_scenario("paper-simulation", {"duration_s": 0.1})
+    lockstep, realtime = (Simulation(loaded.scenario, loaded.models) for _ in range(2))
+    voltages = np.linspace(-8, 8, 10)
+    expected, got = [], []
+    for voltage in voltages:
+        expected.append(lockstep.sample().output)
+        lockstep.apply(voltage)
+        got.append(realtime.sample().output)
+        while not realtime.advance_step(voltage):
+            pass
+    assert [o.deflection_m for o in got] == pytest.approx([o.deflection_m for o in expected], rel=1e-12)
+
+
+def test_identification_run_applies_the_linear_chirp():
+    loaded = load_scenario("chirp-identification", {"duration_s": 1.0})
+    sim = Simulation(loaded.scenario, loaded.models)
+    assert sim.open_loop
+    sim.tick = 250  # t = 0.25 s: phase 2 pi (1 * 0.25 + 14 * 0.25^2 / 2)
+    assert sim.open_loop_voltage() == pytest.approx(8.0 * math.sin(2 * math.pi * (0.25 + 14 * 0.0625 / 2)))
+
+
+def test_the_open_loop_reference_applies_zero_volts():
+    loaded = load_scenario("paper-simulation")
+    assert Simulation(loaded.scenario, loaded.models, open_loop=True).open_loop_voltage() == 0.0
