@@ -57,8 +57,10 @@ class Counts:
         return {topic: {"received": c.received, "dropped": c.dropped} for topic, c in sorted(self.topics.items())}
 
 
-def record(output: Path, topic_names: list[str], scenario: str, run: str, stop: threading.Event) -> Counts:
-    """Record until `stop` is set; returns what was received."""
+def record(output: Path, topic_names: list[str], scenario: str, run: str, stop: threading.Event,
+           ready_file: Path | None = None) -> Counts:
+    """Record until `stop` is set; returns what was received. `ready_file` is created once every
+    topic has a matched publisher, so that a run can start without losing its first messages."""
     node = rclpy.create_node("recorder")
     subscriptions = [node.create_subscription(_msg_class(TOPIC_TYPES[name]), name, lambda _: None,
                                               topics.RECORDER_QOS, raw=True)
@@ -70,8 +72,13 @@ def record(output: Path, topic_names: list[str], scenario: str, run: str, stop: 
                    for sub, name in zip(subscriptions, topic_names, strict=True)]
     counts = Counts({sub.topic_name: TopicCount() for sub in subscriptions})
     wait_set = _rclpy.WaitSet(len(subscriptions), 0, 0, 0, 0, 0, node.context.handle)
+    waiting_for_publishers = ready_file is not None
     try:
         while not stop.is_set():
+            if waiting_for_publishers and all(sub.get_publisher_count() > 0 for sub in subscriptions):
+                assert ready_file is not None
+                ready_file.touch()
+                waiting_for_publishers = False
             wait_set.clear_entities()
             for sub in subscriptions:
                 wait_set.add_subscription(sub.handle)
@@ -116,6 +123,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--run", required=True, choices=["closed_loop", "open_loop"])
     parser.add_argument("--topic", dest="topics", action="append", choices=sorted(TOPIC_TYPES),
                         help="topic to record (repeatable; default: all)")
+    parser.add_argument("--ready-file", type=Path, help="created once every topic has a publisher")
     options = parser.parse_args(args)
     rclpy.init(args=sys.argv if argv is None else ["recorder", *argv],
                signal_handler_options=SignalHandlerOptions.NO)
@@ -123,7 +131,8 @@ def main(argv: list[str] | None = None) -> int:
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, lambda *_: stop.set())
     try:
-        counts = record(options.output, options.topics or sorted(TOPIC_TYPES), options.scenario, options.run, stop)
+        counts = record(options.output, options.topics or sorted(TOPIC_TYPES), options.scenario, options.run, stop,
+                        options.ready_file)
     finally:
         rclpy.try_shutdown()
     received = sum(c.received for c in counts.topics.values())

@@ -28,7 +28,6 @@ from lifecycle_msgs.srv import ChangeState
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
-from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 
 from sma_beam_model.catalog import LoadedScenario, load_scenario, model_path
@@ -96,12 +95,7 @@ class Orchestrator:
         self.node = Node("sma_run")
         self.executor = EventsExecutor()
         self.executor.add_node(self.node)
-        self.sim_time_ns = 0
-        self.node.create_subscription(Clock, topics.CLOCK, self._on_clock, topics.CLOCK_QOS)
         self.processes: list[Process] = []
-
-    def _on_clock(self, msg: Clock) -> None:
-        self.sim_time_ns = msg.clock.sec * 1_000_000_000 + msg.clock.nanosec
 
     def close(self) -> None:
         self.executor.shutdown()
@@ -140,9 +134,8 @@ class Orchestrator:
         self.processes.clear()
 
     # -- one phase -----------------------------------------------------------------------------------
-    def run_phase(self, phase: str, ticks: int, sample_time_s: float) -> None:
+    def run_phase(self, phase: str, ticks: int) -> None:
         closed = phase == CLOSED
-        self.sim_time_ns = 0
         ros_args = ["--ros-args", "-p", f"scenario:={self.scenario_file}"]
         sim_time = ["-p", f"use_sim_time:={'false' if self.realtime else 'true'}"]
         recorder_topics = [t for t in (topics.TIP_DEFLECTION, topics.WIRE_TEMPERATURE, topics.WIRE_POWER,
@@ -150,9 +143,10 @@ class Orchestrator:
                            t in (topics.TIP_DEFLECTION, topics.WIRE_TEMPERATURE, topics.WIRE_POWER)]
         if not self.realtime:
             recorder_topics.append(topics.CLOCK)
-        self.start(f"{phase}-recorder", [executable("sma_bringup", "recorder"), str(self.out / phase),
-                                         "--scenario", self.scenario_file, "--run", phase,
-                                         *[a for t in recorder_topics for a in ("--topic", t)]])
+        ready = self.out / "logs" / f"{phase}-recorder.ready"
+        recorder = self.start(f"{phase}-recorder", [
+            executable("sma_bringup", "recorder"), str(self.out / phase), "--scenario", self.scenario_file,
+            "--run", phase, "--ready-file", str(ready), *[a for t in recorder_topics for a in ("--topic", t)]])
         if closed:
             self.start(f"{phase}-mpc_node", [executable("sma_mpc_controller", "mpc_node"), *ros_args, *sim_time])
         stats = ["-p", f"stats_file:={self.out / SIM_STATS}"] if self.realtime else []
@@ -162,9 +156,18 @@ class Orchestrator:
         if closed:
             self._lifecycle("mpc_node", Transition.TRANSITION_CONFIGURE)
             self._lifecycle("mpc_node", Transition.TRANSITION_ACTIVATE)
+        self._wait_until(ready.exists, f"{recorder.name}: not every topic has a publisher")
         self._start_sim()
-        self._wait_for(sim, ticks, sample_time_s, phase)
+        self._wait_for(sim, ticks, phase)
         self.stop_all()
+
+    def _wait_until(self, condition: Callable[[], bool], failure: str) -> None:
+        deadline = time.monotonic() + STARTUP_TIMEOUT_S
+        while not condition():
+            self.executor.spin_once(timeout_sec=0.05)
+            self.check_alive()
+            if time.monotonic() > deadline:
+                raise RunError(f"{failure} after {STARTUP_TIMEOUT_S:.0f} s")
 
     def _call(self, client: Any, request: Any, what: str) -> Any:
         deadline = time.monotonic() + STARTUP_TIMEOUT_S
@@ -201,19 +204,25 @@ class Orchestrator:
             self.executor.spin_once(timeout_sec=0.1)  # subscribers still being matched
         self.node.destroy_client(client)
 
-    def _wait_for(self, sim: Process, ticks: int, sample_time_s: float, phase: str) -> None:
-        start, shown = time.monotonic(), 0.0
+    def _wait_for(self, sim: Process, ticks: int, phase: str) -> None:
+        """Until the simulator has finished (it exits), with a progress line a second."""
+        client = self.node.create_client(Trigger, "/plant_sim/progress")
+        start, pending = time.monotonic(), None
         while sim.popen.poll() is None:
+            if pending is None:
+                pending = client.call_async(Trigger.Request())
             self.executor.spin_once(timeout_sec=0.1)
             self.check_alive(finished_ok=sim)
-            now = time.monotonic()
-            if now - shown >= 1.0:
-                shown = now
-                elapsed_s = now - start if self.realtime else self.sim_time_ns * 1e-9
-                self.progress(f"{phase}: {min(elapsed_s / (ticks * sample_time_s), 1.0):6.1%} "
-                              f"({now - start:5.1f} s)")
+            if pending.done():
+                response = pending.result()
+                done = int(response.message.split("/")[0]) if response is not None else 0
+                self.progress(f"{phase}: {done / ticks:6.1%} of {ticks} ticks ({time.monotonic() - start:5.1f} s)")
+                time.sleep(1.0)  # a progress line a second, not a busy poll
+                pending = None
         self.check_alive(finished_ok=sim)
-        self.progress(f"{phase}: done in {time.monotonic() - start:.1f} s")
+        self.node.destroy_client(client)
+        elapsed = time.monotonic() - start
+        self.progress(f"{phase}: {ticks} ticks in {elapsed:.1f} s ({ticks / elapsed:.0f} ticks/s)")
 
 
 def _interrupt(_signum: int, _frame: object) -> None:
@@ -232,7 +241,7 @@ def run(options: RunOptions, progress: Callable[[str], None] | None = None) -> d
     orchestrator = Orchestrator(out, options.realtime, show)
     try:
         for phase in (CLOSED, OPEN):
-            orchestrator.run_phase(phase, scenario.ticks, scenario.sample_time_s)
+            orchestrator.run_phase(phase, scenario.ticks)
     except KeyboardInterrupt:
         raise RunError(f"interrupted: the nodes were stopped, the bags so far are in {out}") from None
     finally:

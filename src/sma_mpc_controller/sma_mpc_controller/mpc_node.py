@@ -10,6 +10,7 @@ falls silent, so the safety layer can give 0 V for stale data.
 from __future__ import annotations
 
 import math
+from array import array
 from typing import Any
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType, SetParametersResult
@@ -231,9 +232,10 @@ def _diagnostics(result: TickResult, solver: str, stamp: Any) -> MpcDiagnostics:
         deadline_misses=result.deadline_misses)
     msg.header.stamp = stamp
     if result.prediction is not None:
-        msg.predicted_deflection = result.prediction.deflection_m.tolist()
-        msg.predicted_temperature = result.prediction.temperature_c.tolist()
-        msg.predicted_power = result.prediction.power_w.tolist()
+        # array('d') is the generated setters' fast path: no per-element type check.
+        msg.predicted_deflection = array("d", result.prediction.deflection_m.tobytes())
+        msg.predicted_temperature = array("d", result.prediction.temperature_c.tobytes())
+        msg.predicted_power = array("d", result.prediction.power_w.tobytes())
     return msg
 
 

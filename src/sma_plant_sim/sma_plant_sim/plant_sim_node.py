@@ -64,6 +64,7 @@ class PlantSimNode(Node):
         self._power = self.create_publisher(WirePower, topics.WIRE_POWER, qos)
         self.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND, self._on_command, qos)
         self.create_service(Trigger, "~/start", self._on_start)
+        self.create_service(Trigger, "~/progress", self._on_progress)
         self._started = False
         self._finished = False
         self._voltage = 0.0
@@ -90,6 +91,11 @@ class PlantSimNode(Node):
         else:
             response.success, response.message = True, "started"
             self._start()
+        return response
+
+    def _on_progress(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        """Ticks done, as "DONE/TOTAL" (for `sma run`'s progress line)."""
+        response.success, response.message = self._started, f"{self.sim.tick}/{self.sim.ticks}"
         return response
 
     def _start(self) -> None:
