@@ -1,3 +1,5 @@
+from glob import glob
+
 from setuptools import find_packages, setup
 
 PACKAGE = "sma_bringup"
@@ -12,6 +14,7 @@ setup(
         (f"share/{PACKAGE}", ["package.xml"]),
         # `sma` on PATH (colcon adds <prefix>/bin); `ros2 run sma_bringup sma` finds the console script.
         ("bin", ["bin/sma"]),
+        (f"share/{PACKAGE}/launch", glob("launch/*.launch.py")),
     ],
     install_requires=["setuptools"],
     zip_safe=True,

@@ -61,8 +61,8 @@ class ControllerSettings:
                 "voltage limits must be finite")
         require(self.voltage_min_v < self.voltage_max_v, "voltage_min_v",
                 f"must be below voltage_max_v ({self.voltage_min_v} >= {self.voltage_max_v})")
-        require(self.voltage_min_v <= 0 <= self.voltage_max_v, "voltage_min_v",
-                "the limits must admit 0 V, the wire's safe state")
+        require(self.voltage_min_v <= 0, "voltage_min_v", "must be <= 0 V: 0 V, the wire's safe state, must be allowed")
+        require(self.voltage_max_v >= 0, "voltage_max_v", "must be >= 0 V: 0 V, the wire's safe state, must be allowed")
         for low, high in (("temperature_min_c", "temperature_max_c"), ("power_min_w", "power_max_w")):
             lo, hi = getattr(self, low), getattr(self, high)
             if lo is not None and hi is not None:

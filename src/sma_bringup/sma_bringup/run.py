@@ -149,7 +149,7 @@ class Orchestrator:
             "--run", phase, "--ready-file", str(ready), *[a for t in recorder_topics for a in ("--topic", t)]])
         if closed:
             self.start(f"{phase}-mpc_node", [executable("sma_mpc_controller", "mpc_node"), *ros_args, *sim_time])
-        stats = ["-p", f"stats_file:={self.out / SIM_STATS}"] if self.realtime else []
+        stats = ["-p", f"stats_file:={self.out / SIM_STATS}"] if self.realtime and closed else []
         sim = self.start(f"{phase}-plant_sim", [
             executable("sma_plant_sim", "plant_sim_node"), *ros_args, "-p", f"lockstep:={not self.realtime}",
             "-p", f"open_loop:={not closed}", "-p", f"expected_subscribers:={2 if closed else 1}", *stats])

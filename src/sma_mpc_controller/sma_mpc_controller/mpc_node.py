@@ -4,7 +4,8 @@ configure builds the QP; only an active node publishes commands; deactivate and 
 0 V. One tick per new tip_deflection sample, as soon as the wire temperature and power of the
 same sample are in too (when thermal limits need them), so that a lockstep run is
 deterministic; a repeated deflection stamp gives no tick. A timer at Ts ticks when the data
-falls silent, so the safety layer can give 0 V for stale data.
+falls silent after the first sample since activation, so the safety layer can give 0 V for
+stale data.
 """
 
 from __future__ import annotations
@@ -61,6 +62,7 @@ class MpcNode(LifecycleNode):
         self._readings: dict[str, Reading | None] = {"deflection": None, "temperature": None, "power": None}
         self._deflection_stamp: Any = None
         self._ticked_stamp_s = -math.inf  # the deflection stamp of the last tick
+        self._measuring = False  # a deflection arrived since activation
         self._last_tick_s = 0.0
 
     def _declare_text(self, name: str, default: str, description: str) -> str:
@@ -122,7 +124,7 @@ class MpcNode(LifecycleNode):
         return super().on_activate(state)
 
     def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
-        self._active = False
+        self._active = self._measuring = False
         self._publish_zero()
         return super().on_deactivate(state)
 
@@ -141,7 +143,7 @@ class MpcNode(LifecycleNode):
     def stop_safely(self) -> None:
         """0 V on the wire before the node goes (also from the SIGINT/SIGTERM path)."""
         if self._active:
-            self._active = False
+            self._active = self._measuring = False
             self._publish_zero()
 
     def _destroy_entities(self) -> None:
@@ -158,6 +160,7 @@ class MpcNode(LifecycleNode):
     def _on_deflection(self, msg: TipDeflection) -> None:
         self._readings["deflection"] = Reading(msg.deflection, to_seconds(msg.header.stamp))
         self._deflection_stamp = msg.header.stamp
+        self._measuring = self._active
         self._tick_if_sample_complete()
 
     def _on_temperature(self, msg: Temperature) -> None:
@@ -181,7 +184,7 @@ class MpcNode(LifecycleNode):
 
     def _on_silence(self) -> None:
         now = self._now_s()
-        if self._active and now - self._last_tick_s > SILENCE_FACTOR * self.config.scenario.sample_time_s:
+        if self._measuring and now - self._last_tick_s > SILENCE_FACTOR * self.config.scenario.sample_time_s:
             self._tick()
 
     def _tick(self) -> None:

@@ -1,0 +1,62 @@
+"""Launch files and parameter YAMLs stay correct: the YAMLs name only declared parameters with
+values the nodes accept (always checked), and the launch files load (where `launch` is installed)."""
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+import rclpy
+import yaml
+from rclpy.parameter import Parameter
+
+WORKSPACE = Path(__file__).resolve().parent.parent
+PARAMETER_FILES = {
+    "mpc_node": WORKSPACE / "src/sma_mpc_controller/config/mpc_node.yaml",
+    "plant_sim": WORKSPACE / "src/sma_plant_sim/config/plant_sim.yaml",
+}
+LAUNCH_FILES = sorted((WORKSPACE / "src/sma_bringup/launch").glob("*.launch.py"))
+
+
+@pytest.fixture
+def context(ros_env, monkeypatch):
+    monkeypatch.setenv("ROS_DOMAIN_ID", ros_env["ROS_DOMAIN_ID"])
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    yield context
+    rclpy.shutdown(context=context)
+
+
+def node_class(name):
+    if name == "mpc_node":
+        from sma_mpc_controller.mpc_node import MpcNode
+        return MpcNode
+    from sma_plant_sim.plant_sim_node import PlantSimNode
+    return PlantSimNode
+
+
+@pytest.mark.parametrize("name", sorted(PARAMETER_FILES))
+def test_parameter_file_names_only_declared_parameters_with_accepted_values(name, context):
+    values = yaml.safe_load(PARAMETER_FILES[name].read_text())[name]["ros__parameters"]
+    overrides = [Parameter(key, value=value) for key, value in values.items()]
+    node = node_class(name)(context=context, parameter_overrides=overrides)
+    try:
+        for key, value in values.items():
+            assert node.has_parameter(key), f"{PARAMETER_FILES[name].name}: {key} is not a parameter of {name}"
+            assert node.get_parameter(key).value == value
+    finally:
+        node.destroy_node()
+
+
+def test_launch_files_load_where_launch_is_installed():
+    if importlib.util.find_spec("launch") is None or importlib.util.find_spec("launch_ros") is None:
+        pytest.skip("launch and launch_ros are not installed here (no PyPI wheels): the launch files are "
+                    "checked on a full ROS 2 Jazzy install")
+    from launch import LaunchDescription
+    from launch.launch_description_sources import PythonLaunchDescriptionSource
+
+    assert LAUNCH_FILES
+    for path in LAUNCH_FILES:
+        description = PythonLaunchDescriptionSource(str(path)).get_launch_description(None)
+        assert isinstance(description, LaunchDescription)
+        arguments = {a.name for a in description.get_launch_arguments()}
+        assert "scenario" in arguments and "namespace" in arguments

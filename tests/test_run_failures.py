@@ -1,0 +1,64 @@
+"""A run stopped by SIGINT or by a dying node keeps finalised bags; bad options stop it before it starts."""
+
+import json
+import signal
+import subprocess
+import time
+
+import yaml
+from conftest import sma
+from rosbags.rosbag2 import Reader
+
+START_TIMEOUT_S = 120.0
+
+
+def start_run(out, env):
+    """`sma run paper-experiment` in the background, returned once its closed loop is under way."""
+    process = subprocess.Popen(["sma", "run", "paper-experiment", "--out", str(out)], env=env,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + START_TIMEOUT_S
+    for line in process.stderr:  # progress lines; waits on the run's own output
+        if line.startswith("closed_loop:") and "ticks" in line and not line.startswith("closed_loop:   0.0%"):
+            return process
+        assert time.monotonic() < deadline, "the run did not get under way"
+    raise AssertionError(f"the run ended before it got under way: {process.wait()}")
+
+
+def assert_finalised_bag(bag):
+    metadata = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    counts = json.loads(metadata["custom_data"]["sma.recorder"])
+    with Reader(bag) as reader:
+        read = sum(1 for _ in reader.messages())
+    assert read > 0 and read == sum(c["received"] for c in counts.values())
+    return counts
+
+
+def test_sigint_to_the_run_leaves_finalised_readable_bags(ros_env, tmp_path):
+    out = tmp_path / "interrupted"
+    process = start_run(out, ros_env)
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 1 and "interrupted" in stderr
+    counts = assert_finalised_bag(out / "closed_loop")
+    assert counts["/tip_deflection"]["received"] < 30_000
+
+
+def test_a_node_that_dies_stops_the_run_naming_it_and_keeps_the_recording(ros_env, tmp_path):
+    out = tmp_path / "mpc-dies"
+    process = start_run(out, ros_env)
+    killed = subprocess.run(["pkill", "-KILL", "-f", f"mpc_node.*scenario:={out}"], check=False)
+    assert killed.returncode == 0, "no mpc_node process found"
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 1
+    assert "closed_loop-mpc_node exited with code -9" in stderr
+    assert_finalised_bag(out / "closed_loop")
+
+
+def test_bad_values_are_refused_before_anything_starts(ros_env, tmp_path):
+    out = tmp_path / "never"
+    result = sma("run", "paper-simulation", "--out", str(out), "--set", "controller.voltage_max_v=-1", env=ros_env)
+    assert result.returncode == 2
+    assert "controller.voltage_max_v: must be >= 0 V" in result.stderr
+    assert not out.exists()
+    result = sma("run", "no-such-scenario", env=ros_env)
+    assert result.returncode == 2 and "no-such-scenario" in result.stderr

@@ -1,0 +1,112 @@
+"""`sma run paper-simulation` end to end: bags, counts, no drops, the report against the bags."""
+
+import json
+
+import numpy as np
+import pytest
+import yaml
+from rosbags.rosbag2 import Reader
+
+from sma_bringup.bag_format import typestore
+from sma_bringup.report import CLOSED, OPEN
+
+TICKS = 3000
+
+
+def read_bag(path):
+    """Every message of a bag, deserialised with rosbags: topic -> list of (bag time, message)."""
+    store, messages = typestore(), {}
+    with Reader(path) as reader:
+        for connection, timestamp, raw in reader.messages():
+            messages.setdefault(connection.topic, []).append(
+                (timestamp, store.deserialize_cdr(raw, connection.msgtype)))
+    return messages
+
+
+@pytest.fixture(scope="module")
+def bags(paper_simulation_run):
+    return {phase: read_bag(paper_simulation_run / phase) for phase in (CLOSED, OPEN)}
+
+
+@pytest.fixture(scope="module")
+def report(paper_simulation_run):
+    return json.loads((paper_simulation_run / "report.json").read_text())
+
+
+def test_run_writes_both_bags_the_report_and_a_summary(paper_simulation_run):
+    for phase in (CLOSED, OPEN):
+        metadata = yaml.safe_load((paper_simulation_run / phase / "metadata.yaml").read_text())
+        assert metadata["rosbag2_bagfile_information"]["storage_identifier"] == "mcap"
+        assert list((paper_simulation_run / phase).glob("*.mcap"))
+    assert (paper_simulation_run / "report.png").stat().st_size > 10_000
+    summary = (paper_simulation_run / "stdout.txt").read_text()
+    assert "settling time" in summary and "messages dropped: 0" in summary
+
+
+def test_message_counts_match_the_ticks(bags):
+    closed = {topic: len(messages) for topic, messages in bags[CLOSED].items()}
+    assert closed == {topic: TICKS for topic in ("/tip_deflection", "/wire_temperature", "/wire_power",
+                                                 "/voltage_command", "/mpc_diagnostics", "/clock")}
+    opened = {topic: len(messages) for topic, messages in bags[OPEN].items()}
+    assert opened == {topic: TICKS for topic in ("/tip_deflection", "/wire_temperature", "/wire_power", "/clock")}
+
+
+def test_no_message_was_dropped(paper_simulation_run, report):
+    assert report["dropped_messages"] == 0
+    for phase in (CLOSED, OPEN):
+        metadata = yaml.safe_load((paper_simulation_run / phase / "metadata.yaml").read_text())
+        counts = json.loads(metadata["rosbag2_bagfile_information"]["custom_data"]["sma.recorder"])
+        assert all(c["dropped"] == 0 and c["received"] == TICKS for c in counts.values())
+
+
+def test_every_command_answers_its_measurement(bags):
+    measured = [msg.header.stamp for _, msg in bags[CLOSED]["/tip_deflection"]]
+    answered = [msg.header.stamp for _, msg in bags[CLOSED]["/voltage_command"]]
+    assert answered == measured
+
+
+def recompute(bags, phase, ts):
+    y = np.array([msg.deflection for _, msg in bags[phase]["/tip_deflection"]])
+    t = np.arange(y.size) * ts
+    beyond = np.nonzero(np.abs(y) > 0.05 * abs(y[0]))[0]
+    return t[beyond[-1]], np.abs(y).sum() * ts
+
+
+def test_report_figures_agree_with_a_recomputation_from_the_bags(bags, report):
+    ts = report["Ts"]
+    for phase in (CLOSED, OPEN):
+        settling, iae = recompute(bags, phase, ts)
+        assert report[phase]["settling_time_5pct_s"] == pytest.approx(settling)
+        assert report[phase]["iae"] == pytest.approx(iae)
+    assert report["iae_ratio"] == pytest.approx(report[CLOSED]["iae"] / report[OPEN]["iae"])
+    voltages = [msg.voltage for _, msg in bags[CLOSED]["/voltage_command"]]
+    assert report["max_abs_voltage_v"] == pytest.approx(max(abs(v) for v in voltages))
+    temperatures = [msg.temperature for _, msg in bags[CLOSED]["/wire_temperature"]]
+    assert report["temperature_c"] == pytest.approx({"min": min(temperatures), "max": max(temperatures)})
+    below = sum(max(50.0 - t, 0.0) for t in temperatures) * ts
+    assert report["constraint_violation"]["temperature_lower_k_s"] == pytest.approx(below)
+    diagnostics = [msg for _, msg in bags[CLOSED]["/mpc_diagnostics"]]
+    assert report["solver"]["name"] == "daqp"
+    assert report["solver"]["status_counts"] == {"SOLVED": sum(d.status_name == "SOLVED" for d in diagnostics)}
+    assert report["fallback_ticks"] == sum(d.fallback_active for d in diagnostics)
+    assert report["ticks"] == TICKS and report["messages"][CLOSED]["/voltage_command"] == TICKS
+
+
+def test_closed_loop_settles_faster_than_open_loop(report):
+    assert report[CLOSED]["settling_time_5pct_s"] < report[OPEN]["settling_time_5pct_s"]
+    assert report["iae_ratio"] < 1.0
+    assert report["max_abs_voltage_v"] == pytest.approx(8.0)
+
+
+def test_sma_report_recomputes_the_same_report_from_the_bags(paper_simulation_run, report, ros_env, tmp_path):
+    import shutil
+
+    from conftest import sma
+
+    copy = tmp_path / "copy"
+    for phase in (CLOSED, OPEN):
+        shutil.copytree(paper_simulation_run / phase, copy / phase)
+    result = sma("report", str(copy), "--json", env=ros_env)
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout) == report
+    assert (copy / "report.png").is_file()
