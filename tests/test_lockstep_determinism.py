@@ -26,3 +26,20 @@ def test_replay_controller_reproduces_the_recorded_commands_exactly(paper_simula
     result = sma("replay-controller", str(paper_simulation_run / "closed_loop"), env=ros_env)
     assert result.returncode == 0, result.stdout + result.stderr
     assert "3000 ticks, 3000 with a recorded command; identical: 3000" in result.stdout
+
+
+def test_the_reference_bags_are_reproduced_by_the_controller_and_give_their_report(ros_env, tmp_path):
+    import json
+    import shutil
+    from pathlib import Path
+
+    bags = Path(__file__).resolve().parent.parent / "bags"
+    for name in ("paper-simulation", "paper-experiment"):
+        result = sma("replay-controller", str(bags / name / "closed_loop"), env=ros_env)
+        assert result.returncode == 0, f"{name}: {result.stdout}{result.stderr}"
+        copy = tmp_path / name
+        for phase in ("closed_loop", "open_loop"):
+            shutil.copytree(bags / name / phase, copy / phase)
+        result = sma("report", str(copy), "--json", env=ros_env)
+        assert result.returncode == 0, result.stderr
+        assert json.loads(result.stdout) == json.loads((bags / name / "report.json").read_text())

@@ -45,8 +45,10 @@ def test_run_writes_both_bags_the_report_and_a_summary(paper_simulation_run):
 
 def test_message_counts_match_the_ticks(bags):
     closed = {topic: len(messages) for topic, messages in bags[CLOSED].items()}
-    assert closed == {topic: TICKS for topic in ("/tip_deflection", "/wire_temperature", "/wire_power",
-                                                 "/voltage_command", "/mpc_diagnostics", "/clock")}
+    # One command per tick, and the MPC's 0 V when it was stopped.
+    assert closed == {"/tip_deflection": TICKS, "/wire_temperature": TICKS, "/wire_power": TICKS,
+                      "/mpc_diagnostics": TICKS, "/clock": TICKS, "/voltage_command": TICKS + 1}
+    assert bags[CLOSED]["/voltage_command"][-1][1].voltage == 0.0
     opened = {topic: len(messages) for topic, messages in bags[OPEN].items()}
     assert opened == {topic: TICKS for topic in ("/tip_deflection", "/wire_temperature", "/wire_power", "/clock")}
 
@@ -56,12 +58,13 @@ def test_no_message_was_dropped(paper_simulation_run, report):
     for phase in (CLOSED, OPEN):
         metadata = yaml.safe_load((paper_simulation_run / phase / "metadata.yaml").read_text())
         counts = json.loads(metadata["rosbag2_bagfile_information"]["custom_data"]["sma.recorder"])
-        assert all(c["dropped"] == 0 and c["received"] == TICKS for c in counts.values())
+        assert all(c["dropped"] == 0 for c in counts.values())
+        assert counts["/tip_deflection"]["received"] == TICKS
 
 
 def test_every_command_answers_its_measurement(bags):
     measured = [msg.header.stamp for _, msg in bags[CLOSED]["/tip_deflection"]]
-    answered = [msg.header.stamp for _, msg in bags[CLOSED]["/voltage_command"]]
+    answered = [msg.header.stamp for _, msg in bags[CLOSED]["/voltage_command"][:-1]]
     assert answered == measured
 
 
@@ -89,7 +92,7 @@ def test_report_figures_agree_with_a_recomputation_from_the_bags(bags, report):
     assert report["solver"]["name"] == "daqp"
     assert report["solver"]["status_counts"] == {"SOLVED": sum(d.status_name == "SOLVED" for d in diagnostics)}
     assert report["fallback_ticks"] == sum(d.fallback_active for d in diagnostics)
-    assert report["ticks"] == TICKS and report["messages"][CLOSED]["/voltage_command"] == TICKS
+    assert report["ticks"] == TICKS and report["messages"][CLOSED]["/voltage_command"] == TICKS + 1
 
 
 def test_closed_loop_settles_faster_than_open_loop(report):

@@ -29,9 +29,9 @@ def play(node: Node, bag_path: Path, rate: float = 1.0, clock: bool = False,
     with Reader(bag_path) as reader:
         wanted = [c for c in reader.connections if c.topic != topics.CLOCK
                   and (only is None or c.topic.lstrip("/") in only)]
-        publishers = {c.id: node.create_publisher(_message_class(c.msgtype), c.topic, topics.CONTROL_QOS)
+        publishers = {c.id: node.create_publisher(_message_class(c.msgtype), c.topic, topics.PUBLISHER_QOS)
                       for c in wanted}
-        clock_publisher = node.create_publisher(Clock, topics.CLOCK, topics.CLOCK_QOS) if clock else None
+        clock_publisher = node.create_publisher(Clock, topics.CLOCK, topics.PUBLISHER_QOS) if clock else None
         wall_start, bag_start = time.monotonic(), None
         for connection, timestamp, raw in reader.messages(connections=wanted):
             bag_start = timestamp if bag_start is None else bag_start

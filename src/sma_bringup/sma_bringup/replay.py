@@ -38,7 +38,9 @@ def replay_controller(bag_path: Path) -> ReplayResult:
         raise ValueError(f"{bag_path}: no closed-loop run (needs tip_deflection, voltage_command, mpc_diagnostics)")
     solver = str(diagnostics.fields["solver_name"][0])
     controller = MpcController(MpcConfig(bag.scenario, load_model(bag.scenario.model), solver=solver))
-    recorded = dict(zip(commands.stamp_ns.tolist(), commands.fields["voltage"].tolist(), strict=True))
+    recorded: dict[int, float] = {}
+    for stamp, voltage in zip(commands.stamp_ns.tolist(), commands.fields["voltage"].tolist(), strict=True):
+        recorded.setdefault(stamp, voltage)  # the tick's answer, not the 0 V sent on stopping
     differences: list[float] = []
     for index, stamp in enumerate(deflection.stamp_ns.tolist()):
         now = stamp * 1e-9

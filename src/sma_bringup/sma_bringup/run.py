@@ -1,6 +1,6 @@
 """`sma run`: the closed loop and its open-loop reference as separate processes, as a launch would.
 
-For each phase it starts the recorder, the MPC node (closed loop only) and the plant simulator
+For each phase (an identification scenario has only the open-loop chirp) it starts the recorder, the MPC node (closed loop only) and the plant simulator
 from their installed executables, brings the MPC node through configure and activate with the
 lifecycle services, starts the simulator with its ~/start service, shows progress, and stops the
 MPC and the recorder (SIGINT: 0 V, bag finalised) when the simulator has finished. A node that
@@ -32,6 +32,7 @@ from std_srvs.srv import Trigger
 
 from sma_beam_model.catalog import LoadedScenario, load_scenario, model_path
 from sma_beam_model.config import to_mapping
+from sma_beam_model.scenario import Mode
 from sma_common import topics
 
 from .report import CLOSED, OPEN, SIM_STATS, summary, write_report
@@ -119,18 +120,21 @@ class Orchestrator:
             raise RunError(f"{process.name} exited with code {code} (log: {process.log_path}):\n{process.tail()}")
 
     def stop_all(self) -> None:
-        """SIGINT to every process still running (0 V from the MPC, bags finalised), then wait."""
-        for process in self.processes:
-            if process.popen.poll() is None:
-                process.popen.send_signal(signal.SIGINT)
-        deadline = time.monotonic() + STOP_TIMEOUT_S
-        for process in self.processes:
-            try:
-                process.popen.wait(timeout=max(deadline - time.monotonic(), 0.1))
-            except subprocess.TimeoutExpired:
-                process.popen.kill()
-                process.popen.wait()
-            process.log.close()
+        """SIGINT to every process still running, the recorder last so that it records the MPC's
+        final 0 V; each has STOP_TIMEOUT_S to finish (0 V published, bag finalised)."""
+        recorders = [p for p in self.processes if p.name.endswith("recorder")]
+        for group in ([p for p in self.processes if p not in recorders], recorders):
+            for process in group:
+                if process.popen.poll() is None:
+                    process.popen.send_signal(signal.SIGINT)
+            deadline = time.monotonic() + STOP_TIMEOUT_S
+            for process in group:
+                try:
+                    process.popen.wait(timeout=max(deadline - time.monotonic(), 0.1))
+                except subprocess.TimeoutExpired:
+                    process.popen.kill()
+                    process.popen.wait()
+                process.log.close()
         self.processes.clear()
 
     # -- one phase -----------------------------------------------------------------------------------
@@ -239,8 +243,9 @@ def run(options: RunOptions, progress: Callable[[str], None] | None = None) -> d
     rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     previous = signal.signal(signal.SIGTERM, _interrupt)
     orchestrator = Orchestrator(out, options.realtime, show)
+    identification = scenario.mode is Mode.CHIRP
     try:
-        for phase in (CLOSED, OPEN):
+        for phase in (OPEN,) if identification else (CLOSED, OPEN):
             orchestrator.run_phase(phase, scenario.ticks)
     except KeyboardInterrupt:
         raise RunError(f"interrupted: the nodes were stopped, the bags so far are in {out}") from None
@@ -249,6 +254,9 @@ def run(options: RunOptions, progress: Callable[[str], None] | None = None) -> d
         orchestrator.close()
         rclpy.try_shutdown()
         signal.signal(signal.SIGTERM, previous)
+    if identification:
+        show(f"wrote {out / OPEN}: the open-loop chirp, recorded for identification (no controller, no report)")
+        return {}
     report = write_report(out)
     show(f"wrote {out / CLOSED}, {out / OPEN}, {out / 'report.json'}, {out / 'report.png'}")
     print(summary(report), flush=True)

@@ -1,9 +1,10 @@
 """Topic names (relative, so a namespace or remap puts several beams on one graph) and their QoS.
 
-Measurements and commands are reliable: the closed loop and the recorder must see every message
-(the recorder counts drops). The writers keep 100 samples for resending, enough for a recorder
-that lags a moment behind a fast lockstep run; the recorder's own queue is deeper still. /clock
-is the standard ROS clock topic.
+Everything is reliable: the closed loop and the recorder must see every message (the recorder
+counts drops). Publishers keep their last 100 samples as transient-local history, so that a
+subscriber matched a moment late (the recorder, while discovery completes) still gets the first
+samples of a run; the nodes' own subscriptions are volatile, so a controller that joins late
+never acts on old measurements. /clock is the standard ROS clock topic.
 """
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -15,13 +16,9 @@ VOLTAGE_COMMAND = "voltage_command"
 MPC_DIAGNOSTICS = "mpc_diagnostics"
 CLOCK = "/clock"
 
-CONTROL_QOS = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST,
-    depth=100,
-    reliability=ReliabilityPolicy.RELIABLE,
-    durability=DurabilityPolicy.VOLATILE,
-)
-DIAGNOSTICS_QOS = CONTROL_QOS
-CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.RELIABLE)
+PUBLISHER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
+SUBSCRIBER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                            durability=DurabilityPolicy.VOLATILE)
 RECORDER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.VOLATILE)
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL)

@@ -99,14 +99,14 @@ class MpcNode(LifecycleNode):
             self.get_logger().error(f"configure failed: {error}")
             return TransitionCallbackReturn.FAILURE
         self._command_pub = self.create_lifecycle_publisher(VoltageCommand, topics.VOLTAGE_COMMAND,
-                                                            topics.CONTROL_QOS)
+                                                            topics.PUBLISHER_QOS)
         self._diagnostics_pub = self.create_lifecycle_publisher(MpcDiagnostics, topics.MPC_DIAGNOSTICS,
-                                                                topics.DIAGNOSTICS_QOS)
+                                                                topics.PUBLISHER_QOS)
         self._measurement_subscriptions = [
-            self.create_subscription(TipDeflection, topics.TIP_DEFLECTION, self._on_deflection, topics.CONTROL_QOS),
+            self.create_subscription(TipDeflection, topics.TIP_DEFLECTION, self._on_deflection, topics.SUBSCRIBER_QOS),
             self.create_subscription(Temperature, topics.WIRE_TEMPERATURE, self._on_temperature,
-                                     topics.CONTROL_QOS),
-            self.create_subscription(WirePower, topics.WIRE_POWER, self._on_power, topics.CONTROL_QOS),
+                                     topics.SUBSCRIBER_QOS),
+            self.create_subscription(WirePower, topics.WIRE_POWER, self._on_power, topics.SUBSCRIBER_QOS),
         ]
         self._silence_timer = self.create_timer(self.config.scenario.sample_time_s, self._on_silence)
         self.get_logger().info(f"configured: {self.config.scenario.name}, solver {self.config.solver}, "

@@ -47,10 +47,10 @@ class Rig:
 
     def __init__(self, context):
         self.node = rclpy.create_node("rig", context=context)
-        qos = topics.CONTROL_QOS
-        self.deflection = self.node.create_publisher(TipDeflection, topics.TIP_DEFLECTION, qos)
-        self.temperature = self.node.create_publisher(Temperature, topics.WIRE_TEMPERATURE, qos)
-        self.power = self.node.create_publisher(WirePower, topics.WIRE_POWER, qos)
+        qos, out = topics.SUBSCRIBER_QOS, topics.PUBLISHER_QOS
+        self.deflection = self.node.create_publisher(TipDeflection, topics.TIP_DEFLECTION, out)
+        self.temperature = self.node.create_publisher(Temperature, topics.WIRE_TEMPERATURE, out)
+        self.power = self.node.create_publisher(WirePower, topics.WIRE_POWER, out)
         self.commands: list[VoltageCommand] = []
         self.diagnostics: list[MpcDiagnostics] = []
         self.node.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND, self.commands.append, qos)

@@ -57,12 +57,12 @@ class PlantSimNode(Node):
                                                  "time between samples [s] (nothing to wait for, so paced)"))
         loaded = load_scenario(scenario, model=model_file or None)
         self.sim = Simulation(loaded.scenario, loaded.models, open_loop)
-        qos = topics.CONTROL_QOS
-        self._clock_publisher = self.create_publisher(Clock, topics.CLOCK, topics.CLOCK_QOS) if self.lockstep else None
+        qos = topics.PUBLISHER_QOS
+        self._clock_publisher = self.create_publisher(Clock, topics.CLOCK, qos) if self.lockstep else None
         self._deflection = self.create_publisher(TipDeflection, topics.TIP_DEFLECTION, qos)
         self._temperature = self.create_publisher(Temperature, topics.WIRE_TEMPERATURE, qos)
         self._power = self.create_publisher(WirePower, topics.WIRE_POWER, qos)
-        self.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND, self._on_command, qos)
+        self.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND, self._on_command, topics.SUBSCRIBER_QOS)
         self.create_service(Trigger, "~/start", self._on_start)
         self.create_service(Trigger, "~/progress", self._on_progress)
         self._started = False

@@ -1,0 +1,32 @@
+format: sma-scenario/1
+name: paper-experiment
+description: 'Paper Sect. 4.2 / Fig. 5: input-constrained MPC at Ts = 1 ms'
+model: /work/main/install/sma_beam_model/lib/python3.11/site-packages/sma_beam_model/data/paper-eq29.yaml
+sample_time_s: 0.001
+duration_s: 5.0
+ambient_temperature_c: 22.0
+mode: closed_loop
+controller:
+  horizon: 10
+  output_weight: 1000000.0
+  input_weight: 0.0001
+  voltage_min_v: -7.0
+  voltage_max_v: 7.0
+  temperature_min_c: null
+  temperature_max_c: null
+  power_min_w: null
+  power_max_w: null
+  soft_state_limits: true
+initial:
+  deflection_m: 0.006
+  velocity_m_s: 0.0
+  temperature_c: null
+  power_w: 0.0
+chirp: null
+plant:
+  kind: linear
+  step_s: 0.001
+  deflection_noise_m: 2.0e-06
+  temperature_noise_c: 0.02
+  power_noise_w: 0.002
+  seed: 42

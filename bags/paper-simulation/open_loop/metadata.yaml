@@ -1,0 +1,67 @@
+rosbag2_bagfile_information:
+  compression_format: ''
+  compression_mode: ''
+  custom_data:
+    sma.recorder: '{"/clock": {"received": 3000, "dropped": 0}, "/tip_deflection":
+      {"received": 3000, "dropped": 0}, "/wire_power": {"received": 3000, "dropped":
+      0}, "/wire_temperature": {"received": 3000, "dropped": 0}}'
+    sma.run: open_loop
+    sma.scenario: "format: sma-scenario/1\nname: paper-simulation\ndescription: 'Paper
+      Sect. 5 / Fig. 6: thermally constrained MPC in simulation'\nmodel: /work/main/install/sma_beam_model/lib/python3.11/site-packages/sma_beam_model/data/paper-eq29.yaml\n\
+      sample_time_s: 0.01\nduration_s: 30.0\nambient_temperature_c: 22.0\nmode: closed_loop\n\
+      controller:\n  horizon: 10\n  output_weight: 1.0\n  input_weight: 1.0e-09\n\
+      \  voltage_min_v: -8.0\n  voltage_max_v: 8.0\n  temperature_min_c: 50.0\n  temperature_max_c:
+      55.0\n  power_min_w: 0.0\n  power_max_w: 1.0\n  soft_state_limits: true\ninitial:\n\
+      \  deflection_m: 0.005\n  velocity_m_s: 0.0\n  temperature_c: 50.0\n  power_w:
+      0.0\nchirp: null\nplant:\n  kind: linear\n  step_s: 0.001\n  deflection_noise_m:
+      2.0e-06\n  temperature_noise_c: 0.02\n  power_noise_w: 0.002\n  seed: 29\n"
+  duration:
+    nanoseconds: 29990000000
+  files:
+  - duration:
+      nanoseconds: 29990000000
+    message_count: 12000
+    path: open_loop.mcap
+    starting_time:
+      nanoseconds_since_epoch: 0
+  message_count: 12000
+  relative_file_paths:
+  - open_loop.mcap
+  ros_distro: rosbags
+  starting_time:
+    nanoseconds_since_epoch: 0
+  storage_identifier: mcap
+  topics_with_message_count:
+  - message_count: 3000
+    topic_metadata:
+      name: /tip_deflection
+      offered_qos_profiles: []
+      serialization_format: cdr
+      type: sma_interfaces/msg/TipDeflection
+      type_description_hash: 
+        RIHS01_5cc96605c0616b35f770128a6cc1631294e61c6d604e7e9c02256851a0d21743
+  - message_count: 3000
+    topic_metadata:
+      name: /wire_temperature
+      offered_qos_profiles: []
+      serialization_format: cdr
+      type: sensor_msgs/msg/Temperature
+      type_description_hash: 
+        RIHS01_72514a14126ab9f8a9abec974c78e5610a367b59db5da355ff1fb982d5bad4b8
+  - message_count: 3000
+    topic_metadata:
+      name: /wire_power
+      offered_qos_profiles: []
+      serialization_format: cdr
+      type: sma_interfaces/msg/WirePower
+      type_description_hash: 
+        RIHS01_29a53a6736332b652a8ade1d99106bba9e12138a88ff0e09c0fbd13e41b7c584
+  - message_count: 3000
+    topic_metadata:
+      name: /clock
+      offered_qos_profiles: []
+      serialization_format: cdr
+      type: rosgraph_msgs/msg/Clock
+      type_description_hash: 
+        RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564
+  version: 9

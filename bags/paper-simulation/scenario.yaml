@@ -1,0 +1,32 @@
+format: sma-scenario/1
+name: paper-simulation
+description: 'Paper Sect. 5 / Fig. 6: thermally constrained MPC in simulation'
+model: /work/main/install/sma_beam_model/lib/python3.11/site-packages/sma_beam_model/data/paper-eq29.yaml
+sample_time_s: 0.01
+duration_s: 30.0
+ambient_temperature_c: 22.0
+mode: closed_loop
+controller:
+  horizon: 10
+  output_weight: 1.0
+  input_weight: 1.0e-09
+  voltage_min_v: -8.0
+  voltage_max_v: 8.0
+  temperature_min_c: 50.0
+  temperature_max_c: 55.0
+  power_min_w: 0.0
+  power_max_w: 1.0
+  soft_state_limits: true
+initial:
+  deflection_m: 0.005
+  velocity_m_s: 0.0
+  temperature_c: 50.0
+  power_w: 0.0
+chirp: null
+plant:
+  kind: linear
+  step_s: 0.001
+  deflection_noise_m: 2.0e-06
+  temperature_noise_c: 0.02
+  power_noise_w: 0.002
+  seed: 29
