@@ -19,7 +19,7 @@ def test_two_lockstep_runs_with_the_same_seed_send_identical_commands(paper_simu
     result = sma("run", "paper-simulation", "--out", str(again), env=ros_env)
     assert result.returncode == 0, result.stderr
     first, second = commands(paper_simulation_run / "closed_loop"), commands(again / "closed_loop")
-    assert len(first) == 3000 and first == second
+    assert len(first) == 3001 and first == second  # a command a tick, and the 0 V on stopping
 
 
 def test_replay_controller_reproduces_the_recorded_commands_exactly(paper_simulation_run, ros_env):

@@ -1,10 +1,11 @@
 """`sma run`: the closed loop and its open-loop reference as separate processes, as a launch would.
 
-For each phase (an identification scenario has only the open-loop chirp) it starts the recorder, the MPC node (closed loop only) and the plant simulator
-from their installed executables, brings the MPC node through configure and activate with the
-lifecycle services, starts the simulator with its ~/start service, shows progress, and stops the
-MPC and the recorder (SIGINT: 0 V, bag finalised) when the simulator has finished. A node that
-dies stops the run: it says which node and why, and keeps what was recorded. Then it writes
+For each phase (an identification scenario has only the open-loop chirp) it starts the recorder,
+the MPC node (closed loop only) and the plant simulator from their installed executables, brings
+the MPC node through configure and activate with the lifecycle services, starts the simulator
+with its ~/start service once the recorder has every publisher, shows progress, and stops the
+nodes, then the recorder (SIGINT: 0 V, bag finalised), when the simulator has finished. A node
+that dies stops the run: it says which node and why, and keeps what was recorded. Then it writes
 report.json and report.png from the bags.
 """
 
