@@ -1,8 +1,8 @@
 """Closed-loop benchmark of the controller core: the figures `sma bench` prints.
 
 For each scenario and back end: the whole closed loop (controller core + the scenario's plant),
-timing every tick's solve and whole tick (estimate + QP vectors + solve + safety layer +
-predictions for the diagnostics), counting statuses, and solving each tick's QP again with the
+timing every tick's solve and whole tick (estimate + QP vectors + solve + safety layer; the
+predictions for the diagnostics come after the command and are not in it), counting statuses, and solving each tick's QP again with the
 reference to measure how far the applied plan's first voltage is from the exact one.
 """
 
@@ -88,7 +88,7 @@ def as_table(results: list[BenchResult]) -> str:
                      f"{r.solve_time_us.p99:>7.1f} {r.solve_time_us.max:>7.0f} | {r.tick_time_us.median:>8.1f} "
                      f"{r.tick_time_us.p99:>7.1f} {r.tick_time_us.max:>7.0f} | "
                      f"{r.max_deviation_from_reference_v:>12.2e} | {statuses}")
-    lines.append("times in microseconds; tick = estimate + QP vectors + solve + safety + predictions")
+    lines.append("times in microseconds; tick = estimate + QP vectors + solve + safety layer")
     return "\n".join(lines)
 
 

@@ -46,8 +46,9 @@ class TickResult(NamedTuple):
     objective: float  # the QP's, normalised; NaN if not solved
     slack_temperature_k: float
     slack_power_w: float
-    prediction: Prediction | None  # None if not solved
     deadline_misses: int
+    plan: Matrix | None  # u(k) .. u(k+np-1) [V]; None if not solved
+    states: Matrix | None  # [x_d; x_t] the plan was made from; None if not solved
 
     @property
     def fallback_active(self) -> bool:
@@ -107,7 +108,6 @@ class MpcController:
         self._predictor = predictor
         self._prediction_offset = np.zeros(3 * horizon)
         self._prediction_offset[rows[1]] = self._ambient_c  # temperature above ambient -> degC
-        self._prediction_input = np.zeros(4 + horizon)
 
     def reset(self) -> None:
         """Forget all state: estimates, the last plan, counters (on activation)."""
@@ -153,15 +153,21 @@ class MpcController:
         if status is not SolverStatus.SOLVED:
             return self._result(start, voltage, action, status, result.iterations, solve_time)
 
-        inputs = self._prediction_input
-        inputs[0:2], inputs[2:4], inputs[4:] = x_d, x_t, plan
-        predicted = self._predictor @ inputs + self._prediction_offset
-        prediction = Prediction(predicted[:horizon], predicted[horizon:2 * horizon], predicted[2 * horizon:])
         slacks = self.qp.slacks(z).tolist()
         slack_t = max([slacks[i] for i in self._temperature_slacks], default=0.0)
         slack_p = max([slacks[i] for i in self._power_slacks], default=0.0)
+        states = np.concatenate([x_d, x_t, plan])
         return self._result(start, voltage, action, status, result.iterations, solve_time, float(plan[0]),
-                            result.objective, slack_t, slack_p, prediction)
+                            result.objective, slack_t, slack_p, states)
+
+    def predict(self, result: TickResult) -> Prediction | None:
+        """The plan's predicted deflection, temperature and power (for the diagnostics, after the
+        command has gone out: not part of the tick)."""
+        if result.states is None:
+            return None
+        horizon = self.qp.horizon
+        predicted = self._predictor @ result.states + self._prediction_offset
+        return Prediction(predicted[:horizon], predicted[horizon:2 * horizon], predicted[2 * horizon:])
 
     def _estimate(self, fresh: list[float | None], temperature: Reading | None,
                   power: Reading | None) -> tuple[Matrix | None, Matrix | None]:
@@ -194,9 +200,10 @@ class MpcController:
     def _result(self, start: float, voltage: float, action: SafetyAction, status: SolverStatus,
                 iterations: int, solve_time: float, planned: float = float("nan"),
                 objective: float = float("nan"), slack_t: float = 0.0, slack_p: float = 0.0,
-                prediction: Prediction | None = None) -> TickResult:
+                states: Matrix | None = None) -> TickResult:
         tick_time = time.perf_counter() - start
         if tick_time > self.sample_time_s:
             self.deadline_misses += 1
+        plan = None if states is None else states[4:]
         return TickResult(voltage, planned, action, status, iterations, solve_time, tick_time, objective,
-                          slack_t, slack_p, prediction, self.deadline_misses)
+                          slack_t, slack_p, self.deadline_misses, plan, states)

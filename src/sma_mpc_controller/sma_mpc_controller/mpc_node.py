@@ -27,7 +27,7 @@ from sma_common.stamps import to_seconds
 from sma_interfaces.msg import MpcDiagnostics, TipDeflection, VoltageCommand, WirePower
 
 from .config import MpcConfig
-from .controller import MpcController, TickResult
+from .controller import MpcController, Prediction, TickResult
 from .parameters import (
     MODEL_FILE_DESCRIPTION,
     SCENARIO_DESCRIPTION,
@@ -199,7 +199,7 @@ class MpcNode(LifecycleNode):
         command = VoltageCommand(voltage=result.voltage)
         command.header.stamp = stamp
         self._command_pub.publish(command)
-        self._diagnostics_pub.publish(_diagnostics(result, self.config.solver, stamp))
+        self._diagnostics_pub.publish(_diagnostics(result, self.controller.predict(result), self.config.solver, stamp))
 
     def _publish_zero(self) -> None:
         if self.controller is None:
@@ -225,7 +225,7 @@ def _descriptor(spec: ParameterSpec) -> ParameterDescriptor:
     return descriptor
 
 
-def _diagnostics(result: TickResult, solver: str, stamp: Any) -> MpcDiagnostics:
+def _diagnostics(result: TickResult, prediction: Prediction | None, solver: str, stamp: Any) -> MpcDiagnostics:
     msg = MpcDiagnostics(
         status=int(result.status), status_name=result.status.name, solver_name=solver,
         iterations=int(result.iterations), solve_time=result.solve_time_s, tick_time=result.tick_time_s,
@@ -234,11 +234,11 @@ def _diagnostics(result: TickResult, solver: str, stamp: Any) -> MpcDiagnostics:
         safety_action=int(result.safety_action), fallback_active=result.fallback_active,
         deadline_misses=result.deadline_misses)
     msg.header.stamp = stamp
-    if result.prediction is not None:
+    if prediction is not None:
         # array('d') is the generated setters' fast path: no per-element type check.
-        msg.predicted_deflection = array("d", result.prediction.deflection_m.tobytes())
-        msg.predicted_temperature = array("d", result.prediction.temperature_c.tobytes())
-        msg.predicted_power = array("d", result.prediction.power_w.tobytes())
+        msg.predicted_deflection = array("d", prediction.deflection_m.tobytes())
+        msg.predicted_temperature = array("d", prediction.temperature_c.tobytes())
+        msg.predicted_power = array("d", prediction.power_w.tobytes())
     return msg
 
 

@@ -30,7 +30,7 @@ def run(name: str):
     controller = MpcController(MpcConfig(scenario, loaded.models))
     closed = run_closed_loop(controller, LinearPlant(scenario, loaded.models), scenario.ticks)
     opened = run_open_loop(LinearPlant(scenario, loaded.models), scenario.ticks, scenario.sample_time_s)
-    return scenario, closed, opened
+    return scenario, closed, opened, controller
 
 
 @pytest.fixture(scope="module")
@@ -39,32 +39,32 @@ def simulation():
 
 
 def test_paper_simulation_settles_faster_than_open_loop(simulation):
-    _, closed, opened = simulation
+    _, closed, opened, _ = simulation
     assert settling_time_s(closed) < 0.8 * settling_time_s(opened)
     assert np.sum(np.abs(closed.deflection_m)) < np.sum(np.abs(opened.deflection_m))
 
 
 def test_paper_simulation_first_inputs_saturate_at_8_volts(simulation):
-    _, closed, _ = simulation
+    _, closed, _, _ = simulation
     assert np.all(np.abs(closed.voltage_v[:5]) == pytest.approx(8.0))
     assert np.max(np.abs(closed.voltage_v)) <= 8.0
 
 
 def test_every_tick_solved_and_applied(simulation):
-    _, closed, _ = simulation
+    _, closed, _, _ = simulation
     assert all(t.status is SolverStatus.SOLVED for t in closed.ticks)
     assert all(t.safety_action in (SafetyAction.NONE, SafetyAction.CLAMPED) for t in closed.ticks)
 
 
 def test_temperature_and_power_stay_within_limits_wherever_the_slack_is_zero(simulation):
-    scenario, closed, _ = simulation
+    scenario, closed, _, controller = simulation
     c = scenario.controller
     zero_slack = 0
     for k, tick in enumerate(closed.ticks[:-1]):
         if tick.slack_temperature_k > 1e-9 or tick.slack_power_w > 1e-9:
             continue
         zero_slack += 1
-        p = tick.prediction
+        p = controller.predict(tick)
         assert np.all(p.temperature_c >= c.temperature_min_c - 1e-6)
         assert np.all(p.temperature_c <= c.temperature_max_c + 1e-6)
         assert np.all(p.power_w >= c.power_min_w - 1e-6) and np.all(p.power_w <= c.power_max_w + 1e-6)
@@ -75,6 +75,6 @@ def test_temperature_and_power_stay_within_limits_wherever_the_slack_is_zero(sim
 
 
 def test_paper_experiment_settles_faster_than_open_loop():
-    _, closed, opened = run("paper-experiment")
+    _, closed, opened, _ = run("paper-experiment")
     assert settling_time_s(closed) < settling_time_s(opened)
     assert np.max(np.abs(closed.voltage_v)) <= 7.0
