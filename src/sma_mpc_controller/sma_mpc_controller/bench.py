@@ -2,8 +2,9 @@
 
 For each scenario and back end: the whole closed loop (controller core + the scenario's plant),
 timing every tick's solve and whole tick (estimate + QP vectors + solve + safety layer; the
-predictions for the diagnostics come after the command and are not in it), counting statuses, and solving each tick's QP again with the
-reference to measure how far the applied plan's first voltage is from the exact one.
+predictions for the diagnostics come after the command and are not in it), counting statuses,
+and solving each tick's QP again with the reference to measure how far the applied plan's first
+voltage is from the exact one.
 """
 
 from __future__ import annotations
