@@ -45,8 +45,10 @@ def run_node(make_node: Callable[[], Node], args: Sequence[str] | None = None) -
     try:
         node = make_node()
         executor.add_node(node)
+        # Checked once: a runtime Protocol check costs microseconds, and the loop runs per event.
+        stoppable = node if isinstance(node, SafeStop) else None
         # spin_once with a timeout, so that the signal handler runs between calls.
-        while not stop.is_set() and rclpy.ok() and not (isinstance(node, SafeStop) and node.finished):
+        while not stop.is_set() and not (stoppable is not None and stoppable.finished) and rclpy.ok():
             executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
