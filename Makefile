@@ -35,7 +35,7 @@ $(BUILD_STAMP): $(SETUP_STAMP) $(PACKAGE_FILES)
 build: $(BUILD_STAMP)
 
 demo: $(BUILD_STAMP)
-	$(IN_ENV) sma run paper-simulation --out runs/paper-simulation-demo
+	$(IN_ENV) sma run paper-simulation
 
 test: $(BUILD_STAMP)
 	rm -rf build/*/test_results build/*/Testing build/*/pytest.xml

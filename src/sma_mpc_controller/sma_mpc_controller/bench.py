@@ -17,9 +17,9 @@ import numpy as np
 from sma_beam_model.catalog import LoadedScenario
 from sma_beam_model.plant import make_plant
 
+from .closed_loop import run_closed_loop
 from .config import MpcConfig
-from .controller import MpcController
-from .safety import Reading
+from .controller import MpcController, TickResult
 from .solver_reference import ReferenceSolver
 from .status import SolverStatus
 
@@ -56,27 +56,21 @@ def bench(loaded: LoadedScenario, solver: str, ticks: int | None = None) -> Benc
     ticks = scenario.ticks if ticks is None else ticks
     controller = MpcController(MpcConfig(scenario, loaded.models, solver=solver))
     reference = ReferenceSolver(controller.qp)
-    plant = make_plant(scenario, loaded.models)
-    solve_times, tick_times, deviations = [], [], []
-    statuses: Counter[str] = Counter()
-    fallbacks = 0
-    for k in range(ticks):
-        now = k * scenario.sample_time_s
-        sensed = plant.measure()
-        result = controller.step(now, Reading(sensed.deflection_m, now), Reading(sensed.temperature_c, now),
-                                 Reading(sensed.power_w, now))
-        statuses[result.status.name] += 1
-        fallbacks += result.fallback_active
+    deviations: list[float] = []
+
+    def compare_with_reference(result: TickResult) -> None:
         if result.status is SolverStatus.SOLVED:
-            solve_times.append(result.solve_time_s)
-            tick_times.append(result.tick_time_s)
             exact = reference.solve()  # the QP of this tick, still in controller.qp
             if exact.status is SolverStatus.SOLVED:
                 deviations.append(abs(result.planned_voltage - float(exact.z[0])))
-        plant.advance(result.voltage, scenario.sample_time_s)
-    return BenchResult(scenario.name, solver, ticks, Timing.of(solve_times), Timing.of(tick_times),
-                       dict(statuses), fallbacks, max(deviations, default=float("nan")),
-                       controller.deadline_misses)
+
+    trajectory = run_closed_loop(controller, make_plant(scenario, loaded.models), ticks, compare_with_reference)
+    solved = [t for t in trajectory.ticks if t.status is SolverStatus.SOLVED]
+    return BenchResult(
+        scenario.name, solver, ticks, Timing.of([t.solve_time_s for t in solved]),
+        Timing.of([t.tick_time_s for t in solved]), dict(Counter(t.status.name for t in trajectory.ticks)),
+        sum(t.fallback_active for t in trajectory.ticks), max(deviations, default=float("nan")),
+        controller.deadline_misses)
 
 
 def as_table(results: list[BenchResult]) -> str:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -28,17 +29,20 @@ class Trajectory:
         return np.array([tick.voltage for tick in self.ticks])
 
 
-def run_closed_loop(controller: MpcController, plant: Plant, ticks: int) -> Trajectory:
-    """`ticks` controller periods of the closed loop."""
-    return _run(controller, plant, ticks, controller.sample_time_s)
+def run_closed_loop(controller: MpcController, plant: Plant, ticks: int,
+                    on_tick: Callable[[TickResult], None] | None = None) -> Trajectory:
+    """`ticks` controller periods of the closed loop; `on_tick` sees each tick's result as it comes
+    (the controller's QP still holds that tick's vectors)."""
+    return _run(controller, plant, ticks, controller.sample_time_s, on_tick)
 
 
 def run_open_loop(plant: Plant, ticks: int, sample_time_s: float) -> Trajectory:
     """The reference of the paper's figures: the same plant with u = 0."""
-    return _run(None, plant, ticks, sample_time_s)
+    return _run(None, plant, ticks, sample_time_s, None)
 
 
-def _run(controller: MpcController | None, plant: Plant, ticks: int, ts: float) -> Trajectory:
+def _run(controller: MpcController | None, plant: Plant, ticks: int, ts: float,
+         on_tick: Callable[[TickResult], None] | None) -> Trajectory:
     times, deflections, temperatures, powers, results = [], [], [], [], []
     for k in range(ticks):
         now = k * ts
@@ -52,6 +56,8 @@ def _run(controller: MpcController | None, plant: Plant, ticks: int, ts: float) 
             result = controller.step(now, Reading(sensed.deflection_m, now), Reading(sensed.temperature_c, now),
                                      Reading(sensed.power_w, now))
             results.append(result)
+            if on_tick is not None:
+                on_tick(result)
             voltage = result.voltage
         plant.advance(voltage, ts)
     return Trajectory(np.array(times), np.array(deflections), np.array(temperatures), np.array(powers), results)

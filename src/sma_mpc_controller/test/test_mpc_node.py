@@ -120,7 +120,8 @@ def test_lifecycle_builds_the_qp_publishes_only_when_active_and_zero_on_deactiva
     assert mpc._state_machine.current_state[0] == State.PRIMARY_STATE_FINALIZED
 
 
-def test_shutdown_while_active_publishes_zero(graph):
+def active_after_one_tick(graph):
+    """An active MPC that has answered one measurement from the rig."""
     context, executor, add = graph
     mpc = add(MpcNode(context=context))
     rig = Rig(context)
@@ -130,19 +131,17 @@ def test_shutdown_while_active_publishes_zero(graph):
     mpc.trigger_activate()
     rig.measure(executor, mpc)
     assert spin_until(executor, lambda: rig.commands)
+    return executor, mpc, rig
+
+
+def test_shutdown_while_active_publishes_zero(graph):
+    executor, mpc, rig = active_after_one_tick(graph)
     mpc.trigger_shutdown()
     assert spin_until(executor, lambda: rig.commands[-1].voltage == 0.0)
 
 
 def test_silence_gives_zero_volts_after_the_stale_limit(graph):
-    context, executor, add = graph
-    mpc = add(MpcNode(context=context))
-    rig = Rig(context)
-    add(rig.node)
-    mpc.trigger_configure()
-    assert connected(executor, rig, mpc)
-    mpc.trigger_activate()
-    rig.measure(executor, mpc)
+    executor, _, rig = active_after_one_tick(graph)
     # No more measurements: the silence timer ticks, the data goes stale, the command goes to 0 V.
     assert spin_until(executor, lambda: rig.diagnostics and rig.diagnostics[-1].safety_action
                       == MpcDiagnostics.SAFETY_ZERO_STALE_DATA)

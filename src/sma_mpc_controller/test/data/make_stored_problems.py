@@ -6,14 +6,15 @@ Each problem is the state pair the QP was built from, and the quadprog reference
 slacks. The back-end tests compare every back end with these stored solutions.
 """
 
+import itertools
 import json
 from pathlib import Path
 
 from sma_beam_model.catalog import load_scenario
 from sma_beam_model.plant import LinearPlant
+from sma_mpc_controller.closed_loop import run_closed_loop
 from sma_mpc_controller.config import MpcConfig
-from sma_mpc_controller.controller import MpcController
-from sma_mpc_controller.safety import Reading
+from sma_mpc_controller.controller import MpcController, TickResult
 
 # The eq. 29 models as the plant, exactly as the controller knows them.
 NOISE_FREE_AT_TS = {"plant.kind": "linear", "plant.step_s": None, "plant.deflection_noise_m": 0.0,
@@ -25,19 +26,18 @@ def problems(name: str) -> list[dict[str, list[float]]]:
     loaded = load_scenario(name, NOISE_FREE_AT_TS)
     scenario = loaded.scenario
     controller = MpcController(MpcConfig(scenario, loaded.models, solver="reference"))
-    plant = LinearPlant(scenario, loaded.models)
     stored = []
-    for k in range(scenario.ticks):
-        now = k * scenario.sample_time_s
-        sensed = plant.measure()
-        result = controller.step(now, Reading(sensed.deflection_m, now), Reading(sensed.temperature_c, now),
-                                 Reading(sensed.power_w, now))
-        if k % EVERY[name] == 0:
+    ticks = itertools.count()
+
+    def store(result: TickResult) -> None:
+        tick = next(ticks)
+        if tick % EVERY[name] == 0:
             x_d, x_t = controller.estimates
             z = controller.solver.solve().z  # the same QP again, for the whole plan and the slacks
-            stored.append({"tick": k, "x_d": list(x_d), "x_t": list(x_t),
+            stored.append({"tick": tick, "x_d": list(x_d), "x_t": list(x_t),
                            "u": list(z[: controller.qp.horizon]), "slacks": list(controller.qp.slacks(z))})
-        plant.advance(result.voltage, scenario.sample_time_s)
+
+    run_closed_loop(controller, LinearPlant(scenario, loaded.models), scenario.ticks, store)
     return stored
 
 
