@@ -82,7 +82,7 @@ def _play(args: argparse.Namespace) -> int:
 
     node = _ros_node("sma_play")
     try:
-        sent = play(node, args.bag, args.rate, args.clock, args.topics)
+        sent = play(node, args.bag, args.rate, args.clock, args.topics, args.wait_for)
     except KeyboardInterrupt:
         return 130
     finally:
@@ -139,6 +139,8 @@ def build_parser() -> argparse.ArgumentParser:
     play_parser.add_argument("--rate", type=float, default=1.0, help="speed factor (default 1)")
     play_parser.add_argument("--clock", action="store_true", help="also publish /clock with the bag's time")
     play_parser.add_argument("--topic", dest="topics", action="append", help="only this topic (repeatable)")
+    play_parser.add_argument("--wait-for", type=int, default=0, metavar="N",
+                             help="start once every topic has N subscribers")
     play_parser.set_defaults(handler=_play)
 
     replay_parser = commands.add_parser("replay-controller",
@@ -158,7 +160,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ConfigError as error:
         print(f"sma: error: {error}", file=sys.stderr)
         return 2
-    except (FileNotFoundError, ValueError) as error:
+    except (FileNotFoundError, ValueError, TimeoutError) as error:
         print(f"sma {args.command}: error: {error}", file=sys.stderr)
         return 2
 

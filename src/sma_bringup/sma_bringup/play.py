@@ -8,6 +8,7 @@ import time
 from pathlib import Path
 
 from rclpy.node import Node
+from rclpy.publisher import Publisher
 from rosbags.rosbag2 import Reader
 from rosgraph_msgs.msg import Clock
 
@@ -20,9 +21,21 @@ def _message_class(msgtype: str) -> type:
     return getattr(importlib.import_module(f"{package}.msg"), name)
 
 
+WAIT_TIMEOUT_S = 60.0
+
+
+def _wait_for_subscribers(publishers: list[Publisher], count: int) -> None:
+    deadline = time.monotonic() + WAIT_TIMEOUT_S
+    while any(p.get_subscription_count() < count for p in publishers):
+        if time.monotonic() > deadline:
+            raise TimeoutError(f"fewer than {count} subscriber(s) after {WAIT_TIMEOUT_S:.0f} s")
+        time.sleep(0.05)  # discovery runs in the middleware's own threads
+
+
 def play(node: Node, bag_path: Path, rate: float = 1.0, clock: bool = False,
-         only: list[str] | None = None) -> int:
-    """Publish the bag's messages in order at their bag times / rate; returns how many were sent."""
+         only: list[str] | None = None, wait_for: int = 0) -> int:
+    """Publish the bag's messages in order at their bag times / rate; returns how many were sent.
+    With `wait_for`, start once every topic has that many subscribers (at most WAIT_TIMEOUT_S)."""
     if not rate > 0:
         raise ValueError(f"rate must be positive, got {rate}")
     sent = 0
@@ -32,6 +45,7 @@ def play(node: Node, bag_path: Path, rate: float = 1.0, clock: bool = False,
         publishers = {c.id: node.create_publisher(_message_class(c.msgtype), c.topic, topics.PUBLISHER_QOS)
                       for c in wanted}
         clock_publisher = node.create_publisher(Clock, topics.CLOCK, topics.PUBLISHER_QOS) if clock else None
+        _wait_for_subscribers(list(publishers.values()), wait_for)
         wall_start, bag_start = time.monotonic(), None
         for connection, timestamp, raw in reader.messages(connections=wanted):
             bag_start = timestamp if bag_start is None else bag_start

@@ -45,6 +45,8 @@ class PlantSimNode(Node):
 
         scenario = declare("scenario", "paper-simulation", "Shipped scenario name or scenario YAML file")
         model_file = declare("model_file", "", "Model YAML file or shipped model; empty: the scenario's")
+        plant_kind = declare("plant_kind", "", "Simulated plant: linear (eq. 29) or physical (Joule heating "
+                             "through the rectifier); empty: the scenario's plant.kind")
         self.lockstep = bool(declare("lockstep", True, "Lockstep with the controller on /clock (true) or "
                                      "real time on a wall timer (false)"))
         open_loop = bool(declare("open_loop", False, "Ignore commands: u = 0, or the scenario's chirp"))
@@ -55,7 +57,7 @@ class PlantSimNode(Node):
                                                  "measurement topic has this many subscribers"))
         self._open_loop_period_s = float(declare("open_loop_period_s", 0.0005, "Lockstep open loop: wall "
                                                  "time between samples [s] (nothing to wait for, so paced)"))
-        loaded = load_scenario(scenario, model=model_file or None)
+        loaded = load_scenario(scenario, {"plant.kind": plant_kind} if plant_kind else None, model_file or None)
         self.sim = Simulation(loaded.scenario, loaded.models, open_loop)
         qos = topics.PUBLISHER_QOS
         self._clock_publisher = self.create_publisher(Clock, topics.CLOCK, qos) if self.lockstep else None

@@ -1,0 +1,45 @@
+"""`sma play` republishes a bag in order with its original timing, scaled by --rate."""
+
+import subprocess
+import time
+from pathlib import Path
+
+import rclpy
+
+from sma_common import topics
+from sma_interfaces.msg import TipDeflection
+
+BAG = Path(__file__).resolve().parent.parent / "bags" / "paper-simulation" / "closed_loop"
+RATE = 10.0  # the 30 s recording in 3 s
+
+
+def test_play_republishes_the_recorded_deflections_in_order_at_the_rate(ros_env, monkeypatch):
+    monkeypatch.setenv("ROS_DOMAIN_ID", ros_env["ROS_DOMAIN_ID"])
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    received: list[tuple[float, int]] = []
+    node = rclpy.create_node("listener", context=context)
+    node.create_subscription(TipDeflection, topics.TIP_DEFLECTION,
+                             lambda msg: received.append((time.monotonic(), msg.header.stamp.nanosec
+                                                          + msg.header.stamp.sec * 1_000_000_000)),
+                             topics.SUBSCRIBER_QOS)
+    executor = rclpy.executors.SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    player = subprocess.Popen(["sma", "play", str(BAG), "--rate", str(RATE), "--topic", "tip_deflection",
+                               "--wait-for", "1"], env=ros_env, stdout=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        while player.poll() is None or len(received) < 3000:
+            executor.spin_once(timeout_sec=0.05)
+            if time.monotonic() > deadline or (player.poll() is not None and player.returncode != 0):
+                break
+    finally:
+        player.wait(timeout=60)
+        node.destroy_node()
+        rclpy.shutdown(context=context)
+    assert player.returncode == 0
+    assert "3000 messages" in player.stdout.read()
+    stamps = [stamp for _, stamp in received]
+    assert len(stamps) == 3000 and stamps == sorted(stamps)
+    wall = received[-1][0] - received[0][0]
+    assert 0.8 * 29.99 / RATE < wall < 3 * 29.99 / RATE  # paced, not dumped at once
