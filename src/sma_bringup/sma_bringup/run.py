@@ -24,8 +24,8 @@ from typing import Any, TextIO
 import rclpy
 import yaml
 from ament_index_python.packages import get_package_prefix
-from lifecycle_msgs.msg import Transition
-from lifecycle_msgs.srv import ChangeState
+from lifecycle_msgs.msg import State, Transition
+from lifecycle_msgs.srv import ChangeState, GetState
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
@@ -40,6 +40,7 @@ from .report import CLOSED, OPEN, SIM_STATS, summary, write_report
 
 STARTUP_TIMEOUT_S = 60.0  # processes up, services answered, topics matched
 STOP_TIMEOUT_S = 30.0
+ANSWER_TIMEOUT_S = 2.0  # a service answer lost in discovery is asked for again after this
 LOG_TAIL_LINES = 15
 
 
@@ -159,10 +160,10 @@ class Orchestrator:
             executable("sma_plant_sim", "plant_sim_node"), *ros_args, "-p", f"lockstep:={not self.realtime}",
             "-p", f"open_loop:={not closed}", "-p", f"expected_subscribers:={2 if closed else 1}", *stats])
         if closed:
-            self._lifecycle("mpc_node", Transition.TRANSITION_CONFIGURE)
-            self._lifecycle("mpc_node", Transition.TRANSITION_ACTIVATE)
+            self._lifecycle("mpc_node", Transition.TRANSITION_CONFIGURE, State.PRIMARY_STATE_INACTIVE, "configure")
+            self._lifecycle("mpc_node", Transition.TRANSITION_ACTIVATE, State.PRIMARY_STATE_ACTIVE, "activate")
         self._wait_until(ready.exists, f"{recorder.name}: not every topic has a publisher")
-        self._start_sim()
+        self._start_sim(sim)
         self._wait_for(sim, ticks, phase)
         self.stop_all()
 
@@ -174,34 +175,42 @@ class Orchestrator:
             if time.monotonic() > deadline:
                 raise RunError(f"{failure} after {STARTUP_TIMEOUT_S:.0f} s")
 
-    def _call(self, client: Any, request: Any, what: str) -> Any:
+    def _call(self, client: Any, request: Any, what: str, finished_ok: Process | None = None) -> Any:
+        """The service's answer. A request whose answer does not come within ANSWER_TIMEOUT_S is sent
+        again: Fast DDS drops a response sent before the server has matched a new client's reader
+        ("failed to send response (timeout)"), so every service called here is safe to repeat."""
         deadline = time.monotonic() + STARTUP_TIMEOUT_S
         while not client.wait_for_service(timeout_sec=0.2):
-            self.check_alive()
+            self.check_alive(finished_ok)
             if time.monotonic() > deadline:
                 raise RunError(f"{what}: service {client.srv_name} did not appear in {STARTUP_TIMEOUT_S:.0f} s")
-        future = client.call_async(request)
-        while not future.done():
-            self.executor.spin_once(timeout_sec=0.1)
-            self.check_alive()
+        while True:
+            future, sent = client.call_async(request), time.monotonic()
+            while not future.done() and time.monotonic() - sent < ANSWER_TIMEOUT_S:
+                self.executor.spin_once(timeout_sec=0.05)
+                self.check_alive(finished_ok)
+            if future.done():
+                return future.result()
+            client.remove_pending_request(future)
             if time.monotonic() > deadline:
                 raise RunError(f"{what}: no answer from {client.srv_name} in {STARTUP_TIMEOUT_S:.0f} s")
-        return future.result()
 
-    def _lifecycle(self, node: str, transition: int) -> None:
-        client = self.node.create_client(ChangeState, f"/{node}/change_state")
-        label = {Transition.TRANSITION_CONFIGURE: "configure", Transition.TRANSITION_ACTIVATE: "activate"}
-        response = self._call(client, ChangeState.Request(transition=Transition(id=transition)),
-                              f"{node} {label[transition]}")
-        self.node.destroy_client(client)
-        if not response.success:
-            raise RunError(f"{node}: {label[transition]} failed (see {self.out / 'logs'})")
+    def _lifecycle(self, node: str, transition: int, goal: int, label: str) -> None:
+        """Bring `node` to the `goal` state; a repeated transition is harmless, its state decides."""
+        change = self.node.create_client(ChangeState, f"/{node}/change_state")
+        get_state = self.node.create_client(GetState, f"/{node}/get_state")
+        self._call(change, ChangeState.Request(transition=Transition(id=transition)), f"{node} {label}")
+        state = self._call(get_state, GetState.Request(), f"{node} state").current_state
+        self.node.destroy_client(change)
+        self.node.destroy_client(get_state)
+        if state.id != goal:
+            raise RunError(f"{node}: {label} failed, the node is {state.label} (see {self.out / 'logs'})")
 
-    def _start_sim(self) -> None:
+    def _start_sim(self, sim: Process) -> None:
         client = self.node.create_client(Trigger, "/plant_sim/start")
         deadline = time.monotonic() + STARTUP_TIMEOUT_S
         while True:
-            response = self._call(client, Trigger.Request(), "plant_sim start")
+            response = self._call(client, Trigger.Request(), "plant_sim start", finished_ok=sim)
             if response.success:
                 break
             if time.monotonic() > deadline:
@@ -212,10 +221,13 @@ class Orchestrator:
     def _wait_for(self, sim: Process, ticks: int, phase: str) -> None:
         """Until the simulator has finished (it exits), with a progress line a second."""
         client = self.node.create_client(Trigger, "/plant_sim/progress")
-        start, pending = time.monotonic(), None
+        start, pending, asked = time.monotonic(), None, 0.0
         while sim.popen.poll() is None:
+            if pending is not None and not pending.done() and time.monotonic() - asked > ANSWER_TIMEOUT_S:
+                client.remove_pending_request(pending)  # lost: ask again
+                pending = None
             if pending is None:
-                pending = client.call_async(Trigger.Request())
+                pending, asked = client.call_async(Trigger.Request()), time.monotonic()
             self.executor.spin_once(timeout_sec=0.1)
             self.check_alive(finished_ok=sim)
             if pending.done():

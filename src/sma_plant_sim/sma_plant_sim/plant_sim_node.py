@@ -85,8 +85,8 @@ class PlantSimNode(Node):
     # -- running -------------------------------------------------------------------------------------
     def _on_start(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         matched = min(p.get_subscription_count() for p in (self._deflection, self._temperature, self._power))
-        if self._started:
-            response.success, response.message = False, "already running"
+        if self._started:  # asking twice is harmless (a lost answer is asked for again)
+            response.success, response.message = True, "already running"
         elif matched < self._expected_subscribers:
             response.success = False
             response.message = f"waiting for subscribers ({matched} of {self._expected_subscribers})"
