@@ -39,7 +39,8 @@ demo: $(BUILD_STAMP)
 
 test: $(BUILD_STAMP)
 	rm -rf build/*/test_results build/*/Testing build/*/pytest.xml
-	$(IN_ENV) colcon test $(COLCON_PATHS) --event-handlers console_direct- summary+ \
+	# One package at a time: the system tests run real graphs and must not starve for CPU.
+	$(IN_ENV) colcon test $(COLCON_PATHS) --executor sequential --event-handlers console_direct- summary+ \
 		--pytest-args -p no:cacheprovider
 	$(IN_ENV) tools/check-test-results.sh
 

@@ -1,10 +1,11 @@
 """Topic names (relative, so a namespace or remap puts several beams on one graph) and their QoS.
 
 Everything is reliable: the closed loop and the recorder must see every message (the recorder
-counts drops). Publishers keep their last 100 samples as transient-local history, so that a
-subscriber matched a moment late (the recorder, while discovery completes) still gets the first
-samples of a run; the nodes' own subscriptions are volatile, so a controller that joins late
-never acts on old measurements. /clock is the standard ROS clock topic.
+counts drops). Publishers keep their last HISTORY_DEPTH samples as transient-local history: a
+subscriber matched a moment late (the recorder, while discovery completes) still gets a run's
+first samples, and a recorder starved of CPU for a while (seconds of a fast lockstep run) catches
+up instead of losing them. The nodes' own subscriptions are volatile, so a controller that joins
+late never acts on old measurements. /clock is the standard ROS clock topic.
 """
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -16,9 +17,10 @@ VOLTAGE_COMMAND = "voltage_command"
 MPC_DIAGNOSTICS = "mpc_diagnostics"
 CLOCK = "/clock"
 
-PUBLISHER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.RELIABLE,
+HISTORY_DEPTH = 5000  # samples; a few hundred bytes each
+PUBLISHER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=HISTORY_DEPTH, reliability=ReliabilityPolicy.RELIABLE,
                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
 SUBSCRIBER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.RELIABLE,
                             durability=DurabilityPolicy.VOLATILE)
-RECORDER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+RECORDER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=HISTORY_DEPTH, reliability=ReliabilityPolicy.RELIABLE,
                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
