@@ -7,6 +7,7 @@ import importlib
 import time
 from pathlib import Path
 
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.publisher import Publisher
 from rosbags.rosbag2 import Reader
@@ -56,5 +57,8 @@ def play(node: Node, bag_path: Path, rate: float = 1.0, clock: bool = False,
                 clock_publisher.publish(Clock(clock=from_nanoseconds(timestamp)))
             publishers[connection.id].publish(raw)
             sent += 1
+    # Reliable delivery of the last samples needs this process alive until they are acknowledged.
+    for publisher in publishers.values():
+        publisher.wait_for_all_acked(Duration(seconds=WAIT_TIMEOUT_S))
     return sent
 

@@ -15,6 +15,7 @@ from array import array
 from typing import Any
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType, SetParametersResult
+from rclpy.duration import Duration
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Temperature
@@ -40,6 +41,7 @@ from .safety import Reading
 
 DEFAULT_SCENARIO = "paper-simulation"
 SILENCE_FACTOR = 1.5  # the timer ticks when no deflection came for this many periods
+FINAL_COMMAND_ACK_TIMEOUT = Duration(seconds=3.0)
 
 
 class MpcNode(LifecycleNode):
@@ -141,10 +143,12 @@ class MpcNode(LifecycleNode):
         return False  # runs until stopped
 
     def stop_safely(self) -> None:
-        """0 V on the wire before the node goes (also from the SIGINT/SIGTERM path)."""
+        """0 V on the wire before the node goes (also from the SIGINT/SIGTERM path), and a wait until
+        every subscriber has it: a process that exits at once can take an unsent sample with it."""
         if self._active:
             self._active = self._measuring = False
             self._publish_zero()
+            self._command_pub.wait_for_all_acked(FINAL_COMMAND_ACK_TIMEOUT)
 
     def _destroy_entities(self) -> None:
         if self.controller is None:
