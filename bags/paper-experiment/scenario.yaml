@@ -1,7 +1,7 @@
 format: sma-scenario/1
 name: paper-experiment
 description: 'Paper Sect. 4.2 / Fig. 5: input-constrained MPC at Ts = 1 ms'
-model: /work/main/install/sma_beam_model/lib/python3.11/site-packages/sma_beam_model/data/paper-eq29.yaml
+model: paper-eq29
 sample_time_s: 0.001
 duration_s: 5.0
 ambient_temperature_c: 22.0

@@ -1,7 +1,7 @@
 format: sma-scenario/1
 name: paper-simulation
 description: 'Paper Sect. 5 / Fig. 6: thermally constrained MPC in simulation'
-model: /work/main/install/sma_beam_model/lib/python3.11/site-packages/sma_beam_model/data/paper-eq29.yaml
+model: paper-eq29
 sample_time_s: 0.01
 duration_s: 30.0
 ambient_temperature_c: 22.0

@@ -2,12 +2,23 @@ rosbag2_bagfile_information:
   compression_format: ''
   compression_mode: ''
   custom_data:
+    sma.model: "# The identified models of the paper, eq. 29 (Takacs et al., \"Model
+      predictive control of SMA\n# actuated vibration with thermal constraints\"):
+      continuous state matrices Gamma and input\n# matrices Psi of the deformation
+      model (eq. 2) and the thermal model (eq. 5).\nformat: sma-beam-model/1\nname:
+      paper-eq29\nprovenance: >-\n  Paper eq. 29: deformation and thermal models identified
+      by iterative prediction-error\n  minimisation from a 300 s chirp (8 V peak,
+      1-15 Hz) sampled at 1 ms, re-sampled to 10 ms.\ndeformation:\n  time: continuous\n\
+      \  units: {state: [m, m/s], input: V, output: [m]}\n  A: [[0.0, 1.0], [-2653.0,
+      -2.727e-1]]\n  B: [[0.0], [8.979e-4]]\n  C: [[1.0, 0.0]]\nthermal:\n  time:
+      continuous\n  units: {state: [W, K], input: V, output: [W, K]}\n  A: [[0.0,
+      0.0], [1.004, -2.909e-2]]\n  B: [[1.830], [0.0]]\n  C: [[1.0, 0.0], [0.0, 1.0]]\n"
     sma.recorder: '{"/clock": {"received": 3000, "dropped": 0}, "/tip_deflection":
       {"received": 3000, "dropped": 0}, "/wire_power": {"received": 3000, "dropped":
       0}, "/wire_temperature": {"received": 3000, "dropped": 0}}'
     sma.run: open_loop
     sma.scenario: "format: sma-scenario/1\nname: paper-simulation\ndescription: 'Paper
-      Sect. 5 / Fig. 6: thermally constrained MPC in simulation'\nmodel: /work/main/install/sma_beam_model/lib/python3.11/site-packages/sma_beam_model/data/paper-eq29.yaml\n\
+      Sect. 5 / Fig. 6: thermally constrained MPC in simulation'\nmodel: paper-eq29\n\
       sample_time_s: 0.01\nduration_s: 30.0\nambient_temperature_c: 22.0\nmode: closed_loop\n\
       controller:\n  horizon: 10\n  output_weight: 1.0\n  input_weight: 1.0e-09\n\
       \  voltage_min_v: -8.0\n  voltage_max_v: 8.0\n  temperature_min_c: 50.0\n  temperature_max_c:

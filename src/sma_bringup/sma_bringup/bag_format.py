@@ -23,6 +23,7 @@ TOPIC_TYPES = {
 }
 # Keys of the bag's metadata custom_data (rosbag2 format 9).
 SCENARIO_KEY = "sma.scenario"  # the scenario file (YAML) the run was made with
+MODEL_KEY = "sma.model"  # its model file (YAML), so that a bag needs nothing beside it
 RUN_KEY = "sma.run"  # closed_loop or open_loop
 RECORDER_KEY = "sma.recorder"  # JSON: messages received and dropped per topic
 

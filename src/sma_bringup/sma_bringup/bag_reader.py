@@ -11,11 +11,12 @@ import numpy as np
 import yaml
 from rosbags.rosbag2 import Reader
 
+from sma_beam_model.model_file import BeamModels, parse_models
 from sma_beam_model.scenario import Scenario, parse_scenario
 from sma_beam_model.statespace import Matrix
 from sma_common import topics
 
-from .bag_format import RECORDER_KEY, RUN_KEY, SCENARIO_KEY, stamp_ns, typestore
+from .bag_format import MODEL_KEY, RECORDER_KEY, RUN_KEY, SCENARIO_KEY, stamp_ns, typestore
 
 
 @dataclass(frozen=True)
@@ -35,6 +36,7 @@ class RunBag:
     run: str  # closed_loop or open_loop
     scenario: Scenario
     scenario_text: str
+    models: BeamModels
     recorder: dict[str, dict[str, int]]  # topic -> received, dropped
     message_counts: dict[str, int]  # topic -> messages in the bag
     series: dict[str, Series]  # topic -> series
@@ -77,13 +79,13 @@ def read_run(path: Path) -> RunBag:
               for topic in wanted if stamps[topic]}
     text = custom[SCENARIO_KEY]
     return RunBag(path, custom[RUN_KEY], parse_scenario(yaml.safe_load(text)), text,
-                  json.loads(custom[RECORDER_KEY]), counts, series)
+                  parse_models(yaml.safe_load(custom[MODEL_KEY])), json.loads(custom[RECORDER_KEY]), counts, series)
 
 
 def _custom_data(path: Path) -> dict[str, str]:
     metadata = yaml.safe_load((path / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
     custom = metadata.get("custom_data") or {}
-    missing = [key for key in (SCENARIO_KEY, RUN_KEY, RECORDER_KEY) if key not in custom]
+    missing = [key for key in (SCENARIO_KEY, MODEL_KEY, RUN_KEY, RECORDER_KEY) if key not in custom]
     if missing:
         raise ValueError(f"{path}: not a bag of `sma run` (metadata lacks {', '.join(missing)})")
     return dict(custom)

@@ -25,10 +25,11 @@ from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.signals import SignalHandlerOptions
 from rosbags.rosbag2 import StoragePlugin, Writer
 
-from sma_beam_model.catalog import scenario_path
+from sma_beam_model.catalog import model_path, scenario_path
+from sma_beam_model.scenario import load_scenario_file
 from sma_common import topics
 
-from .bag_format import RECORDER_KEY, RUN_KEY, SCENARIO_KEY, TOPIC_TYPES, stamp_ns, typestore
+from .bag_format import MODEL_KEY, RECORDER_KEY, RUN_KEY, SCENARIO_KEY, TOPIC_TYPES, stamp_ns, typestore
 
 WAIT_NS = 100_000_000  # wake at least every 0.1 s to see a stop request
 
@@ -86,7 +87,10 @@ def record(output: Path, topic_names: list[str], scenario: str, run: str, stop: 
             _take_all(subscriptions, connections, writer, counts)
         _take_all(subscriptions, connections, writer, counts)  # what is still queued
     finally:
-        writer.set_custom_data(SCENARIO_KEY, scenario_path(scenario).read_text())
+        scenario_file = scenario_path(scenario)
+        writer.set_custom_data(SCENARIO_KEY, scenario_file.read_text())
+        model = load_scenario_file(scenario_file).model
+        writer.set_custom_data(MODEL_KEY, model_path(model, scenario_file.parent).read_text())
         writer.set_custom_data(RUN_KEY, run)
         writer.set_custom_data(RECORDER_KEY, json.dumps(counts.as_dict()))
         writer.close()

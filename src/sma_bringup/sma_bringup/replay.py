@@ -8,7 +8,6 @@ from pathlib import Path
 
 import numpy as np
 
-from sma_beam_model.catalog import load_model
 from sma_common import topics
 from sma_mpc_controller.config import MpcConfig
 from sma_mpc_controller.controller import MpcController
@@ -37,7 +36,7 @@ def replay_controller(bag_path: Path) -> ReplayResult:
     if deflection is None or commands is None or diagnostics is None:
         raise ValueError(f"{bag_path}: no closed-loop run (needs tip_deflection, voltage_command, mpc_diagnostics)")
     solver = str(diagnostics.fields["solver_name"][0])
-    controller = MpcController(MpcConfig(bag.scenario, load_model(bag.scenario.model), solver=solver))
+    controller = MpcController(MpcConfig(bag.scenario, bag.models, solver=solver))
     recorded: dict[int, float] = {}
     for stamp, voltage in zip(commands.stamp_ns.tolist(), commands.fields["voltage"].tolist(), strict=True):
         recorded.setdefault(stamp, voltage)  # the tick's answer, not the 0 V sent on stopping

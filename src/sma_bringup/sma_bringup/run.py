@@ -31,7 +31,7 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from std_srvs.srv import Trigger
 
-from sma_beam_model.catalog import LoadedScenario, load_scenario, model_path
+from sma_beam_model.catalog import LoadedScenario, load_scenario, model_path, shipped_models
 from sma_beam_model.config import to_mapping
 from sma_beam_model.scenario import Mode
 from sma_common import topics
@@ -77,10 +77,11 @@ def prepare(options: RunOptions) -> tuple[LoadedScenario, Path]:
         if (out / phase).exists():
             raise RunError(f"{out / phase} exists already: choose another --out")
     out.mkdir(parents=True, exist_ok=True)
-    # The run's own scenario file, with the overrides applied and the model path made absolute, so
-    # that every node reads the same settings and the bags carry them.
+    # The run's own scenario file, with the overrides applied and a model file's path made absolute
+    # (a shipped model keeps its name), so that every node reads the same settings.
     mapping = to_mapping(loaded.scenario)
-    mapping["model"] = str(model_path(loaded.scenario.model, loaded.path.parent).resolve())
+    if loaded.scenario.model not in shipped_models():
+        mapping["model"] = str(model_path(loaded.scenario.model, loaded.path.parent).resolve())
     (out / "scenario.yaml").write_text(yaml.safe_dump(mapping, sort_keys=False))
     return loaded, out
 
