@@ -38,6 +38,7 @@ from .parameters import (
     parameter_specs,
 )
 from .safety import Reading
+from .sampling import sample_complete
 
 DEFAULT_SCENARIO = "paper-simulation"
 SILENCE_FACTOR = 1.5  # the timer ticks when no deflection came for this many periods
@@ -176,15 +177,10 @@ class MpcNode(LifecycleNode):
         self._tick_if_sample_complete()
 
     def _tick_if_sample_complete(self) -> None:
-        deflection = self._readings["deflection"]
-        if deflection is None or deflection.stamp_s <= self._ticked_stamp_s:
-            return
-        if self.config.scenario.controller.has_thermal_limits:
-            for name in ("temperature", "power"):
-                reading = self._readings[name]
-                if reading is None or reading.stamp_s < deflection.stamp_s:
-                    return  # the rest of this sample is still on its way
-        self._tick()
+        r = self._readings
+        if sample_complete(r["deflection"], r["temperature"], r["power"], self._ticked_stamp_s,
+                           self.config.scenario.controller.has_thermal_limits):
+            self._tick()
 
     def _on_silence(self) -> None:
         now = self._now_s()

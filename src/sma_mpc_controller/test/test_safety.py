@@ -88,3 +88,4 @@ def test_commands_are_clamped_to_the_voltage_limits(planned, expected):
     voltage, action = SafetyLayer(LIMITS).command(SolverStatus.SOLVED, np.array([planned, 0.0]))
     assert voltage == expected
     assert action is (SafetyAction.CLAMPED if abs(planned - expected) > 1e-6 else SafetyAction.NONE)
+
