@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 import yaml
-from rosbags.rosbag2 import Reader
+from rosbags.highlevel import AnyReader
 
 from sma_beam_model.model_file import BeamModels, parse_models
 from sma_beam_model.scenario import Scenario, parse_scenario
@@ -57,9 +57,10 @@ FIELDS: dict[str, tuple[str, ...]] = {
 
 
 def read_run(path: Path) -> RunBag:
-    """Read a bag written by the recorder (its metadata holds the scenario and the counts)."""
-    store = typestore()
-    with Reader(path) as reader:
+    """Read a bag written by the recorder (its metadata holds the scenario and the counts). Messages
+    are decoded with the definitions the bag carries, so a bag recorded before a message gained
+    fields still reads."""
+    with AnyReader([path], default_typestore=typestore()) as reader:
         custom = _custom_data(path)
         wanted = {"/" + name: fields for name, fields in FIELDS.items()}
         columns: dict[str, dict[str, list[Any]]] = {topic: {f: [] for f in fields} for topic, fields in wanted.items()}
@@ -70,7 +71,7 @@ def read_run(path: Path) -> RunBag:
             fields = wanted.get(connection.topic)
             if fields is None:
                 continue
-            msg = store.deserialize_cdr(raw, connection.msgtype)
+            msg = reader.deserialize(raw, connection.msgtype)
             stamps[connection.topic].append(stamp_ns(raw))
             for name in fields:
                 columns[connection.topic][name].append(getattr(msg, name))

@@ -11,7 +11,7 @@ import numpy as np
 from sma_common import topics
 from sma_mpc_controller.config import MpcConfig
 from sma_mpc_controller.controller import MpcController
-from sma_mpc_controller.safety import Reading
+from sma_mpc_controller.measurements import Measurements, Reading
 
 from .bag_reader import Series, read_run
 
@@ -43,8 +43,9 @@ def replay_controller(bag_path: Path) -> ReplayResult:
     differences: list[float] = []
     for index, stamp in enumerate(deflection.stamp_ns.tolist()):
         now = stamp * 1e-9
-        result = controller.step(now, Reading(float(deflection.fields["deflection"][index]), now),
-                                 _latest(temperature, "temperature", stamp), _latest(power, "power", stamp))
+        result = controller.step(now, Measurements(Reading(float(deflection.fields["deflection"][index]), now),
+                                                   _latest(temperature, "temperature", stamp),
+                                                   _latest(power, "power", stamp)))
         if stamp in recorded:
             differences.append(abs(result.voltage - recorded[stamp]))
     diffs = np.array(differences)

@@ -9,6 +9,7 @@ uint8 STATUS_MAX_ITERATIONS=1
 uint8 STATUS_INFEASIBLE=2
 uint8 STATUS_NUMERICAL_ERROR=3
 uint8 STATUS_NOT_SOLVED=4
+uint8 STATUS_INVALID_SOLUTION=5
 uint8 status
 # Name of that status, e.g. "SOLVED" [-].
 string status_name
@@ -41,7 +42,8 @@ uint8 SAFETY_ZERO_SOLVER_FAILURE=3
 uint8 SAFETY_ZERO_NON_FINITE=4
 uint8 SAFETY_ZERO_STALE_DATA=5
 uint8 SAFETY_ZERO_OVER_TEMPERATURE=6
-uint8 SAFETY_ZERO_INACTIVE=7
+uint8 SAFETY_ZERO_IMPLAUSIBLE=7
+uint8 SAFETY_ZERO_BAD_STAMP=8
 uint8 safety_action
 # True when the published voltage is not the solver's first planned input [-].
 bool fallback_active
@@ -55,3 +57,15 @@ float64[] predicted_power
 
 # Ticks since activation whose computation took longer than the sample period [-].
 uint32 deadline_misses
+
+# Ticks since activation on which each safety rule acted [-]: readings refused as non-finite, as
+# stamped in the future (or with a non-finite stamp, also counted when refused on arrival), as
+# outside their plausible range; ticks with stale data, over the temperature cutoff; solver
+# failures of any kind, and among them answers flagged solved that broke the QP's own limits.
+uint32 rejected_non_finite
+uint32 rejected_bad_stamp
+uint32 rejected_implausible
+uint32 stale_data_ticks
+uint32 over_temperature_ticks
+uint32 solver_failures
+uint32 invalid_solutions

@@ -11,7 +11,7 @@ from sma_beam_model.plant import Plant
 from sma_beam_model.statespace import Matrix
 
 from .controller import MpcController, TickResult
-from .safety import Reading
+from .measurements import Measurements
 
 
 @dataclass(frozen=True)
@@ -53,8 +53,8 @@ def _run(controller: MpcController | None, plant: Plant, ticks: int, ts: float,
         powers.append(sensed.power_w)
         voltage = 0.0
         if controller is not None:
-            result = controller.step(now, Reading(sensed.deflection_m, now), Reading(sensed.temperature_c, now),
-                                     Reading(sensed.power_w, now))
+            result = controller.step(now, Measurements.at(now, sensed.deflection_m, sensed.temperature_c,
+                                                          sensed.power_w))
             results.append(result)
             if on_tick is not None:
                 on_tick(result)

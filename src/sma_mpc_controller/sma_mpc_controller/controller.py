@@ -7,22 +7,27 @@ the answer through the safety layer.
 
 from __future__ import annotations
 
+import math
 import time
 from typing import NamedTuple
 
 import numpy as np
 
 from sma_beam_model.design import mpc_design
+from sma_beam_model.errors import ConfigError
 from sma_beam_model.statespace import Matrix
 from sma_beam_model.thermal import POWER, TEMPERATURE, above_ambient_k
 
 from .config import MpcConfig
 from .estimator import DeformationEstimator, ThermalEstimator
+from .measurements import Measurements
 from .qp import MpcQp
-from .safety import Reading, SafetyAction, SafetyLayer, all_finite
+from .safety import SafetyAction, SafetyLayer, all_finite
 from .solver import QpSolver, SolverFactory
 from .solvers import SOLVERS
 from .status import SolverStatus
+
+SOLUTION_TOLERANCE = 1e-5  # relative excess over a bound or row beyond which "solved" is not believed
 
 
 class Prediction(NamedTuple):
@@ -58,42 +63,49 @@ class TickResult(NamedTuple):
 class MpcController:
     """The thermally constrained MPC of Sect. 3.5 with estimation and the safety layer."""
 
-    _deformation: DeformationEstimator
-    _thermal: ThermalEstimator
+    _last_stamps: dict[str, float]  # per sensor, the stamp of the reading used last
+    _applied_voltage: float
+    deadline_misses: int
 
     def __init__(self, config: MpcConfig, solver_factory: SolverFactory | None = None) -> None:
-        self._solver_factory = solver_factory
-        self._build(config)
-        self.reset()
-
-    def _build(self, config: MpcConfig) -> None:
+        self._injected_factory = solver_factory
+        self._solver_factory = solver_factory or SOLVERS[config.solver]
         self.config = config
         scenario = config.scenario
         self.sample_time_s = scenario.sample_time_s
         self._ambient_c = scenario.ambient_temperature_c
         self.design = mpc_design(scenario, config.models)
         self.qp = MpcQp(self.design, config.qp)
-        self.solver: QpSolver = (self._solver_factory or SOLVERS[config.solver])(self.qp)
+        self.solver: QpSolver = self._solver_factory(self.qp)
         self.safety = SafetyLayer(config.safety_limits())
         self._build_predictor()
         groups = self.qp.slack_groups
         self._temperature_slacks = [i for i, g in enumerate(groups) if g.startswith("T")]
         self._power_slacks = [i for i, g in enumerate(groups) if g.startswith("P")]
+        self._deformation = DeformationEstimator(self.design.deformation, config.estimator)
+        self._thermal = ThermalEstimator(self.design.thermal)
+        self.reset()
+        self._renew_solver = False  # the solver was just set up
 
-    def reconfigure(self, config: MpcConfig) -> None:
-        """New weights, limits, solver or tuning while running: the QP is rebuilt, the estimates and an
-        over-temperature latch carry over (models, Ts and ambient must not change)."""
+    def reconfigured(self, config: MpcConfig) -> MpcController:
+        """A complete controller for new weights, limits, solver or tuning, built without touching
+        this one (a failure raises and changes nothing); `continue_from` then hands it the running
+        state. The models, Ts and ambient cannot change while running."""
         old = self.config.scenario
         if (config.models, config.scenario.sample_time_s, config.scenario.ambient_temperature_c) != (
                 self.config.models, old.sample_time_s, old.ambient_temperature_c):
-            raise ValueError("the models, sample time and ambient temperature cannot change while running")
-        states = (self._deformation.state, self._thermal.state)
-        over_temperature = self.safety.over_temperature
-        self._build(config)
-        self._deformation = DeformationEstimator(self.design.deformation, config.estimator)
-        self._thermal = ThermalEstimator(self.design.thermal)
-        self._deformation.state, self._thermal.state = states
-        self.safety.over_temperature = over_temperature
+            raise ConfigError("model_file", "the models, sample time and ambient temperature cannot change "
+                              "while running")
+        return MpcController(config, self._injected_factory)
+
+    def continue_from(self, previous: MpcController) -> None:
+        """Carry on from `previous`: its estimates, over-temperature latch, counters and stamps."""
+        self._deformation.state, self._thermal.state = previous.estimates
+        self.safety.over_temperature = previous.safety.over_temperature
+        self.safety.counters = previous.safety.counters
+        self._last_stamps = dict(previous._last_stamps)
+        self._applied_voltage = previous._applied_voltage
+        self.deadline_misses = previous.deadline_misses
 
     def _build_predictor(self) -> None:
         """One matrix from [x_d; x_t; u] to [deflection; temperature; power] over the horizon."""
@@ -111,46 +123,57 @@ class MpcController:
 
     def reset(self) -> None:
         """Forget all state: estimates, the last plan, counters (on activation)."""
-        self._deformation = DeformationEstimator(self.design.deformation, self.config.estimator)
-        self._thermal = ThermalEstimator(self.design.thermal)
+        self._deformation.state = self._thermal.state = None
         self.safety.reset()
         self._applied_voltage = 0.0
-        self._last_stamps: list[float | None] = [None, None, None]
+        self._last_stamps = {}
         self.deadline_misses = 0
+        self._renew_solver = True  # activation starts from a clean solver, without a warm start
 
     @property
     def estimates(self) -> tuple[Matrix | None, Matrix | None]:
         """The deformation state [m, m/s] and thermal state [W, K above ambient] of the last tick."""
         return self._deformation.state, self._thermal.state
 
-    def step(self, now_s: float, deflection: Reading | None, temperature: Reading | None = None,
-             power: Reading | None = None) -> TickResult:
-        """One tick at `now_s` with the latest reading of each sensor (None: never received)."""
+    def step(self, now_s: float, measurements: Measurements) -> TickResult:
+        """One tick at `now_s` with the latest reading of each sensor."""
         start = time.perf_counter()
-        fresh = self._fresh((deflection, temperature, power))
-        blocked = self.safety.check_inputs(now_s, deflection, temperature, power)
-        if blocked in (SafetyAction.ZERO_NON_FINITE, SafetyAction.ZERO_STALE_DATA):
+        blocked = self.safety.check_inputs(now_s, measurements)
+        if blocked is not None:
+            self._renew_solver = True  # no warm start from before an anomaly
+        if blocked is SafetyAction.ZERO_STALE_DATA:
             # Estimates built on such data cannot be trusted: start again from the next readings.
             self._deformation.state = self._thermal.state = None
             return self._unsolved(start, blocked)
-        x_d, x_t = self._estimate(fresh, temperature, power)
+        if blocked is not None and blocked.rejects_readings:
+            self._estimate(Measurements())  # the time update only: the readings never get in
+            return self._unsolved(start, blocked)
+        x_d, x_t = self._estimate(measurements)
         if blocked is not None:
             return self._unsolved(start, blocked)
         if x_d is None or x_t is None:
-            return self._unsolved(start, SafetyAction.ZERO_STALE_DATA)
+            return self._unsolved(start, self.safety.zero(SafetyAction.ZERO_STALE_DATA))
 
         self.qp.update(x_d, x_t)
+        if self._renew_solver:
+            self.solver, self._renew_solver = self._solver_factory(self.qp), False
         solve_start = time.perf_counter()
         result = self.solver.solve()
         solve_time = time.perf_counter() - solve_start
         z, status = result.z, result.status
         if status is SolverStatus.SOLVED and not all_finite(z):
             status = SolverStatus.NUMERICAL_ERROR
+        if status is SolverStatus.SOLVED and self.qp.violation(z) > SOLUTION_TOLERANCE:
+            status = SolverStatus.INVALID_SOLUTION
         horizon = self.qp.horizon
         plan = z[:horizon]
         voltage, action = self.safety.command(status, plan)
         self._applied_voltage = voltage
         if status is not SolverStatus.SOLVED:
+            self._renew_solver = True  # a failed solve may leave the warm start corrupted
+            if action is SafetyAction.ZERO_SOLVER_FAILURE:
+                # Failures beyond the shifted plan: perhaps the estimate itself; start it again.
+                self._deformation.state = self._thermal.state = None
             return self._result(start, voltage, action, status, result.iterations, solve_time)
 
         slacks = self.qp.slacks(z).tolist()
@@ -169,27 +192,26 @@ class MpcController:
         predicted = self._predictor @ result.states + self._prediction_offset
         return Prediction(predicted[:horizon], predicted[horizon:2 * horizon], predicted[2 * horizon:])
 
-    def _estimate(self, fresh: list[float | None], temperature: Reading | None,
-                  power: Reading | None) -> tuple[Matrix | None, Matrix | None]:
-        x_d = self._deformation.update(self._applied_voltage, fresh[0])
-        t_rel = None if fresh[1] is None else above_ambient_k(fresh[1], self._ambient_c)
-        x_t = self._thermal.update(self._applied_voltage, fresh[2], t_rel)
+    def _estimate(self, measurements: Measurements) -> tuple[Matrix | None, Matrix | None]:
+        fresh = self._fresh(measurements)
+        x_d = self._deformation.update(self._applied_voltage, fresh.get("deflection"))
+        temperature = fresh.get("temperature")
+        t_rel = None if temperature is None else above_ambient_k(temperature, self._ambient_c)
+        x_t = self._thermal.update(self._applied_voltage, fresh.get("power"), t_rel)
         if x_t is None and not self.design.thermal_limits.n_rows:
             # Without thermal limits the thermal state only feeds the diagnostics.
-            t = 0.0 if temperature is None else above_ambient_k(temperature.value, self._ambient_c)
-            x_t = np.array([0.0 if power is None else power.value, t])
+            t, p = measurements.temperature, measurements.power
+            x_t = np.array([0.0 if p is None else p.value,
+                            0.0 if t is None else above_ambient_k(t.value, self._ambient_c)])
         return x_d, x_t
 
-    def _fresh(self, readings: tuple[Reading | None, ...]) -> list[float | None]:
-        """Each reading's value if it is newer than the one used last tick, else None."""
-        values: list[float | None] = []
-        for index, reading in enumerate(readings):
-            last = self._last_stamps[index]
-            if reading is not None and (last is None or reading.stamp_s > last):
-                self._last_stamps[index] = reading.stamp_s
-                values.append(reading.value)
-            else:
-                values.append(None)
+    def _fresh(self, measurements: Measurements) -> dict[str, float]:
+        """The value of each reading newer than the one that sensor gave last tick."""
+        values: dict[str, float] = {}
+        for name, reading in measurements.items():
+            if reading is not None and reading.stamp_s > self._last_stamps.get(name, -math.inf):
+                self._last_stamps[name] = reading.stamp_s
+                values[name] = reading.value
         return values
 
     def _unsolved(self, start: float, action: SafetyAction) -> TickResult:

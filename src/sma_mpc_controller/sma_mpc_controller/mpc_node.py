@@ -1,19 +1,23 @@
 """`mpc_node`: the MPC as a lifecycle node. Thin: messages in, `MpcController.step()`, messages out.
 
 configure builds the QP; only an active node publishes commands; deactivate and shutdown publish
-0 V. One tick per new tip_deflection sample, as soon as the wire temperature and power of the
-same sample are in too (when thermal limits need them), so that a lockstep run is
-deterministic; a repeated deflection stamp gives no tick. A timer at Ts ticks when the data
-falls silent after the first sample since activation, so the safety layer can give 0 V for
-stale data.
+0 V; a transition that is not possible from the current state is refused with a reason, and a
+finalized node ends its process. One tick per new tip_deflection sample (`SampleGate`), as soon
+as the wire temperature and power of the same sample are in too (when thermal limits need
+them), so that a lockstep run is deterministic. A timer at Ts ticks when the data falls silent
+after the first sample since activation, so the safety layer can give 0 V for stale data.
+
+A parameter change is checked as a whole and the complete new controller (design, QP, solver) is
+built in the check: it is swapped in only when built, and a failure refuses the change. The hard
+ceilings (hard_*) are fixed at start: live limits can only be tighter.
 """
 
 from __future__ import annotations
 
-import math
 from array import array
 from typing import Any
 
+from lifecycle_msgs.srv import ChangeState
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType, SetParametersResult
 from rclpy.duration import Duration
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
@@ -29,6 +33,7 @@ from sma_interfaces.msg import MpcDiagnostics, TipDeflection, VoltageCommand, Wi
 
 from .config import MpcConfig
 from .controller import MpcController, Prediction, TickResult
+from .measurements import Reading
 from .parameters import (
     MODEL_FILE_DESCRIPTION,
     SCENARIO_DESCRIPTION,
@@ -37,8 +42,8 @@ from .parameters import (
     config_from_parameters,
     parameter_specs,
 )
-from .safety import Reading
-from .sampling import sample_complete
+from .safety import SafetyCounters
+from .sampling import SampleGate
 
 DEFAULT_SCENARIO = "paper-simulation"
 SILENCE_FACTOR = 1.5  # the timer ticks when no deflection came for this many periods
@@ -57,16 +62,18 @@ class MpcNode(LifecycleNode):
             if spec.name not in ("scenario", "model_file"):
                 self.declare_parameter(spec.name, spec.default, _descriptor(spec))
         self.config = config_from_parameters(self._values())
-        self._pending: MpcConfig | None = None
+        self._ceilings = self.config.ceilings  # fixed for the node's life
+        self._pending: tuple[MpcConfig, MpcController | None] | None = None
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
         self.controller: MpcController | None = None
         self._active = False
-        self._readings: dict[str, Reading | None] = {"deflection": None, "temperature": None, "power": None}
+        self._gate = self._new_gate()
         self._deflection_stamp: Any = None
-        self._ticked_stamp_s = -math.inf  # the deflection stamp of the last tick
         self._measuring = False  # a deflection arrived since activation
         self._last_tick_s = 0.0
+        self._finalized = False
+        self._guard_change_state_service()
 
     def _declare_text(self, name: str, default: str, description: str) -> str:
         spec = ParameterSpec(name, default, description, read_only=True)
@@ -75,26 +82,57 @@ class MpcNode(LifecycleNode):
     def _values(self) -> dict[str, ParameterValue]:
         return {name: self.get_parameter(name).value for name in self._specs}
 
+    def _new_gate(self) -> SampleGate:
+        limits = self.config.safety_limits()
+        return SampleGate(self.config.scenario.sample_time_s, limits.future_tolerance_s,
+                          limits.thermal_measurements_required)
+
     # -- parameters: validated as a whole; an invalid change is refused and nothing changes --------
     def _check_parameters(self, changes: list[Parameter]) -> SetParametersResult:
         values = self._values()
         values.update({change.name: change.value for change in changes})
+        self._pending = None
         try:
-            self._pending = config_from_parameters(values)
-        except ConfigError as error:
-            self._pending = None
+            config = config_from_parameters(values, self._ceilings)
+            candidate = None if self.controller is None else self.controller.reconfigured(config)
+        except (ConfigError, ValueError, RuntimeError, ArithmeticError) as error:
             return SetParametersResult(successful=False, reason=str(error))
+        self._pending = config, candidate
         return SetParametersResult(successful=True)
 
     def _apply_parameters(self, _changes: list[Parameter]) -> None:
         if self._pending is None:
             return
-        self.config, self._pending = self._pending, None
-        if self.controller is not None:
-            self.controller.reconfigure(self.config)
+        (self.config, candidate), self._pending = self._pending, None
+        if candidate is not None and self.controller is not None:
+            candidate.continue_from(self.controller)
+            self.controller = candidate
             self.get_logger().info("parameters changed: QP rebuilt")
+        limits = self.config.safety_limits()
+        self._gate.retune(limits.future_tolerance_s, limits.thermal_measurements_required)
 
     # -- lifecycle -----------------------------------------------------------------------------------
+    def _guard_change_state_service(self) -> None:
+        """Refuse, with a reason, a transition the current state does not offer: rclpy 7.1.6 raises
+        from the service callback and the process dies (ros2/rclpy#1209, fixed upstream by #1319)."""
+        service = self._service_change_state
+        unguarded = service.callback
+
+        def change_state(request: ChangeState.Request, response: ChangeState.Response) -> ChangeState.Response:
+            transition = request.transition
+            offered = {(t[0], t[1]) for t in self._state_machine.available_transitions}
+            if not any(transition.id == t_id if not transition.label else transition.label == label
+                       for t_id, label in offered):
+                state = self._state_machine.current_state[1]
+                asked = transition.label or str(transition.id)
+                self.get_logger().warning(f"transition {asked!r} refused: not possible from state {state!r} "
+                                          f"(possible: {', '.join(sorted(label for _, label in offered))})")
+                response.success = False
+                return response
+            return unguarded(request, response)
+
+        service.callback = change_state
+
     def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
         try:
             self.controller = MpcController(self.config)
@@ -120,9 +158,8 @@ class MpcNode(LifecycleNode):
         assert self.controller is not None
         self.controller.reset()
         self._last_tick_s = self._now_s()
-        deflection = self._readings["deflection"]
-        if deflection is not None:  # a sample from before activation gets no tick
-            self._ticked_stamp_s = deflection.stamp_s
+        self._gate.mark_ticked()  # a sample from before activation gets no tick
+        self._gate.rejected_stamps = 0
         self._active = True
         return super().on_activate(state)
 
@@ -137,11 +174,13 @@ class MpcNode(LifecycleNode):
 
     def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
         self.stop_safely()
+        self._finalized = True
         return TransitionCallbackReturn.SUCCESS
 
     @property
     def finished(self) -> bool:
-        return False  # runs until stopped
+        """Finalized: nothing more it can do, so its process ends."""
+        return self._finalized
 
     def stop_safely(self) -> None:
         """0 V on the wire before the node goes (also from the SIGINT/SIGTERM path), and a wait until
@@ -163,23 +202,24 @@ class MpcNode(LifecycleNode):
 
     # -- ticks ---------------------------------------------------------------------------------------
     def _on_deflection(self, msg: TipDeflection) -> None:
-        self._readings["deflection"] = Reading(msg.deflection, to_seconds(msg.header.stamp))
-        self._deflection_stamp = msg.header.stamp
-        self._measuring = self._active
-        self._tick_if_sample_complete()
+        if self._receive("deflection", msg.deflection, msg.header.stamp):
+            self._deflection_stamp = msg.header.stamp
+            self._measuring = self._active
+            self._tick_if_due()
 
     def _on_temperature(self, msg: Temperature) -> None:
-        self._readings["temperature"] = Reading(msg.temperature, to_seconds(msg.header.stamp))
-        self._tick_if_sample_complete()
+        if self._receive("temperature", msg.temperature, msg.header.stamp):
+            self._tick_if_due()
 
     def _on_power(self, msg: WirePower) -> None:
-        self._readings["power"] = Reading(msg.power, to_seconds(msg.header.stamp))
-        self._tick_if_sample_complete()
+        if self._receive("power", msg.power, msg.header.stamp):
+            self._tick_if_due()
 
-    def _tick_if_sample_complete(self) -> None:
-        r = self._readings
-        if sample_complete(r["deflection"], r["temperature"], r["power"], self._ticked_stamp_s,
-                           self.config.scenario.controller.has_thermal_limits):
+    def _receive(self, sensor: str, value: float, stamp: Any) -> bool:
+        return self._gate.receive(sensor, Reading(value, to_seconds(stamp)), self._now_s())
+
+    def _tick_if_due(self) -> None:
+        if self._gate.tick_due():
             self._tick()
 
     def _on_silence(self) -> None:
@@ -191,15 +231,14 @@ class MpcNode(LifecycleNode):
         if not self._active or self.controller is None:
             return
         self._last_tick_s = now = self._now_s()
-        if self._readings["deflection"] is not None:
-            self._ticked_stamp_s = self._readings["deflection"].stamp_s
-        r = self._readings
-        result = self.controller.step(now, r["deflection"], r["temperature"], r["power"])
+        self._gate.mark_ticked()
+        result = self.controller.step(now, self._gate.measurements)
         stamp = self._deflection_stamp or self.get_clock().now().to_msg()
         command = VoltageCommand(voltage=result.voltage)
         command.header.stamp = stamp
         self._command_pub.publish(command)
-        self._diagnostics_pub.publish(_diagnostics(result, self.controller.predict(result), self.config.solver, stamp))
+        self._diagnostics_pub.publish(_diagnostics(result, self.controller.predict(result), self.config.solver, stamp,
+                                                   self.controller.safety.counters, self._gate.rejected_stamps))
 
     def _publish_zero(self) -> None:
         if self.controller is None:
@@ -225,8 +264,14 @@ def _descriptor(spec: ParameterSpec) -> ParameterDescriptor:
     return descriptor
 
 
-def _diagnostics(result: TickResult, prediction: Prediction | None, solver: str, stamp: Any) -> MpcDiagnostics:
+def _diagnostics(result: TickResult, prediction: Prediction | None, solver: str, stamp: Any,
+                 counters: SafetyCounters, stamps_refused_on_arrival: int) -> MpcDiagnostics:
     msg = MpcDiagnostics(
+        rejected_non_finite=counters.rejected_non_finite,
+        rejected_bad_stamp=counters.rejected_bad_stamp + stamps_refused_on_arrival,
+        rejected_implausible=counters.rejected_implausible, stale_data_ticks=counters.stale_data,
+        over_temperature_ticks=counters.over_temperature, solver_failures=counters.solver_failures,
+        invalid_solutions=counters.invalid_solutions,
         status=int(result.status), status_name=result.status.name, solver_name=solver,
         iterations=int(result.iterations), solve_time=result.solve_time_s, tick_time=result.tick_time_s,
         objective=result.objective, slack_temperature=result.slack_temperature_k,

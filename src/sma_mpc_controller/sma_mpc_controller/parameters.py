@@ -9,12 +9,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from sma_beam_model.catalog import LoadedScenario, load_scenario
 from sma_beam_model.errors import ConfigError
 
-from .config import MpcConfig, SafetySettings
+from .config import HardCeilings, MpcConfig, SafetySettings
 from .estimator import EstimatorSettings
 from .qp import QpSettings
 from .solvers import DEFAULT_SOLVER, SOLVERS
@@ -38,6 +38,9 @@ SCENARIO_KEYS = {
 }
 OPTIONAL_LIMITS = {"temperature_min_c", "temperature_max_c", "power_min_w", "power_max_w",
                    "over_temperature_cutoff_c"}
+# Read-only hard ceilings, fixed at start; NaN: the starting configuration's own limits.
+CEILINGS = {"hard_voltage_limit_v": "voltage_v", "hard_cutoff_c": "cutoff_c",
+            "hard_max_data_age_s": "max_data_age_s"}
 
 
 SCENARIO_DESCRIPTION = "Shipped scenario name or scenario YAML file: the defaults of every other parameter"
@@ -90,6 +93,16 @@ def parameter_specs(loaded: LoadedScenario, scenario: str, model_file: str) -> l
                       "previous plan before 0 V [ticks]", range=(0, 100)),
         ParameterSpec("over_temperature_cutoff_c", math.nan, "Hard cutoff: 0 V above it until back below "
                       "the upper limit [degC]; NaN: upper limit + 5 K (80 degC without one)"),
+        ParameterSpec("future_stamp_tolerance_ticks", safety.future_stamp_tolerance_ticks, "Readings stamped "
+                      "further ahead of the node's clock than this many periods are refused [ticks]",
+                      range=(1, 1000)),
+        ParameterSpec("hard_voltage_limit_v", math.nan, "Hard ceiling of |voltage|, fixed at start: no live "
+                      "change of the voltage limits can exceed it [V]; NaN: the starting limits",
+                      read_only=True),
+        ParameterSpec("hard_cutoff_c", math.nan, "Hard ceiling of the over-temperature cutoff, fixed at start "
+                      "[degC]; NaN: the starting cutoff", read_only=True),
+        ParameterSpec("hard_max_data_age_s", math.nan, "Hard ceiling of the data age, fixed at start: "
+                      "stale_after_ticks * Ts can never exceed it [s]; NaN: the starting value", read_only=True),
         ParameterSpec("deflection_noise_m", estimator.deflection_noise_m, "Kalman filter: deflection sensor "
                       "noise, standard deviation [m]", range=(1e-12, 1.0)),
         ParameterSpec("process_noise_m_s", estimator.process_noise_m_s, "Kalman filter: tip velocity "
@@ -97,8 +110,9 @@ def parameter_specs(loaded: LoadedScenario, scenario: str, model_file: str) -> l
     ]
 
 
-def config_from_parameters(values: Mapping[str, ParameterValue]) -> MpcConfig:
-    """The controller configuration for these parameter values; ConfigError names the parameter."""
+def config_from_parameters(values: Mapping[str, ParameterValue], ceilings: HardCeilings | None = None) -> MpcConfig:
+    """The controller configuration for these parameter values, within `ceilings` (None: those the
+    values themselves set, for the configuration a node starts with); ConfigError names the parameter."""
 
     def optional(name: str) -> float | None:
         value = float(values[name])
@@ -109,17 +123,33 @@ def config_from_parameters(values: Mapping[str, ParameterValue]) -> MpcConfig:
         overrides[key] = optional(name) if name in OPTIONAL_LIMITS else values[name]
     try:
         loaded = load_scenario(str(values["scenario"]), overrides, str(values["model_file"]) or None)
-        return MpcConfig(
+        config = MpcConfig(
             scenario=loaded.scenario,
             models=loaded.models,
             solver=str(values["solver"]),
             qp=QpSettings(slack_linear_weight=float(values["soft_penalty"])),
-            estimator=EstimatorSettings(float(values["deflection_noise_m"]), float(values["process_noise_m_s"])),
-            safety=SafetySettings(int(values["stale_after_ticks"]), int(values["max_shifted_ticks"]),
-                                  optional("over_temperature_cutoff_c")),
+            estimator=EstimatorSettings(deflection_noise_m=float(values["deflection_noise_m"]),
+                                        process_noise_m_s=float(values["process_noise_m_s"])),
+            safety=SafetySettings(stale_after_ticks=int(values["stale_after_ticks"]),
+                                  max_shifted_ticks=int(values["max_shifted_ticks"]),
+                                  over_temperature_cutoff_c=optional("over_temperature_cutoff_c"),
+                                  future_stamp_tolerance_ticks=int(values["future_stamp_tolerance_ticks"])),
         )
+        if ceilings is None:
+            ceilings = _starting_ceilings(config, {name: optional(name) for name in CEILINGS})
+        return replace(config, ceilings=ceilings)
     except ConfigError as error:
         raise ConfigError(_parameter_of(error.field), error.problem) from None
+
+
+def _starting_ceilings(config: MpcConfig, given: Mapping[str, float | None]) -> HardCeilings:
+    """The ceilings a node starts with: those given, and the starting configuration's own for the rest."""
+    own = config.own_ceilings()
+    chosen: dict[str, float] = {}
+    for name, attribute in CEILINGS.items():
+        value = given[name]
+        chosen[attribute] = getattr(own, attribute) if value is None else value
+    return HardCeilings(**chosen)
 
 
 def _parameter_of(field: str) -> str:

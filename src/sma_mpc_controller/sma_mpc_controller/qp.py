@@ -91,6 +91,17 @@ class MpcQp:
         np.matmul(self._row_from_state, thermal_state, out=self.row_upper)
         self.row_upper += self._row_constant
 
+    def violation(self, z: Matrix) -> float:
+        """How far `z` is outside the bounds and thermal rows (0 inside), each excess relative to
+        1 + the size of its bound, so one tolerance fits volts and the unit-norm rows alike."""
+        below = (self.lower_bounds - z) / (1.0 + np.abs(self.lower_bounds))
+        above = (z - self.upper_bounds) / (1.0 + np.abs(self.upper_bounds))
+        worst = max(float(below.max()), float(above.max()), 0.0)
+        if self.A.shape[0]:
+            rows = (self.A @ z - self.row_upper) / (1.0 + np.abs(self.row_upper))
+            worst = max(worst, float(rows.max()))
+        return worst
+
     def slacks(self, z: Matrix) -> Matrix:
         """The slacks s in K or W, one per entry of `slack_groups`."""
         return z[self.horizon:] / self.slack_scale

@@ -2,14 +2,18 @@
 
 The safe state of a heated SMA wire is 0 V. Never "hold the last output": the wire keeps heating.
 Rules, in order:
-  1. a non-finite measurement: 0 V;
-  2. a needed measurement older than `stale_after_s` (or never received): 0 V;
-  3. a measured temperature above the hard cutoff: 0 V, latched until it is back below the release
+  1. a non-finite reading (value or stamp): 0 V;
+  2. a reading stamped further in the future than `future_tolerance_s`: 0 V;
+  3. a reading outside its plausible range (`plausibility.py`): 0 V;
+  4. a needed reading older than `stale_after_s` (or never received): 0 V;
+  5. a measured temperature above the hard cutoff: 0 V, latched until it is back below the release
      temperature (the soft upper limit);
-  4. a solver failure (not SOLVED, or a non-finite plan): the previous plan shifted by one tick,
-     for at most `max_shifted_ticks` ticks in a row, then 0 V;
-  5. otherwise the plan's first voltage;
+  6. a solver failure (not SOLVED, a non-finite plan, or a plan outside the QP's own limits): the
+     previous plan shifted by one tick, for at most `max_shifted_ticks` ticks in a row, then 0 V;
+  7. otherwise the plan's first voltage;
 and every command is clamped to the voltage limits, and replaced by 0 V if it is not finite.
+Rules 1-3 reject the tick's readings: they never reach the estimator. Each rule that acts is
+counted in `SafetyCounters` (published with the diagnostics).
 """
 
 from __future__ import annotations
@@ -17,11 +21,12 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
 
 from sma_beam_model.config import require
 from sma_beam_model.statespace import Matrix
 
+from .measurements import Measurements
+from .plausibility import Plausibility
 from .status import SolverStatus
 
 
@@ -35,7 +40,16 @@ class SafetyAction(enum.IntEnum):
     ZERO_NON_FINITE = 4
     ZERO_STALE_DATA = 5
     ZERO_OVER_TEMPERATURE = 6
-    ZERO_INACTIVE = 7
+    ZERO_IMPLAUSIBLE = 7
+    ZERO_BAD_STAMP = 8
+
+    @property
+    def rejects_readings(self) -> bool:
+        """Whether the tick's readings are garbage, to be kept from the estimator."""
+        return self in _REJECTING
+
+
+_REJECTING = frozenset({SafetyAction.ZERO_NON_FINITE, SafetyAction.ZERO_BAD_STAMP, SafetyAction.ZERO_IMPLAUSIBLE})
 
 
 @dataclass(frozen=True)
@@ -43,17 +57,43 @@ class SafetyLimits:
     voltage_min_v: float
     voltage_max_v: float
     stale_after_s: float
+    future_tolerance_s: float  # a stamp this far ahead of the controller's clock is still accepted
     max_shifted_ticks: int
     cutoff_c: float  # hard over-temperature cutoff
     release_c: float  # 0 V after a cutoff until the temperature is below this
     thermal_measurements_required: bool  # thermal limits in use: P and T must be fresh
+    plausible: Plausibility
 
     def __post_init__(self) -> None:
         require(self.voltage_min_v <= 0 <= self.voltage_max_v, "voltage_min_v", "limits must admit 0 V")
         require(self.stale_after_s > 0, "stale_after_ticks", "must be positive")
+        require(self.future_tolerance_s > 0, "future_stamp_tolerance_ticks", "must be positive")
         require(self.max_shifted_ticks >= 0, "max_shifted_ticks", "must be >= 0")
         require(self.release_c < self.cutoff_c, "over_temperature_cutoff_c",
                 f"must be above the release temperature {self.release_c} degC")
+
+
+@dataclass
+class SafetyCounters:
+    """Ticks on which each rule acted, since activation (fields mirror MpcDiagnostics)."""
+
+    rejected_non_finite: int = 0
+    rejected_bad_stamp: int = 0
+    rejected_implausible: int = 0
+    stale_data: int = 0
+    over_temperature: int = 0
+    solver_failures: int = 0
+    invalid_solutions: int = 0
+
+    def count(self, action: SafetyAction) -> None:
+        name = _COUNTED.get(action)
+        if name is not None:
+            setattr(self, name, getattr(self, name) + 1)
+
+
+_COUNTED = {SafetyAction.ZERO_NON_FINITE: "rejected_non_finite", SafetyAction.ZERO_BAD_STAMP: "rejected_bad_stamp",
+            SafetyAction.ZERO_IMPLAUSIBLE: "rejected_implausible", SafetyAction.ZERO_STALE_DATA: "stale_data",
+            SafetyAction.ZERO_OVER_TEMPERATURE: "over_temperature"}
 
 
 def all_finite(values: Matrix) -> bool:
@@ -65,58 +105,58 @@ def all_finite(values: Matrix) -> bool:
 CLAMP_REPORT_TOLERANCE_V = 1e-6  # solver round-off beyond a limit is not reported as clamping
 
 
-class Reading(NamedTuple):
-    """One measurement and when it was taken [s, on the controller's clock]."""
-
-    value: float
-    stamp_s: float
-
-
 class SafetyLayer:
     def __init__(self, limits: SafetyLimits) -> None:
         self.limits = limits
+        self.reset()
+
+    def reset(self) -> None:
         self._plan: Matrix | None = None
         self._failures = 0
         self.over_temperature = False
+        self.counters = SafetyCounters()
 
-    def reset(self) -> None:
-        self._plan, self._failures, self.over_temperature = None, 0, False
-
-    def check_inputs(self, now_s: float, deflection: Reading | None, temperature: Reading | None,
-                     power: Reading | None) -> SafetyAction | None:
-        """Rules 1-3, before any solving: the action that forces 0 V, or None."""
-        readings = (deflection, temperature, power)
-        for reading in readings:
-            if reading is not None and not math.isfinite(reading.value + reading.stamp_s):
-                return self._zero(SafetyAction.ZERO_NON_FINITE)
+    def check_inputs(self, now_s: float, measurements: Measurements) -> SafetyAction | None:
+        """Rules 1-5, before any solving: the action that forces 0 V, or None."""
         if not math.isfinite(now_s):
-            return self._zero(SafetyAction.ZERO_STALE_DATA)
+            return self.zero(SafetyAction.ZERO_STALE_DATA)
+        present = [reading for _, reading in measurements.items() if reading is not None]
+        if not all(math.isfinite(r.value) and math.isfinite(r.stamp_s) for r in present):
+            return self.zero(SafetyAction.ZERO_NON_FINITE)
+        if any(r.stamp_s > now_s + self.limits.future_tolerance_s for r in present):
+            return self.zero(SafetyAction.ZERO_BAD_STAMP)
+        if self.limits.plausible.first_implausible(measurements) is not None:
+            return self.zero(SafetyAction.ZERO_IMPLAUSIBLE)
         oldest_allowed = now_s - self.limits.stale_after_s
-        for reading in readings if self.limits.thermal_measurements_required else (deflection,):
-            if reading is None or reading.stamp_s < oldest_allowed:
-                return self._zero(SafetyAction.ZERO_STALE_DATA)
+        needed = (measurements.deflection, measurements.temperature, measurements.power) \
+            if self.limits.thermal_measurements_required else (measurements.deflection,)
+        if any(reading is None or reading.stamp_s < oldest_allowed for reading in needed):
+            return self.zero(SafetyAction.ZERO_STALE_DATA)
+        temperature = measurements.temperature
         if temperature is not None:
             if temperature.value > self.limits.cutoff_c:
                 self.over_temperature = True
             elif temperature.value < self.limits.release_c:
                 self.over_temperature = False
         if self.over_temperature:
-            return self._zero(SafetyAction.ZERO_OVER_TEMPERATURE)
+            return self.zero(SafetyAction.ZERO_OVER_TEMPERATURE)
         return None
 
     def command(self, status: SolverStatus, plan: Matrix) -> tuple[float, SafetyAction]:
-        """Rules 4-5 and the clamp: the voltage to publish for a solver's answer."""
+        """Rules 6-7 and the clamp: the voltage to publish for a solver's answer."""
         if status is SolverStatus.SOLVED and all_finite(plan):
             self._plan, self._failures = plan.copy(), 0
             voltage, action = float(plan[0]), SafetyAction.NONE
-        elif self._plan is not None and self._failures < min(self.limits.max_shifted_ticks, len(self._plan) - 1):
+        else:
+            self.counters.solver_failures += 1
+            self.counters.invalid_solutions += status is SolverStatus.INVALID_SOLUTION
+            if self._plan is None or self._failures >= min(self.limits.max_shifted_ticks, len(self._plan) - 1):
+                return 0.0, self.zero(SafetyAction.ZERO_SOLVER_FAILURE)
             self._failures += 1
             voltage, action = float(self._plan[self._failures]), SafetyAction.SHIFTED_PLAN
-        else:
-            return 0.0, self._zero(SafetyAction.ZERO_SOLVER_FAILURE)
         clamped = self.clamp(voltage)
         if not math.isfinite(clamped):
-            return 0.0, self._zero(SafetyAction.ZERO_NON_FINITE)
+            return 0.0, self.zero(SafetyAction.ZERO_NON_FINITE)
         if abs(clamped - voltage) > CLAMP_REPORT_TOLERANCE_V and action is SafetyAction.NONE:
             action = SafetyAction.CLAMPED
         return clamped, action
@@ -125,7 +165,9 @@ class SafetyLayer:
         """`voltage` within the limits; NaN stays NaN (for `command` to replace)."""
         return min(max(voltage, self.limits.voltage_min_v), self.limits.voltage_max_v)
 
-    def _zero(self, action: SafetyAction) -> SafetyAction:
-        # A plan made for a voltage we are not applying is no fallback any more.
+    def zero(self, action: SafetyAction) -> SafetyAction:
+        """Record a tick forced to 0 V by `action`; the plan made for a voltage we are not applying
+        is no fallback any more."""
         self._plan, self._failures = None, 0
+        self.counters.count(action)
         return action

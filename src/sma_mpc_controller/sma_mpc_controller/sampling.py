@@ -1,17 +1,57 @@
-"""When a tick is due: the MPC node ticks once per complete sample, so that a lockstep run, whose
-three measurements of a sample arrive on three topics in any order, is deterministic."""
+"""When a tick is due. No ROS here.
+
+The MPC node ticks once per complete sample, so that a lockstep run, whose three measurements of a
+sample arrive on three topics in any order, is deterministic; and at most once per half period of
+sample time, so that no flood of messages makes it tick faster than the plant is sampled. A
+reading whose stamp is not finite, or lies further ahead of the node's clock than the tolerance,
+is dropped on arrival (and counted): one bad stamp never hides the good samples after it.
+"""
 
 from __future__ import annotations
 
-from .safety import Reading
+import math
+from dataclasses import replace
+
+from .measurements import THERMAL_SENSORS, Measurements, Reading
+
+MIN_TICK_SPACING = 0.5  # of a period, between the stamps of two ticked samples (absorbs stamp jitter)
 
 
-def sample_complete(deflection: Reading | None, temperature: Reading | None, power: Reading | None,
-                    last_ticked_stamp_s: float, thermal_needed: bool) -> bool:
-    """Whether a tick is due: a deflection newer than the last one ticked on, and (when thermal
-    limits need them) the temperature and power of that same sample, or newer, are in too."""
-    if deflection is None or deflection.stamp_s <= last_ticked_stamp_s:
-        return False
-    if not thermal_needed:
+class SampleGate:
+    """The latest accepted reading of each sensor, and whether they make a new sample to tick on."""
+
+    def __init__(self, period_s: float, future_tolerance_s: float, thermal_needed: bool) -> None:
+        self._min_spacing_s = MIN_TICK_SPACING * period_s
+        self._future_tolerance_s = future_tolerance_s
+        self._thermal_needed = thermal_needed
+        self.measurements = Measurements()
+        self.rejected_stamps = 0
+        self._ticked_stamp_s = -math.inf  # the deflection stamp of the last tick
+
+    def retune(self, future_tolerance_s: float, thermal_needed: bool) -> None:
+        """New settings (a live parameter change); what the gate holds stays."""
+        self._future_tolerance_s, self._thermal_needed = future_tolerance_s, thermal_needed
+
+    def receive(self, sensor: str, reading: Reading, now_s: float) -> bool:
+        """Hold `reading` as `sensor`'s latest; False (and counted) when its stamp is refused."""
+        if not (math.isfinite(reading.stamp_s) and reading.stamp_s <= now_s + self._future_tolerance_s):
+            self.rejected_stamps += 1
+            return False
+        self.measurements = replace(self.measurements, **{sensor: reading})
         return True
-    return all(r is not None and r.stamp_s >= deflection.stamp_s for r in (temperature, power))
+
+    def tick_due(self) -> bool:
+        """A deflection at least MIN_TICK_SPACING periods newer than the last one ticked on, and (when
+        thermal limits need them) the temperature and power of that same sample, or newer."""
+        deflection = self.measurements.deflection
+        if deflection is None or deflection.stamp_s < self._ticked_stamp_s + self._min_spacing_s:
+            return False
+        if not self._thermal_needed:
+            return True
+        thermal = (getattr(self.measurements, name) for name in THERMAL_SENSORS)
+        return all(r is not None and r.stamp_s >= deflection.stamp_s for r in thermal)
+
+    def mark_ticked(self) -> None:
+        """The held sample has had its tick (or, on activation, is too old for one)."""
+        if self.measurements.deflection is not None:
+            self._ticked_stamp_s = self.measurements.deflection.stamp_s

@@ -11,3 +11,4 @@ class SolverStatus(enum.IntEnum):
     INFEASIBLE = 2
     NUMERICAL_ERROR = 3  # the solver failed or returned a non-finite solution
     NOT_SOLVED = 4  # no solve this tick (e.g. the safety layer acted before the solver)
+    INVALID_SOLUTION = 5  # flagged solved, but outside the QP's own bounds or constraints

@@ -6,7 +6,9 @@ import time
 
 import pytest
 import rclpy
-from lifecycle_msgs.msg import State
+from builtin_interfaces.msg import Time
+from lifecycle_msgs.msg import State, Transition
+from lifecycle_msgs.srv import ChangeState
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.parameter import Parameter
@@ -16,6 +18,7 @@ from sma_common import topics
 from sma_common.stamps import to_seconds
 from sma_interfaces.msg import MpcDiagnostics, TipDeflection, VoltageCommand, WirePower
 from sma_mpc_controller.mpc_node import MpcNode
+from sma_mpc_controller.solvers import SOLVERS
 
 DOMAIN_ID = 21  # this file's graph only
 TIMEOUT_S = 60.0
@@ -67,11 +70,15 @@ class Rig:
         self.temperature.publish(t)
         self.power.publish(p)
         received = {"temperature", "power"}
-        assert spin_until(executor, lambda: all(mpc._readings[name] is not None
-                                                and mpc._readings[name].stamp_s >= to_seconds(stamp)
-                                                for name in received))
+        assert spin_until(executor, lambda: all(holds(mpc, name, stamp) for name in received))
         self.deflection.publish(d)
         return stamp
+
+
+def holds(mpc, sensor, stamp):
+    """Whether the MPC holds a reading of `sensor` stamped `stamp` or later."""
+    reading = getattr(mpc._gate.measurements, sensor)
+    return reading is not None and reading.stamp_s >= to_seconds(stamp)
 
 
 def spin_until(executor, condition, timeout=TIMEOUT_S):
@@ -187,7 +194,8 @@ def test_every_parameter_is_declared_with_a_description(graph):
     descriptors = mpc.describe_parameters(list(names))
     assert all(d.description for d in descriptors)
     read_only = {d.name for d in descriptors if d.read_only}
-    assert read_only == {"scenario", "model_file", "sample_time_s", "ambient_temperature_c"}
+    assert read_only == {"scenario", "model_file", "sample_time_s", "ambient_temperature_c",
+                         "hard_voltage_limit_v", "hard_cutoff_c", "hard_max_data_age_s"}
     horizon = next(d for d in descriptors if d.name == "horizon")
     assert (horizon.integer_range[0].from_value, horizon.integer_range[0].to_value) == (1, 200)
 
@@ -198,3 +206,89 @@ def test_a_scenario_parameter_file_sets_the_defaults(graph):
     assert mpc.get_parameter("sample_time_s").value == 0.001
     assert mpc.get_parameter("voltage_max_v").value == 7.0
     assert math.isnan(mpc.get_parameter("temperature_max_c").value)
+
+
+def change_state(executor, client, transition):
+    """Ask the MPC's lifecycle service for a transition by id or label; its success."""
+    request = ChangeState.Request()
+    if isinstance(transition, str):
+        request.transition.label = transition
+    else:
+        request.transition.id = transition
+    future = client.call_async(request)
+    assert spin_until(executor, future.done)
+    return future.result().success
+
+
+# From each state, transitions it does not offer (by id and by label).
+INVALID_TRANSITIONS = {
+    "unconfigured": [Transition.TRANSITION_ACTIVATE, Transition.TRANSITION_DEACTIVATE, Transition.TRANSITION_CLEANUP,
+                     "activate", "no_such_transition"],
+    "inactive": [Transition.TRANSITION_CONFIGURE, Transition.TRANSITION_DEACTIVATE, "configure"],
+    "active": [Transition.TRANSITION_CONFIGURE, Transition.TRANSITION_ACTIVATE, Transition.TRANSITION_CLEANUP],
+}
+
+
+def test_an_invalid_lifecycle_transition_is_refused_and_the_node_stays_in_its_state(graph):
+    """rclpy 7.1.6 raised from the service callback, which killed the MPC process."""
+    context, executor, add = graph
+    mpc = add(MpcNode(context=context))
+    caller = add(rclpy.create_node("caller", context=context))
+    client = caller.create_client(ChangeState, "/mpc_node/change_state")
+    assert client.wait_for_service(timeout_sec=TIMEOUT_S)
+    for state, bring_up in (("unconfigured", None), ("inactive", Transition.TRANSITION_CONFIGURE),
+                            ("active", Transition.TRANSITION_ACTIVATE)):
+        if bring_up is not None:
+            assert change_state(executor, client, bring_up)
+        for transition in INVALID_TRANSITIONS[state]:
+            assert not change_state(executor, client, transition), (state, transition)
+            assert mpc._state_machine.current_state[1] == state
+    assert change_state(executor, client, "deactivate") and change_state(executor, client, "cleanup")
+    assert not mpc.finished
+    assert change_state(executor, client, "shutdown")
+    assert mpc.finished  # a finalized node ends its process (node_main stops spinning)
+
+
+def test_no_live_parameter_change_exceeds_the_hard_ceilings(graph):
+    context, _, add = graph
+    mpc = add(MpcNode(context=context))
+    mpc.trigger_configure()
+    for parameter in (Parameter("voltage_max_v", value=100.0), Parameter("over_temperature_cutoff_c", value=math.inf),
+                      Parameter("stale_after_ticks", value=1000), Parameter("hard_voltage_limit_v", value=100.0)):
+        result = mpc.set_parameters([parameter])[0]
+        assert not result.successful and result.reason, parameter.name
+    assert mpc.set_parameters([Parameter("temperature_max_c", value=math.nan)])[0].successful
+    assert mpc.controller.safety.limits.cutoff_c == 60.0  # not the 80 degC of "no upper limit"
+    assert mpc.set_parameters([Parameter("voltage_max_v", value=4.0)])[0].successful  # tighter is fine
+    assert mpc.controller.safety.limits.voltage_max_v == 4.0
+
+
+def test_a_change_whose_controller_fails_to_build_is_refused_and_changes_nothing(graph, monkeypatch):
+    context, _, add = graph
+    mpc = add(MpcNode(context=context))
+    mpc.trigger_configure()
+    before = (mpc.config, mpc.controller, mpc.controller.qp, mpc.controller.solver)
+
+    def failing_setup(qp):
+        raise RuntimeError("OSQP setup failed")
+
+    monkeypatch.setitem(SOLVERS, "osqp", failing_setup)
+    result = mpc.set_parameters_atomically([Parameter("solver", value="osqp"), Parameter("horizon", value=5)])
+    assert not result.successful and "OSQP setup failed" in result.reason
+    assert (mpc.config, mpc.controller, mpc.controller.qp, mpc.controller.solver) == before
+    assert mpc.get_parameter("horizon").value == 10
+
+
+def test_a_future_stamped_sample_is_refused_and_later_samples_still_tick(graph):
+    executor, mpc, rig = active_after_one_tick(graph)
+    year_2036 = Time(sec=2_100_000_000)
+    for publisher, msg in ((rig.temperature, Temperature(temperature=50.0)), (rig.power, WirePower(power=0.0)),
+                           (rig.deflection, TipDeflection(deflection=5e-3))):
+        msg.header.stamp = year_2036
+        publisher.publish(msg)
+    assert spin_until(executor, lambda: mpc._gate.rejected_stamps >= 3)
+    count = len(rig.commands)
+    stamp = rig.measure(executor, mpc)
+    assert spin_until(executor, lambda: len(rig.commands) > count and rig.commands[-1].header.stamp == stamp
+                      and rig.diagnostics[-1].header.stamp == stamp)
+    assert rig.diagnostics[-1].rejected_bad_stamp >= 3 and rig.diagnostics[-1].status_name == "SOLVED"
