@@ -69,3 +69,5 @@ uint32 stale_data_ticks
 uint32 over_temperature_ticks
 uint32 solver_failures
 uint32 invalid_solutions
+# Times the real-time command watchdog published 0 V because no command had gone out for 3 periods [-].
+uint32 watchdog_trips

@@ -4,7 +4,9 @@ The MPC node ticks once per complete sample, so that a lockstep run, whose three
 sample arrive on three topics in any order, is deterministic; and at most once per half period of
 sample time, so that no flood of messages makes it tick faster than the plant is sampled. A
 reading whose stamp is not finite, or lies further ahead of the node's clock than the tolerance,
-is dropped on arrival (and counted): one bad stamp never hides the good samples after it.
+is dropped on arrival (and counted): one bad stamp never hides the good samples after it. A reading
+no newer than the one held is dropped too (a repeat, or late): it can neither replace newer data
+nor make a tick due, so a flood of repeated stamps costs almost nothing.
 """
 
 from __future__ import annotations
@@ -24,6 +26,10 @@ class SampleGate:
         self._min_spacing_s = MIN_TICK_SPACING * period_s
         self._future_tolerance_s = future_tolerance_s
         self._thermal_needed = thermal_needed
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget what was received (on activation: a sample from before gets no tick)."""
         self.measurements = Measurements()
         self.rejected_stamps = 0
         self._ticked_stamp_s = -math.inf  # the deflection stamp of the last tick
@@ -33,7 +39,11 @@ class SampleGate:
         self._future_tolerance_s, self._thermal_needed = future_tolerance_s, thermal_needed
 
     def receive(self, sensor: str, reading: Reading, now_s: float) -> bool:
-        """Hold `reading` as `sensor`'s latest; False (and counted) when its stamp is refused."""
+        """Hold `reading` as `sensor`'s latest; False when it is not newer than the one held, or
+        (counted) when its stamp is refused."""
+        held = getattr(self.measurements, sensor)
+        if held is not None and reading.stamp_s <= held.stamp_s:
+            return False
         if not (math.isfinite(reading.stamp_s) and reading.stamp_s <= now_s + self._future_tolerance_s):
             self.rejected_stamps += 1
             return False
@@ -52,6 +62,6 @@ class SampleGate:
         return all(r is not None and r.stamp_s >= deflection.stamp_s for r in thermal)
 
     def mark_ticked(self) -> None:
-        """The held sample has had its tick (or, on activation, is too old for one)."""
+        """The held sample has had its tick."""
         if self.measurements.deflection is not None:
             self._ticked_stamp_s = self.measurements.deflection.stamp_s

@@ -56,7 +56,7 @@ def test_a_future_or_non_finite_stamp_is_refused_and_does_not_hide_later_samples
     offer(g, 1.0)
     g.mark_ticked()
     assert offer(g, bad_stamp, now=1.0) == [False, False, False]
-    assert g.rejected_stamps == 3
+    assert g.rejected_stamps == (0 if bad_stamp < 1.0 else 3)  # -inf: merely older than what is held
     assert not g.tick_due()
     offer(g, 1.0 + TS)  # the next good sample
     assert g.tick_due()
@@ -66,3 +66,21 @@ def test_a_future_or_non_finite_stamp_is_refused_and_does_not_hide_later_samples
 def test_a_stamp_within_the_tolerance_is_accepted():
     g = gate()
     assert offer(g, 1.0 + 2 * TS, now=1.0) == [True, True, True]  # e.g. /clock not yet processed
+
+
+def test_a_reading_no_newer_than_the_held_one_is_dropped_and_cannot_replace_it():
+    g = gate()
+    offer(g, 2.0)
+    assert offer(g, 2.0) == [False, False, False]  # repeats
+    assert offer(g, 1.5, now=2.0) == [False, False, False]  # late
+    assert g.measurements.deflection == Reading(1.0, 2.0) and g.rejected_stamps == 0
+
+
+def test_reset_forgets_what_was_held():
+    g = gate()
+    offer(g, 2.0)
+    g.mark_ticked()
+    g.reset()
+    assert g.measurements.deflection is None
+    offer(g, 1.0)  # time restarted (a new run): ticks again
+    assert g.tick_due()

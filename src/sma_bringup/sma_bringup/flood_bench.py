@@ -1,0 +1,204 @@
+"""`sma bench-flood`: how long a flood on an input can keep the MPC from answering the real samples.
+
+The real `mpc_node` process (wall clock, paper-simulation by default) is fed a beam's samples at
+its period Ts by a rig node in this process, while a third process floods `tip_deflection` at a
+given rate, in turn with no flood, with one repeated stamp (which must never tick) and with new,
+valid stamps (which may tick at most once per half period). Printed per phase: the worst gap
+between two commands at the rig, the latency from a sample to its answer, and the samples left
+unanswered, and the 0 V commands that answered no sample (the MPC's real-time watchdog, when its
+executor could not tick for 3 periods). A gap of at most 2 Ts means a flood never delayed a due
+tick by more than one period; the gap bounds how long any voltage stood.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import rclpy
+from lifecycle_msgs.msg import Transition
+from lifecycle_msgs.srv import ChangeState
+from rclpy.experimental import EventsExecutor
+from rclpy.node import Node
+from sensor_msgs.msg import Temperature
+
+from sma_beam_model.catalog import load_scenario
+from sma_common import topics
+from sma_common.stamps import to_nanoseconds
+from sma_interfaces.msg import TipDeflection, VoltageCommand, WirePower
+
+from .run import executable
+
+FLOODS = ("none", "repeated-stamp", "valid-stamp")
+STARTUP_TIMEOUT_S = 60.0
+FLOOD_BATCH = 20  # messages published between clock checks
+
+
+@dataclass(frozen=True)
+class FloodResult:
+    flood: str
+    rate_hz: float  # the flood rate reached
+    samples: int
+    answered: int
+    worst_gap_ms: float  # between two commands at the rig
+    watchdog_zeros: int  # 0 V commands answering no sample of the rig
+    latency_ms: tuple[float, float, float]  # sample -> its answer: median, p99, max
+
+
+class Rig:
+    """Publishes a sample of all three sensors every Ts on a wall timer; times the answers."""
+
+    def __init__(self, node: Node, period_s: float) -> None:
+        self.node = node
+        qos = topics.PUBLISHER_QOS
+        self._deflection = node.create_publisher(TipDeflection, topics.TIP_DEFLECTION, qos)
+        self._temperature = node.create_publisher(Temperature, topics.WIRE_TEMPERATURE, qos)
+        self._power = node.create_publisher(WirePower, topics.WIRE_POWER, qos)
+        node.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND, self._on_command, topics.SUBSCRIBER_QOS)
+        self.sent: dict[int, float] = {}  # stamp [ns] -> when sent [monotonic s]
+        self.answers: dict[int, float] = {}  # stamp [ns] -> when answered
+        self.command_times: list[float] = []
+        self.zero_stamps: list[int] = []  # stamps of the 0 V commands
+        self.recording = False
+        self._period_s = period_s
+        self._k = 0
+        node.create_timer(period_s, self._sample)
+
+    def _sample(self) -> None:
+        self._k += 1
+        stamp = self.node.get_clock().now().to_msg()
+        deflection = 5e-3 * np.cos(2 * np.pi * 8.2 * self._k * self._period_s)  # a vibrating tip
+        msgs = ((self._temperature, Temperature(temperature=52.0)), (self._power, WirePower(power=0.5)),
+                (self._deflection, TipDeflection(deflection=float(deflection))))
+        for publisher, msg in msgs:
+            msg.header.stamp = stamp
+            publisher.publish(msg)  # type: ignore[attr-defined]
+        if self.recording:
+            self.sent[to_nanoseconds(stamp)] = time.monotonic()
+
+    def _on_command(self, msg: VoltageCommand) -> None:
+        if not self.recording:
+            return
+        now = time.monotonic()
+        self.command_times.append(now)
+        stamp = to_nanoseconds(msg.header.stamp)
+        self.answers.setdefault(stamp, now)
+        if msg.voltage == 0.0:
+            self.zero_stamps.append(stamp)
+
+
+def flood(kind: str, rate_hz: float, seconds: float) -> None:
+    """The flooding process: `tip_deflection` at `rate_hz` for `seconds`, then it reports its rate."""
+    rclpy.init()
+    node = Node("flooder")
+    publisher = node.create_publisher(TipDeflection, topics.TIP_DEFLECTION, topics.PUBLISHER_QOS)
+    while publisher.get_subscription_count() == 0:
+        time.sleep(0.01)
+    fixed = node.get_clock().now().to_msg()
+    start, sent = time.monotonic(), 0
+    while (elapsed := time.monotonic() - start) < seconds:
+        if sent > rate_hz * elapsed:
+            time.sleep(0.0002)
+            continue
+        for _ in range(FLOOD_BATCH):
+            msg = TipDeflection(deflection=1e-3)
+            msg.header.stamp = fixed if kind == "repeated-stamp" else node.get_clock().now().to_msg()
+            publisher.publish(msg)
+        sent += FLOOD_BATCH
+    print(f"{sent / seconds:.0f}", flush=True)
+    node.destroy_node()
+    rclpy.try_shutdown()
+
+
+def bench_flood(scenario: str, rate_hz: float, seconds: float) -> list[FloodResult]:
+    period_s = load_scenario(scenario).scenario.sample_time_s
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    rclpy.init()
+    node = Node("flood_bench_rig")
+    executor = EventsExecutor()
+    executor.add_node(node)
+    mpc = subprocess.Popen([executable("sma_mpc_controller", "mpc_node"), "--ros-args", "-p", f"scenario:={scenario}",
+                            "--log-level", "error"], env=os.environ.copy())
+    try:
+        rig = Rig(node, period_s)
+        _activate(node, executor)
+        results = [_phase(executor, rig, kind, rate_hz, seconds, period_s) for kind in FLOODS]
+    finally:
+        mpc.terminate()
+        mpc.wait(timeout=30)
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return results
+
+
+def _spin_for(executor: EventsExecutor, seconds: float) -> None:
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        executor.spin_once(timeout_sec=0.01)
+
+
+def _activate(node: Node, executor: EventsExecutor) -> None:
+    client = node.create_client(ChangeState, "/mpc_node/change_state")
+    if not client.wait_for_service(timeout_sec=STARTUP_TIMEOUT_S):
+        raise TimeoutError("mpc_node did not come up")
+    for transition in (Transition.TRANSITION_CONFIGURE, Transition.TRANSITION_ACTIVATE):
+        future = client.call_async(ChangeState.Request(transition=Transition(id=transition)))
+        deadline = time.monotonic() + STARTUP_TIMEOUT_S
+        while not future.done() and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+        result: Any = future.result()
+        if result is None or not result.success:
+            raise TimeoutError(f"mpc_node transition {transition} failed")
+    _spin_for(executor, 1.0)  # matched and ticking
+
+
+def _phase(executor: EventsExecutor, rig: Rig, kind: str, rate_hz: float, seconds: float,
+           period_s: float) -> FloodResult:
+    rig.sent.clear()
+    rig.answers.clear()
+    rig.command_times.clear()
+    rig.zero_stamps.clear()
+    flooder = None
+    if kind != "none":
+        flooder = subprocess.Popen([sys.executable, "-m", "sma_bringup.flood_bench", kind, str(rate_hz),
+                                    str(seconds + 1.0)], stdout=subprocess.PIPE, text=True, env=os.environ.copy())
+        _spin_for(executor, 1.0)  # the flood is running
+    rig.recording = True
+    _spin_for(executor, seconds)
+    rig.recording = False
+    _spin_for(executor, 5 * period_s)  # the last answers
+    reached = 0.0
+    if flooder is not None:
+        out, _ = flooder.communicate(timeout=60)
+        reached = float(out.strip() or 0.0)
+    gaps = np.diff(np.array(rig.command_times)) * 1e3
+    latencies = np.array([rig.answers[s] - t for s, t in rig.sent.items() if s in rig.answers]) * 1e3
+    stats = (float(np.median(latencies)), float(np.percentile(latencies, 99)), float(latencies.max())) \
+        if latencies.size else (float("nan"),) * 3
+    sent = set(rig.sent)
+    return FloodResult(kind, reached, len(rig.sent), int(latencies.size),
+                       float(gaps.max()) if gaps.size else float("inf"),
+                       sum(stamp not in sent for stamp in rig.zero_stamps), stats)
+
+
+def as_table(results: list[FloodResult], period_s: float) -> str:
+    header = (f"{'flood':15} {'rate/s':>7} | {'samples':>7} {'answered':>8} | {'worst gap ms':>12} "
+              f"{'watchdog 0 V':>12} | {'latency med ms':>14} {'p99':>6} {'max':>6}")
+    lines = [header, "-" * len(header)]
+    for r in results:
+        med, p99, worst = r.latency_ms
+        lines.append(f"{r.flood:15} {r.rate_hz:>7.0f} | {r.samples:>7} {r.answered:>8} | {r.worst_gap_ms:>12.1f} "
+                     f"{r.watchdog_zeros:>12} | {med:>14.2f} {p99:>6.2f} {worst:>6.2f}")
+    lines.append(f"Ts = {period_s * 1e3:.0f} ms; a worst gap within 2 Ts means no due tick was delayed by more "
+                 "than one period")
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    flood(sys.argv[1], float(sys.argv[2]), float(sys.argv[3]))
