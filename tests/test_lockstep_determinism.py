@@ -45,3 +45,37 @@ def test_the_reference_bags_are_reproduced_by_the_controller_and_give_their_repo
         result = sma("report", str(copy), "--json", env=ros_env)
         assert result.returncode == 0, result.stderr
         assert json.loads(result.stdout) == json.loads((bags / name / "report.json").read_text())
+
+
+TUNED = ["--param", "horizon=7", "--param", "soft_penalty=1.0e+5", "--param", "process_noise_m_s=1.0e-3",
+         "--param", "deflection_noise_m=2.0e-5"]
+
+
+def test_a_run_with_non_default_node_parameters_is_replayed_exactly_from_its_bag(ros_env, tmp_path):
+    """The bag records the MPC's whole configuration (mpc_settings): replay rebuilds that one, not
+    the defaults."""
+    from sma_bringup.bag_reader import read_run
+    from sma_common import topics
+
+    out = tmp_path / "tuned"
+    result = sma("run", "paper-simulation", "--set", "duration_s=5.0", *TUNED, "--out", str(out), env=ros_env)
+    assert result.returncode == 0, result.stdout + result.stderr
+    settings = read_run(out / "closed_loop").get(topics.MPC_SETTINGS)
+    assert settings is not None and '"horizon": 7' in str(settings.fields["parameters_json"][0])
+    result = sma("replay-controller", str(out / "closed_loop"), env=ros_env)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "500 ticks, 500 with a recorded command; identical: 500" in result.stdout
+    # The tuning matters: the default controller on the same measurements would not send these commands.
+    default = tmp_path / "default"
+    assert sma("run", "paper-simulation", "--set", "duration_s=5.0", "--out", str(default),
+               env=ros_env).returncode == 0
+    assert commands(out / "closed_loop") != commands(default / "closed_loop")
+
+
+def test_a_bad_node_parameter_is_refused_before_anything_starts(ros_env, tmp_path):
+    for parameter, named in (("no_such=1", "no_such"), ("horizon=seven", "horizon"), ("horizon=500", "horizon"),
+                             ("hard_voltage_limit_v=6.0", "beyond the hard limit 6.0 V")):
+        result = sma("run", "paper-simulation", "--param", parameter, "--out", str(tmp_path / "x"), env=ros_env)
+        assert result.returncode == 2, parameter
+        assert named in result.stderr and "Traceback" not in result.stderr
+        assert not (tmp_path / "x").exists()

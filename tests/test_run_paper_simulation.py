@@ -45,9 +45,10 @@ def test_run_writes_both_bags_the_report_and_a_summary(paper_simulation_run):
 
 def test_message_counts_match_the_ticks(bags):
     closed = {topic: len(messages) for topic, messages in bags[CLOSED].items()}
-    # One command per tick, and the MPC's 0 V when it was stopped.
+    # One command per tick, and the MPC's 0 V when it was stopped; its settings once (no change).
     assert closed == {"/tip_deflection": TICKS, "/wire_temperature": TICKS, "/wire_power": TICKS,
-                      "/mpc_diagnostics": TICKS, "/clock": TICKS, "/voltage_command": TICKS + 1}
+                      "/mpc_diagnostics": TICKS, "/clock": TICKS, "/voltage_command": TICKS + 1,
+                      "/mpc_settings": 1}
     assert bags[CLOSED]["/voltage_command"][-1][1].voltage == 0.0
     opened = {topic: len(messages) for topic, messages in bags[OPEN].items()}
     assert opened == {topic: TICKS for topic in ("/tip_deflection", "/wire_temperature", "/wire_power", "/clock")}

@@ -10,6 +10,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/WirePower.msg"
   "msg/VoltageCommand.msg"
   "msg/MpcDiagnostics.msg"
+  "msg/ControllerSettings.msg"
   DEPENDENCIES std_msgs
 )
 

@@ -19,6 +19,7 @@ TOPIC_TYPES = {
     topics.WIRE_POWER: "sma_interfaces/msg/WirePower",
     topics.VOLTAGE_COMMAND: "sma_interfaces/msg/VoltageCommand",
     topics.MPC_DIAGNOSTICS: "sma_interfaces/msg/MpcDiagnostics",
+    topics.MPC_SETTINGS: "sma_interfaces/msg/ControllerSettings",
     topics.CLOCK: "rosgraph_msgs/msg/Clock",
 }
 # Keys of the bag's metadata custom_data (rosbag2 format 9).

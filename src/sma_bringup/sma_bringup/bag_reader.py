@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -15,6 +16,9 @@ from sma_beam_model.model_file import BeamModels, parse_models
 from sma_beam_model.scenario import Scenario, parse_scenario
 from sma_beam_model.statespace import Matrix
 from sma_common import topics
+from sma_mpc_controller.config import MpcConfig
+from sma_mpc_controller.parameters import config_from_settings_json
+from sma_mpc_controller.solvers import DEFAULT_SOLVER
 
 from .bag_format import MODEL_KEY, RECORDER_KEY, RUN_KEY, SCENARIO_KEY, stamp_ns, typestore
 
@@ -53,6 +57,7 @@ FIELDS: dict[str, tuple[str, ...]] = {
     topics.MPC_DIAGNOSTICS: ("status", "solve_time", "tick_time", "iterations", "fallback_active",
                              "deadline_misses", "slack_temperature", "slack_power", "planned_voltage",
                              "status_name", "solver_name"),
+    topics.MPC_SETTINGS: ("parameters_json",),
 }
 
 
@@ -90,3 +95,21 @@ def _custom_data(path: Path) -> dict[str, str]:
     if missing:
         raise ValueError(f"{path}: not a bag of `sma run` (metadata lacks {', '.join(missing)})")
     return dict(custom)
+
+
+def recorded_configs(bag: RunBag) -> list[tuple[int, MpcConfig]]:
+    """(stamp [ns], configuration) of each settings message the MPC published (mpc_settings), on the
+    bag's own scenario and models. A bag recorded before mpc_settings existed: the default
+    settings with the solver its diagnostics name."""
+    settings = bag.get(topics.MPC_SETTINGS)
+    if settings is None:
+        diagnostics = bag.get(topics.MPC_DIAGNOSTICS)
+        solver = DEFAULT_SOLVER if diagnostics is None else str(diagnostics.fields["solver_name"][0])
+        return [(0, MpcConfig(bag.scenario, bag.models, solver=solver))]
+    scenario_data = yaml.safe_load(bag.scenario_text)
+
+    def recorded_scenario(overrides: Mapping[str, object]) -> tuple[Scenario, BeamModels]:
+        return parse_scenario(scenario_data, overrides), bag.models
+
+    return [(stamp, config_from_settings_json(str(text), recorded_scenario))
+            for stamp, text in zip(settings.stamp_ns.tolist(), settings.fields["parameters_json"], strict=True)]

@@ -19,6 +19,12 @@ def _overrides(assignments: Sequence[str]) -> dict[str, object]:
     return dict(parse_assignment(text) for text in assignments)
 
 
+def _raw_assignment(text: str) -> tuple[str, str]:
+    """`name=value` checked as YAML, with the value kept as written (it goes on to `-p name:=value`)."""
+    name, _ = parse_assignment(text)
+    return name, text.partition("=")[2]
+
+
 def _add_scenario_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("scenario", help=f"a shipped scenario ({', '.join(catalog.shipped_scenarios())}) "
                         "or a scenario YAML file")
@@ -46,11 +52,20 @@ def _bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _bench_flood(args: argparse.Namespace) -> int:
+    from .flood_bench import as_table, bench_flood
+
+    results = bench_flood(args.scenario, args.rate, args.seconds)
+    print(as_table(results, catalog.load_scenario(args.scenario).scenario.sample_time_s))
+    return 0
+
+
 def _run(args: argparse.Namespace) -> int:
     from .run import RunError, RunOptions, run
 
     try:
-        run(RunOptions(args.scenario, _overrides(args.overrides), args.out, args.realtime))
+        parameters = dict(_raw_assignment(text) for text in args.mpc_parameters)
+        run(RunOptions(args.scenario, _overrides(args.overrides), args.out, args.realtime, parameters))
     except RunError as error:
         print(f"sma run: {error}", file=sys.stderr)
         return 1
@@ -122,11 +137,23 @@ def build_parser() -> argparse.ArgumentParser:
     bench_parser.add_argument("--json", action="store_true", help="machine-readable output")
     bench_parser.set_defaults(handler=_bench)
 
+    flood_parser = commands.add_parser("bench-flood", help="worst gap between the MPC's commands while an "
+                                       "input is flooded (real mpc_node process)")
+    flood_parser.add_argument("--scenario", default="paper-simulation",
+                              help="scenario of the MPC (default: %(default)s)")
+    flood_parser.add_argument("--rate", type=float, default=20_000.0,
+                              help="flood messages per second (default: 20000)")
+    flood_parser.add_argument("--seconds", type=float, default=10.0, help="seconds per phase (default: 10)")
+    flood_parser.set_defaults(handler=_bench_flood)
+
     run_parser = commands.add_parser("run", help="run a scenario closed loop and open loop, record, report")
     _add_scenario_arguments(run_parser)
     run_parser.add_argument("--out", type=Path, help="output directory (default: runs/SCENARIO-TIME)")
     run_parser.add_argument("--realtime", action="store_true",
                             help="wall-clock timing instead of lockstep on /clock")
+    run_parser.add_argument("--param", dest="mpc_parameters", action="append", default=[], metavar="NAME=VALUE",
+                            help="an mpc_node parameter, e.g. solver=osqp or stale_after_ticks=3 (repeatable); "
+                            "recorded in the bag, so replay uses it")
     run_parser.set_defaults(handler=_run)
 
     report_parser = commands.add_parser("report", help="recompute report.json and report.png from a run's bags")

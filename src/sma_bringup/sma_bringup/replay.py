@@ -1,5 +1,10 @@
 """`sma replay-controller BAG`: a recorded run's measurements through the controller core, and its
-commands compared with the recorded ones. A lockstep run must be reproduced exactly."""
+commands compared with the recorded ones. A lockstep run must be reproduced exactly.
+
+The controller is built from the settings the MPC published on mpc_settings (every parameter, the
+hard ceilings) on the bag's own scenario and models; a settings change recorded during the run is
+applied from the first tick after its stamp. A bag without mpc_settings (recorded before they
+existed) is replayed with the default settings and the solver its diagnostics name."""
 
 from __future__ import annotations
 
@@ -9,11 +14,10 @@ from pathlib import Path
 import numpy as np
 
 from sma_common import topics
-from sma_mpc_controller.config import MpcConfig
 from sma_mpc_controller.controller import MpcController
 from sma_mpc_controller.measurements import Measurements, Reading
 
-from .bag_reader import Series, read_run
+from .bag_reader import Series, read_run, recorded_configs
 
 
 @dataclass(frozen=True)
@@ -35,13 +39,18 @@ def replay_controller(bag_path: Path) -> ReplayResult:
     commands, diagnostics = bag.get(topics.VOLTAGE_COMMAND), bag.get(topics.MPC_DIAGNOSTICS)
     if deflection is None or commands is None or diagnostics is None:
         raise ValueError(f"{bag_path}: no closed-loop run (needs tip_deflection, voltage_command, mpc_diagnostics)")
-    solver = str(diagnostics.fields["solver_name"][0])
-    controller = MpcController(MpcConfig(bag.scenario, bag.models, solver=solver))
+    configs = recorded_configs(bag)
+    controller = MpcController(configs[0][1])
+    next_config = 1
     recorded: dict[int, float] = {}
     for stamp, voltage in zip(commands.stamp_ns.tolist(), commands.fields["voltage"].tolist(), strict=True):
         recorded.setdefault(stamp, voltage)  # the tick's answer, not the 0 V sent on stopping
     differences: list[float] = []
     for index, stamp in enumerate(deflection.stamp_ns.tolist()):
+        while next_config < len(configs) and configs[next_config][0] < stamp:
+            changed = controller.reconfigured(configs[next_config][1])
+            changed.continue_from(controller)
+            controller, next_config = changed, next_config + 1
         now = stamp * 1e-9
         result = controller.step(now, Measurements(Reading(float(deflection.fields["deflection"][index]), now),
                                                    _latest(temperature, "temperature", stamp),

@@ -13,7 +13,7 @@ import numpy as np
 from sma_beam_model.statespace import Matrix
 from sma_common import topics
 
-from .bag_reader import RunBag, read_run
+from .bag_reader import RunBag, read_run, recorded_configs
 
 CLOSED, OPEN = "closed_loop", "open_loop"
 SIM_STATS = "plant_sim_stats.json"  # real-time runs: the simulator's command latencies
@@ -55,8 +55,12 @@ def _response(bag: RunBag) -> dict[str, float]:
 
 
 def compute_report(closed: RunBag, opened: RunBag, run_dir: Path | None = None) -> dict[str, Any]:
-    """Every figure of the design's run report, from the two bags of a run."""
-    scenario, c = closed.scenario, closed.scenario.controller
+    """Every figure of the design's run report, from the two bags of a run: the limits are those
+    the MPC ran with (its recorded settings, where the bag has them)."""
+    scenario = recorded_configs(closed)[0][1].scenario
+    c = scenario.controller
+    settings = closed.get(topics.MPC_SETTINGS)
+    configuration = closed.scenario_text + ("" if settings is None else str(settings.fields["parameters_json"][0]))
     ts = scenario.sample_time_s
     temperature = closed.get(topics.WIRE_TEMPERATURE)
     power = closed.get(topics.WIRE_POWER)
@@ -67,7 +71,7 @@ def compute_report(closed: RunBag, opened: RunBag, run_dir: Path | None = None) 
     closed_response, open_response = _response(closed), _response(opened)
     report: dict[str, Any] = {
         "scenario": scenario.name,
-        "config_hash": hashlib.sha256(closed.scenario_text.encode()).hexdigest()[:16],
+        "config_hash": hashlib.sha256(configuration.encode()).hexdigest()[:16],
         "Ts": ts,
         "duration_s": scenario.duration_s,
         "ticks": len(closed.get(topics.TIP_DEFLECTION) or ()),

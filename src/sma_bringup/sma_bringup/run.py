@@ -35,6 +35,7 @@ from sma_beam_model.catalog import LoadedScenario, load_scenario, model_path, sh
 from sma_beam_model.config import to_mapping
 from sma_beam_model.scenario import Mode
 from sma_common import topics
+from sma_mpc_controller.parameters import config_from_parameters, parameter_specs, parameter_values
 
 from .report import CLOSED, OPEN, SIM_STATS, summary, write_report
 
@@ -67,11 +68,15 @@ class RunOptions:
     overrides: dict[str, object] = field(default_factory=dict)
     out: Path | None = None
     realtime: bool = False
+    mpc_parameters: dict[str, str] = field(default_factory=dict)  # mpc_node parameter -> its YAML text
 
 
 def prepare(options: RunOptions) -> tuple[LoadedScenario, Path]:
     """Validate the scenario and make the output directory, before anything starts."""
     loaded = load_scenario(options.scenario, options.overrides)
+    if loaded.scenario.mode is not Mode.CHIRP:
+        given = {name: yaml.safe_load(text) for name, text in options.mpc_parameters.items()}
+        config_from_parameters(parameter_values(parameter_specs(loaded, options.scenario, ""), given))
     out = options.out or Path("runs") / f"{loaded.scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
     for phase in (CLOSED, OPEN):
         if (out / phase).exists():
@@ -93,8 +98,10 @@ def executable(package: str, name: str) -> str:
 class Orchestrator:
     """The run's lifecycle manager and progress monitor (an rclpy node of its own)."""
 
-    def __init__(self, out: Path, realtime: bool, progress: Callable[[str], None]) -> None:
+    def __init__(self, out: Path, realtime: bool, progress: Callable[[str], None],
+                 mpc_parameters: dict[str, str]) -> None:
         self.out, self.realtime, self.progress = out, realtime, progress
+        self.mpc_parameters = mpc_parameters
         self.scenario_file = str((out / "scenario.yaml").resolve())
         self.node = Node("sma_run")
         self.executor = EventsExecutor()
@@ -145,9 +152,9 @@ class Orchestrator:
         closed = phase == CLOSED
         ros_args = ["--ros-args", "-p", f"scenario:={self.scenario_file}"]
         sim_time = ["-p", f"use_sim_time:={'false' if self.realtime else 'true'}"]
-        recorder_topics = [t for t in (topics.TIP_DEFLECTION, topics.WIRE_TEMPERATURE, topics.WIRE_POWER,
-                                       topics.VOLTAGE_COMMAND, topics.MPC_DIAGNOSTICS) if closed or
-                           t in (topics.TIP_DEFLECTION, topics.WIRE_TEMPERATURE, topics.WIRE_POWER)]
+        measured = [topics.TIP_DEFLECTION, topics.WIRE_TEMPERATURE, topics.WIRE_POWER]
+        controlled = [topics.VOLTAGE_COMMAND, topics.MPC_DIAGNOSTICS, topics.MPC_SETTINGS] if closed else []
+        recorder_topics = measured + controlled
         if not self.realtime:
             recorder_topics.append(topics.CLOCK)
         ready = self.out / "logs" / f"{phase}-recorder.ready"
@@ -155,7 +162,9 @@ class Orchestrator:
             executable("sma_bringup", "recorder"), str(self.out / phase), "--scenario", self.scenario_file,
             "--run", phase, "--ready-file", str(ready), *[a for t in recorder_topics for a in ("--topic", t)]])
         if closed:
-            self.start(f"{phase}-mpc_node", [executable("sma_mpc_controller", "mpc_node"), *ros_args, *sim_time])
+            parameters = [a for name, text in self.mpc_parameters.items() for a in ("-p", f"{name}:={text}")]
+            self.start(f"{phase}-mpc_node", [executable("sma_mpc_controller", "mpc_node"), *ros_args, *sim_time,
+                                            *parameters])
         stats = ["-p", f"stats_file:={self.out / SIM_STATS}"] if self.realtime and closed else []
         sim = self.start(f"{phase}-plant_sim", [
             executable("sma_plant_sim", "plant_sim_node"), *ros_args, "-p", f"lockstep:={not self.realtime}",
@@ -256,7 +265,7 @@ def run(options: RunOptions, progress: Callable[[str], None] | None = None) -> d
     # Our own handling of SIGINT and SIGTERM: stop the nodes (0 V, bags finalised), then leave.
     rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     previous = signal.signal(signal.SIGTERM, _interrupt)
-    orchestrator = Orchestrator(out, options.realtime, show)
+    orchestrator = Orchestrator(out, options.realtime, show, options.mpc_parameters)
     identification = scenario.mode is Mode.CHIRP
     try:
         for phase in (OPEN,) if identification else (CLOSED, OPEN):

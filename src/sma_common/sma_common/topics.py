@@ -15,6 +15,7 @@ WIRE_TEMPERATURE = "wire_temperature"
 WIRE_POWER = "wire_power"
 VOLTAGE_COMMAND = "voltage_command"
 MPC_DIAGNOSTICS = "mpc_diagnostics"
+MPC_SETTINGS = "mpc_settings"
 CLOCK = "/clock"
 
 HISTORY_DEPTH = 5000  # samples; a few hundred bytes each
@@ -23,4 +24,7 @@ PUBLISHER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=HISTORY_DEPTH,
 SUBSCRIBER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.RELIABLE,
                             durability=DurabilityPolicy.VOLATILE)
 RECORDER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=HISTORY_DEPTH, reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+# The MPC's settings: rare, and a late subscriber (the recorder) must get every change.
+SETTINGS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.RELIABLE,
                           durability=DurabilityPolicy.TRANSIENT_LOCAL)

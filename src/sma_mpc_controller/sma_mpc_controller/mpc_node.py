@@ -7,6 +7,9 @@ as the wire temperature and power of the same sample are in too (when thermal li
 them), so that a lockstep run is deterministic. A timer at Ts ticks when the data falls silent
 after the first sample since activation, so the safety layer can give 0 V for stale data.
 
+In real time a watchdog thread (`watchdog.py`) publishes 0 V whenever no command has gone out
+for WATCHDOG_PERIODS periods: a flooded or stalled executor never leaves a voltage standing.
+
 A parameter change is checked as a whole and the complete new controller (design, QP, solver) is
 built in the check: it is swapped in only when built, and a failure refuses the change. The hard
 ceilings (hard_*) are fixed at start: live limits can only be tighter.
@@ -14,6 +17,7 @@ ceilings (hard_*) are fixed at start: live limits can only be tighter.
 
 from __future__ import annotations
 
+import threading
 from array import array
 from typing import Any
 
@@ -29,7 +33,7 @@ from sma_beam_model.errors import ConfigError
 from sma_common import topics
 from sma_common.node_main import run_node
 from sma_common.stamps import to_seconds
-from sma_interfaces.msg import MpcDiagnostics, TipDeflection, VoltageCommand, WirePower
+from sma_interfaces.msg import ControllerSettings, MpcDiagnostics, TipDeflection, VoltageCommand, WirePower
 
 from .config import MpcConfig
 from .controller import MpcController, Prediction, TickResult
@@ -41,13 +45,16 @@ from .parameters import (
     ParameterValue,
     config_from_parameters,
     parameter_specs,
+    settings_json,
 )
 from .safety import SafetyCounters
 from .sampling import SampleGate
+from .watchdog import CommandWatchdog
 
 DEFAULT_SCENARIO = "paper-simulation"
 SILENCE_FACTOR = 1.5  # the timer ticks when no deflection came for this many periods
 FINAL_COMMAND_ACK_TIMEOUT = Duration(seconds=3.0)
+WATCHDOG_PERIODS = 3  # real time: 0 V when no command went out for this many periods
 
 
 class MpcNode(LifecycleNode):
@@ -73,7 +80,11 @@ class MpcNode(LifecycleNode):
         self._measuring = False  # a deflection arrived since activation
         self._last_tick_s = 0.0
         self._finalized = False
+        self._publish_lock = threading.Lock()  # the executor and the watchdog thread both publish
+        self._watchdog = CommandWatchdog(WATCHDOG_PERIODS * self.config.scenario.sample_time_s, self._on_watchdog)
         self._guard_change_state_service()
+        self._settings_pub = self.create_publisher(ControllerSettings, topics.MPC_SETTINGS, topics.SETTINGS_QOS)
+        self._publish_settings()
 
     def _declare_text(self, name: str, default: str, description: str) -> str:
         spec = ParameterSpec(name, default, description, read_only=True)
@@ -110,6 +121,14 @@ class MpcNode(LifecycleNode):
             self.get_logger().info("parameters changed: QP rebuilt")
         limits = self.config.safety_limits()
         self._gate.retune(limits.future_tolerance_s, limits.thermal_measurements_required)
+        self._publish_settings()
+
+    def _publish_settings(self) -> None:
+        """The whole configuration now in force, for the recorder (and so for replay)."""
+        assert self.config.ceilings is not None
+        msg = ControllerSettings(parameters_json=settings_json(self._values(), self.config.ceilings))
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self._settings_pub.publish(msg)
 
     # -- lifecycle -----------------------------------------------------------------------------------
     def _guard_change_state_service(self) -> None:
@@ -158,13 +177,15 @@ class MpcNode(LifecycleNode):
         assert self.controller is not None
         self.controller.reset()
         self._last_tick_s = self._now_s()
-        self._gate.mark_ticked()  # a sample from before activation gets no tick
-        self._gate.rejected_stamps = 0
+        self._gate.reset()  # a sample from before activation gets no tick
         self._active = True
+        if not self.get_parameter("use_sim_time").value:
+            self._watchdog.start()
         return super().on_activate(state)
 
     def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
         self._active = self._measuring = False
+        self._watchdog.stop()
         self._publish_zero()
         return super().on_deactivate(state)
 
@@ -187,6 +208,7 @@ class MpcNode(LifecycleNode):
         every subscriber has it: a process that exits at once can take an unsent sample with it."""
         if self._active:
             self._active = self._measuring = False
+            self._watchdog.stop()
             self._publish_zero()
             self._command_pub.wait_for_all_acked(FINAL_COMMAND_ACK_TIMEOUT)
 
@@ -236,16 +258,28 @@ class MpcNode(LifecycleNode):
         stamp = self._deflection_stamp or self.get_clock().now().to_msg()
         command = VoltageCommand(voltage=result.voltage)
         command.header.stamp = stamp
-        self._command_pub.publish(command)
+        with self._publish_lock:
+            self._command_pub.publish(command)
+        self._watchdog.feed()
         self._diagnostics_pub.publish(_diagnostics(result, self.controller.predict(result), self.config.solver, stamp,
-                                                   self.controller.safety.counters, self._gate.rejected_stamps))
+                                                   self.controller.safety.counters, self._gate.rejected_stamps,
+                                                   self._watchdog.trips))
 
     def _publish_zero(self) -> None:
         if self.controller is None:
             return
         command = VoltageCommand(voltage=0.0)
         command.header.stamp = self.get_clock().now().to_msg()
-        self._command_pub.publish(command)
+        with self._publish_lock:
+            self._command_pub.publish(command)
+
+    def _on_watchdog(self) -> None:
+        """From the watchdog thread: no command for WATCHDOG_PERIODS periods."""
+        if self._active:
+            self._publish_zero()
+            self.get_logger().warning(f"no command for {WATCHDOG_PERIODS} periods (executor flooded or "
+                                      f"stalled): 0 V, {self._watchdog.trips} times so far",
+                                      throttle_duration_sec=1.0)
 
     def _now_s(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
@@ -265,8 +299,9 @@ def _descriptor(spec: ParameterSpec) -> ParameterDescriptor:
 
 
 def _diagnostics(result: TickResult, prediction: Prediction | None, solver: str, stamp: Any,
-                 counters: SafetyCounters, stamps_refused_on_arrival: int) -> MpcDiagnostics:
+                 counters: SafetyCounters, stamps_refused_on_arrival: int, watchdog_trips: int) -> MpcDiagnostics:
     msg = MpcDiagnostics(
+        watchdog_trips=watchdog_trips,
         rejected_non_finite=counters.rejected_non_finite,
         rejected_bad_stamp=counters.rejected_bad_stamp + stamps_refused_on_arrival,
         rejected_implausible=counters.rejected_implausible, stale_data_ticks=counters.stale_data,

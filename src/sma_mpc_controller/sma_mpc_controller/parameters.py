@@ -7,12 +7,15 @@ is a parameter of its own. A limit set to NaN means "no limit".
 
 from __future__ import annotations
 
+import json
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
 
 from sma_beam_model.catalog import LoadedScenario, load_scenario
 from sma_beam_model.errors import ConfigError
+from sma_beam_model.model_file import BeamModels
+from sma_beam_model.scenario import Scenario
 
 from .config import HardCeilings, MpcConfig, SafetySettings
 from .estimator import EstimatorSettings
@@ -110,9 +113,16 @@ def parameter_specs(loaded: LoadedScenario, scenario: str, model_file: str) -> l
     ]
 
 
-def config_from_parameters(values: Mapping[str, ParameterValue], ceilings: HardCeilings | None = None) -> MpcConfig:
+# Where the scenario and models come from, given the parameters' overrides of scenario values.
+ScenarioSource = Callable[[Mapping[str, object]], tuple[Scenario, BeamModels]]
+
+
+def config_from_parameters(values: Mapping[str, ParameterValue], ceilings: HardCeilings | None = None,
+                           source: ScenarioSource | None = None) -> MpcConfig:
     """The controller configuration for these parameter values, within `ceilings` (None: those the
-    values themselves set, for the configuration a node starts with); ConfigError names the parameter."""
+    values themselves set, for the configuration a node starts with); ConfigError names the parameter.
+    The scenario is the one named by `scenario` and `model_file`, unless `source` gives it (a
+    recorded run carries its own)."""
 
     def optional(name: str) -> float | None:
         value = float(values[name])
@@ -122,10 +132,14 @@ def config_from_parameters(values: Mapping[str, ParameterValue], ceilings: HardC
     for name, key in SCENARIO_KEYS.items():
         overrides[key] = optional(name) if name in OPTIONAL_LIMITS else values[name]
     try:
-        loaded = load_scenario(str(values["scenario"]), overrides, str(values["model_file"]) or None)
+        if source is None:
+            loaded = load_scenario(str(values["scenario"]), overrides, str(values["model_file"]) or None)
+            scenario, models = loaded.scenario, loaded.models
+        else:
+            scenario, models = source(overrides)
         config = MpcConfig(
-            scenario=loaded.scenario,
-            models=loaded.models,
+            scenario=scenario,
+            models=models,
             solver=str(values["solver"]),
             qp=QpSettings(slack_linear_weight=float(values["soft_penalty"])),
             estimator=EstimatorSettings(deflection_noise_m=float(values["deflection_noise_m"]),
@@ -140,6 +154,39 @@ def config_from_parameters(values: Mapping[str, ParameterValue], ceilings: HardC
         return replace(config, ceilings=ceilings)
     except ConfigError as error:
         raise ConfigError(_parameter_of(error.field), error.problem) from None
+
+
+def parameter_values(specs: list[ParameterSpec], given: Mapping[str, object]) -> dict[str, ParameterValue]:
+    """Every parameter's value: the defaults of `specs`, with `given` (e.g. from a command line)
+    checked for name and type as the node's declarations would."""
+    by_name = {spec.name: spec for spec in specs}
+    values: dict[str, ParameterValue] = {spec.name: spec.default for spec in specs}
+    for name, value in given.items():
+        spec = by_name.get(name)
+        if spec is None:
+            raise ConfigError(name, f"mpc_node has no such parameter (it has {', '.join(sorted(values))})")
+        if isinstance(spec.default, float) and isinstance(value, int) and not isinstance(value, bool):
+            value = float(value)  # 5 for a double parameter, as ROS YAML allows
+        if type(value) is not type(spec.default):
+            raise ConfigError(name, f"must be a {type(spec.default).__name__}, got {value!r}")
+        if spec.range is not None and not spec.range[0] <= value <= spec.range[1]:  # type: ignore[operator]
+            raise ConfigError(name, f"must be within {spec.range[0]} .. {spec.range[1]}, got {value!r}")
+        values[name] = value
+    return values
+
+
+def settings_json(values: Mapping[str, ParameterValue], ceilings: HardCeilings) -> str:
+    """The parameters as recorded on mpc_settings: every value, the hard ceilings resolved."""
+    recorded = dict(values)
+    recorded.update({name: getattr(ceilings, attribute) for name, attribute in CEILINGS.items()})
+    return json.dumps(recorded, sort_keys=True)
+
+
+def config_from_settings_json(text: str, source: ScenarioSource) -> MpcConfig:
+    """The configuration that a recorded mpc_settings message describes."""
+    values = json.loads(text)
+    ceilings = HardCeilings(**{attribute: float(values[name]) for name, attribute in CEILINGS.items()})
+    return config_from_parameters(values, ceilings, source)
 
 
 def _starting_ceilings(config: MpcConfig, given: Mapping[str, float | None]) -> HardCeilings:
