@@ -33,10 +33,6 @@ class LinearConstraints:
     def n_rows(self) -> int:
         return int(self.A.shape[0])
 
-    def rhs(self, x0: Matrix) -> Matrix:
-        """The right-hand side b + E x0 for the state now."""
-        return self.b + self.E @ x0
-
 
 def input_constraints(horizon: int, u_min: float, u_max: float) -> LinearConstraints:
     """Hard voltage limits u_min <= u(k+i) <= u_max for every step of the horizon (eq. 18, left)."""

@@ -69,11 +69,6 @@ def above_ambient_k(temperature_c: float, ambient_c: float) -> float:
     return temperature_c - ambient_c
 
 
-def to_thermal_state(power_w: float, temperature_c: float, ambient_c: float) -> Matrix:
-    """The thermal model's state [P, T - T_ambient] from a power and a temperature in degC."""
-    return np.array([power_w, above_ambient_k(temperature_c, ambient_c)])
-
-
 def temperature_c(temperature_above_ambient_k: float | Matrix, ambient_c: float) -> float | Matrix:
     """Temperature in degC from the thermal model's temperature above ambient."""
     return temperature_above_ambient_k + ambient_c

@@ -11,6 +11,11 @@ from sma_beam_model.prediction import prediction_matrices
 from sma_beam_model.scenario import parse_scenario
 
 
+def rhs(limits, x0):
+    """The rows' right-hand side b + E x0 for the state x0."""
+    return limits.b + limits.E @ x0
+
+
 def test_thermal_rows_measure_the_excess_of_simulated_predictions(paper, rng):
     model = zoh(paper.thermal, 0.01)
     horizon = 10
@@ -27,7 +32,7 @@ def test_thermal_rows_measure_the_excess_of_simulated_predictions(paper, rng):
             power.append(x[0])
             temperature.append(x[1])
         power, temperature = np.array(power), np.array(temperature)
-        excess = limits.A @ u - limits.rhs(x0)  # > 0 exactly where a prediction breaks its limit
+        excess = limits.A @ u - rhs(limits, x0)  # > 0 exactly where a prediction breaks its limit
         expected = {"P upper": power - upper[0], "P lower": lower[0] - power,
                     "T upper": temperature - upper[1], "T lower": lower[1] - temperature}
         for index, name in enumerate(limits.group_names):
@@ -54,7 +59,7 @@ def test_input_rows_accept_exactly_the_voltage_box(rng):
     assert not limits.soft
     for _ in range(50):
         u = rng.uniform(-9, 9, size=8)
-        inside = bool(np.all(limits.A @ u <= limits.rhs(np.zeros(0))))
+        inside = bool(np.all(limits.A @ u <= rhs(limits, np.zeros(0))))
         assert inside == bool(np.all(np.abs(u) <= 7.0))
 
 
@@ -68,7 +73,7 @@ def test_design_converts_degc_limits_to_temperature_above_ambient(paper):
     horizon = scenario.controller.horizon
     # With u = 0 and the wire in equilibrium at 52 degC (30 K above ambient), every row has slack.
     power = 30.0 * -paper.thermal.A[1, 1] / paper.thermal.A[1, 0]
-    margin = limits.rhs(np.array([power, 30.0])) - limits.A @ np.zeros(horizon)
+    margin = rhs(limits, np.array([power, 30.0])) - limits.A @ np.zeros(horizon)
     by_group = {name: margin[limits.group == i] for i, name in enumerate(limits.group_names)}
     np.testing.assert_allclose(by_group["T upper"], 55.0 - 52.0, atol=1e-9)
     np.testing.assert_allclose(by_group["T lower"], 52.0 - 50.0, atol=1e-9)

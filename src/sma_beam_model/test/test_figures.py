@@ -12,7 +12,6 @@ from sma_beam_model.thermal import (
     temperature_c,
     thermal_figures,
     thermal_model,
-    to_thermal_state,
 )
 
 BEAM = BeamParameters(mass_kg=0.4, damping_n_s_m=0.109, stiffness_n_m=1061.2, force_per_volt_n_v=3.59e-4)
@@ -55,10 +54,9 @@ def test_paper_eq29_figures(paper):
 
 
 def test_degc_conversion_round_trips():
-    state = to_thermal_state(0.5, 50.0, 22.0)
-    assert list(state) == [0.5, 28.0]
+    assert above_ambient_k(50.0, 22.0) == 28.0
     assert above_ambient_k(55.0, 22.0) == 33.0
-    assert temperature_c(state[1], 22.0) == 50.0
+    assert temperature_c(28.0, 22.0) == 50.0
 
 
 @pytest.mark.parametrize("field", ["mass_kg", "stiffness_n_m"])

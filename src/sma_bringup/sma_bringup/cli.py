@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 from collections.abc import Sequence
@@ -39,7 +40,7 @@ def _describe(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from sma_mpc_controller.bench import as_dict, as_table, bench
+    from sma_mpc_controller.bench import as_table, bench
 
     results = []
     for name in args.scenarios:
@@ -48,7 +49,7 @@ def _bench(args: argparse.Namespace) -> int:
             if not args.json:
                 print(f"running {name} with {solver} ...", file=sys.stderr, flush=True)
             results.append(bench(loaded, solver, args.ticks))
-    print(json.dumps([as_dict(r) for r in results], indent=2) if args.json else as_table(results))
+    print(json.dumps([dataclasses.asdict(r) for r in results], indent=2) if args.json else as_table(results))
     return 0
 
 

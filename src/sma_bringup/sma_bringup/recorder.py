@@ -87,14 +87,16 @@ def record(output: Path, topic_names: list[str], scenario: str, run: str, stop: 
             _take_all(subscriptions, connections, writer, counts)
         _take_all(subscriptions, connections, writer, counts)  # what is still queued
     finally:
-        scenario_file = scenario_path(scenario)
-        writer.set_custom_data(SCENARIO_KEY, scenario_file.read_text())
-        model = load_scenario_file(scenario_file).model
-        writer.set_custom_data(MODEL_KEY, model_path(model, scenario_file.parent).read_text())
-        writer.set_custom_data(RUN_KEY, run)
-        writer.set_custom_data(RECORDER_KEY, json.dumps(counts.as_dict()))
-        writer.close()
-        node.destroy_node()
+        try:
+            writer.set_custom_data(RUN_KEY, run)
+            writer.set_custom_data(RECORDER_KEY, json.dumps(counts.as_dict()))
+            scenario_file = scenario_path(scenario)
+            writer.set_custom_data(SCENARIO_KEY, scenario_file.read_text())
+            model = load_scenario_file(scenario_file).model
+            writer.set_custom_data(MODEL_KEY, model_path(model, scenario_file.parent).read_text())
+        finally:
+            writer.close()  # even when a file could not be read: what was recorded is kept
+            node.destroy_node()
     return counts
 
 

@@ -10,7 +10,7 @@ voltage is from the exact one.
 from __future__ import annotations
 
 from collections import Counter
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -85,7 +85,3 @@ def as_table(results: list[BenchResult]) -> str:
                      f"{r.max_deviation_from_reference_v:>12.2e} | {statuses}")
     lines.append("times in microseconds; tick = estimate + QP vectors + solve + safety layer")
     return "\n".join(lines)
-
-
-def as_dict(result: BenchResult) -> dict[str, object]:
-    return asdict(result)

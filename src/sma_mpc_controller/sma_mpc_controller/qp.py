@@ -11,7 +11,7 @@ horizon, in K or W), scaled by kappa.
                                                             each row's slack; no S if limits are hard
 
 sigma scales the objective to order one: H is about 1e-9 in SI units, and solvers with absolute
-tolerances stop at once on it (see performance notes). With rho above the limits' multipliers the
+tolerances stop at once on it (OSQP did, flagging a wrong answer solved). With rho above the limits' multipliers the
 penalty is exact: the slack is zero whenever the limits can be met. Only q (from the deformation
 state) and the thermal rows' upper bounds (from the thermal state) change per tick.
 
@@ -105,7 +105,3 @@ class MpcQp:
     def slacks(self, z: Matrix) -> Matrix:
         """The slacks s in K or W, one per entry of `slack_groups`."""
         return z[self.horizon:] / self.slack_scale
-
-    def objective(self, z: Matrix) -> float:
-        """1/2 z' P z + q' z at `z`, for the current vectors."""
-        return float(0.5 * z @ self.P @ z + self.q @ z)

@@ -1,8 +1,8 @@
 """OSQP (ADMM, first order): set up once, vectors updated in place each tick, warm started.
 
-Tolerance 1e-6 with solution polishing: at eps 1e-3 OSQP was wrong by volts on this QP (see the
-performance notes); without polishing it was off by 2.6e-3 V at 1e-6, with it by 4e-5 V on the
-stored problems. Cold, the first problem needs more than 4,000 iterations, hence 10,000.
+Tolerance 1e-6 with solution polishing: at eps 1e-3 OSQP was wrong by up to 4 V in the planned
+inputs of the paper-simulation QP; without polishing it was off by 2.6e-3 V at 1e-6, with it by
+4e-5 V on the stored problems. Cold, the first problem needs more than 4,000 iterations, hence 10,000.
 SOLVED_INACCURATE is not trusted: it maps to a numerical error, so the safety layer falls back
 instead of applying it. (OSQP 1.1.3 prints "Polishing not needed" when no limit is active.)
 """

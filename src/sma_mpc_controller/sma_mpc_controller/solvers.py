@@ -1,25 +1,34 @@
-"""The registry of QP back ends: the rest of the code names a back end only by its key here."""
+"""The registry of QP back ends: the rest of the code names a back end only by its key here.
+
+A back end's library is imported only when that back end is set up, so that a missing optional
+library (quadprog is a test dependency) breaks that back end alone, with an error naming it,
+and never the node.
+"""
 
 from __future__ import annotations
 
+import importlib
+
 from .qp import MpcQp
 from .solver import QpSolver, SolverFactory
-from .solver_daqp import DaqpSolver
-from .solver_osqp import OsqpSolver
-from .solver_reference import ReferenceSolver
+
+
+def _lazy(module: str, class_name: str) -> SolverFactory:
+    def make(qp: MpcQp) -> QpSolver:
+        try:
+            backend = importlib.import_module(f"{__package__}.{module}")
+        except ImportError as error:
+            raise RuntimeError(f"this QP back end needs the Python package {error.name!r}, which is not "
+                               "installed") from None
+        solver: QpSolver = getattr(backend, class_name)(qp)
+        return solver
+
+    return make
+
 
 SOLVERS: dict[str, SolverFactory] = {
-    DaqpSolver.name: DaqpSolver,
-    OsqpSolver.name: OsqpSolver,
-    ReferenceSolver.name: ReferenceSolver,
+    "daqp": _lazy("solver_daqp", "DaqpSolver"),
+    "osqp": _lazy("solver_osqp", "OsqpSolver"),
+    "reference": _lazy("solver_reference", "ReferenceSolver"),
 }
-DEFAULT_SOLVER = DaqpSolver.name
-
-
-def make_solver(name: str, qp: MpcQp) -> QpSolver:
-    """A back end set up on `qp`; KeyError-free: an unknown name is a ValueError naming the choices."""
-    try:
-        factory = SOLVERS[name]
-    except KeyError:
-        raise ValueError(f"unknown solver {name!r} (choose from {', '.join(SOLVERS)})") from None
-    return factory(qp)
+DEFAULT_SOLVER = "daqp"

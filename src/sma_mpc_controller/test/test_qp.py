@@ -26,7 +26,7 @@ def test_objective_is_the_condensed_cost_over_sigma_plus_the_slack_penalty(desig
         z = np.concatenate([u, qp.slack_scale * s])
         expected = ((u @ cost.H @ u + 2 * x_d @ cost.G.T @ u) / qp.objective_scale
                     + settings.slack_linear_weight * s.sum() + 0.5 * settings.slack_quadratic_weight * s @ s)
-        assert qp.objective(z) == pytest.approx(expected, rel=1e-9)
+        assert 0.5 * z @ qp.P @ z + qp.q @ z == pytest.approx(expected, rel=1e-9)
         np.testing.assert_allclose(qp.slacks(z), s)
 
 
