@@ -65,11 +65,11 @@ def load_model_file(path: str | Path) -> BeamModels:
     try:
         data = yaml.safe_load(path.read_text())
     except (OSError, yaml.YAMLError) as error:
-        raise ConfigError(str(path), f"cannot read model file: {error}") from None
+        raise ConfigError("model file", f"cannot be read: {error}", source=path) from None
     try:
         return parse_models(data)
     except ConfigError as error:
-        raise ConfigError(f"{path}: {error.field}", error.problem) from None
+        raise error.in_file(path) from None
 
 
 def parse_models(data: object) -> BeamModels:

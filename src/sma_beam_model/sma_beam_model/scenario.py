@@ -183,8 +183,8 @@ def load_scenario_file(path: str | Path, overrides: Mapping[str, object] | None 
     try:
         data = yaml.safe_load(path.read_text())
     except (OSError, yaml.YAMLError) as error:
-        raise ConfigError(str(path), f"cannot read scenario file: {error}") from None
+        raise ConfigError("scenario file", f"cannot be read: {error}", source=path) from None
     try:
         return parse_scenario(data, overrides)
     except ConfigError as error:
-        raise ConfigError(f"{path}: {error.field}", error.problem) from None
+        raise error.in_file(path) from None

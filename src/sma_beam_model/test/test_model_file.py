@@ -76,7 +76,7 @@ def test_bad_model_file_is_refused_naming_the_field(tmp_path, case):
     path.write_text(yaml.safe_dump(mutated(change)))
     with pytest.raises(ConfigError) as error:
         load_model_file(path)
-    assert error.value.field == f"{path}: {field}"
+    assert (error.value.source, error.value.field) == (str(path), field)
     assert str(path) in str(error.value)
 
 

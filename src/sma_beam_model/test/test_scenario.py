@@ -85,7 +85,7 @@ def test_bad_scenario_file_is_refused_naming_the_field(tmp_path, case):
     path.write_text(yaml.safe_dump(data))
     with pytest.raises(ConfigError) as error:
         load_scenario_file(path)
-    assert error.value.field == f"{path}: {field}"
+    assert (error.value.source, error.value.field) == (str(path), field)
 
 
 def test_missing_required_key_is_refused():

@@ -12,6 +12,7 @@ from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
 from sma_common import topics
+from sma_common.stamps import NANOSECONDS_PER_SECOND
 
 TOPIC_TYPES = {
     topics.TIP_DEFLECTION: "sma_interfaces/msg/TipDeflection",
@@ -22,6 +23,9 @@ TOPIC_TYPES = {
     topics.MPC_SETTINGS: "sma_interfaces/msg/ControllerSettings",
     topics.CLOCK: "rosgraph_msgs/msg/Clock",
 }
+# The two bags of a run: the closed loop, and the open-loop (u = 0) reference.
+CLOSED, OPEN = "closed_loop", "open_loop"
+PHASES = (CLOSED, OPEN)
 # Keys of the bag's metadata custom_data (rosbag2 format 9).
 SCENARIO_KEY = "sma.scenario"  # the scenario file (YAML) the run was made with
 MODEL_KEY = "sma.model"  # its model file (YAML), so that a bag needs nothing beside it
@@ -46,4 +50,4 @@ def stamp_ns(cdr: bytes) -> int:
     one: header.stamp, or Clock.clock) in nanoseconds."""
     little_endian = cdr[1] == 1  # CDR encapsulation: 0x0001 little endian, 0x0000 big endian
     sec, nanosec = struct.unpack("<iI" if little_endian else ">iI", cdr[4:12])
-    return int(sec) * 1_000_000_000 + int(nanosec)
+    return int(sec) * NANOSECONDS_PER_SECOND + int(nanosec)

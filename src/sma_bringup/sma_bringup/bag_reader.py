@@ -10,7 +10,8 @@ from typing import Any
 
 import numpy as np
 import yaml
-from rosbags.highlevel import AnyReader
+from rosbags.highlevel import AnyReader, AnyReaderError
+from rosbags.rosbag2 import ReaderError
 
 from sma_beam_model.model_file import BeamModels, parse_models
 from sma_beam_model.scenario import Scenario, parse_scenario
@@ -21,6 +22,7 @@ from sma_mpc_controller.parameters import config_from_settings_json
 from sma_mpc_controller.solvers import DEFAULT_SOLVER
 
 from .bag_format import MODEL_KEY, RECORDER_KEY, RUN_KEY, SCENARIO_KEY, stamp_ns, typestore
+from .errors import BagError
 
 
 @dataclass(frozen=True)
@@ -65,6 +67,13 @@ def read_run(path: Path) -> RunBag:
     """Read a bag written by the recorder (its metadata holds the scenario and the counts). Messages
     are decoded with the definitions the bag carries, so a bag recorded before a message gained
     fields still reads."""
+    try:
+        return _read_run(path)
+    except (AnyReaderError, ReaderError, yaml.YAMLError) as error:
+        raise BagError(f"{path}: cannot read the bag: {' '.join(str(error).split())}") from None
+
+
+def _read_run(path: Path) -> RunBag:
     with AnyReader([path], default_typestore=typestore()) as reader:
         custom = _custom_data(path)
         wanted = {"/" + name: fields for name, fields in FIELDS.items()}
@@ -93,7 +102,7 @@ def _custom_data(path: Path) -> dict[str, str]:
     custom = metadata.get("custom_data") or {}
     missing = [key for key in (SCENARIO_KEY, MODEL_KEY, RUN_KEY, RECORDER_KEY) if key not in custom]
     if missing:
-        raise ValueError(f"{path}: not a bag of `sma run` (metadata lacks {', '.join(missing)})")
+        raise BagError(f"{path}: not a bag of `sma run` (metadata lacks {', '.join(missing)})")
     return dict(custom)
 
 

@@ -11,9 +11,10 @@ from pathlib import Path
 
 from sma_beam_model import catalog
 from sma_beam_model.config import parse_assignment
-from sma_beam_model.errors import ConfigError
+from sma_beam_model.errors import ConfigError, SmaError
 
 from .describe import describe, render_text
+from .errors import BagError
 
 
 def _overrides(assignments: Sequence[str]) -> dict[str, object]:
@@ -62,14 +63,10 @@ def _bench_flood(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from .run import RunError, RunOptions, run
+    from .run import RunOptions, run
 
-    try:
-        parameters = dict(_raw_assignment(text) for text in args.mpc_parameters)
-        run(RunOptions(args.scenario, _overrides(args.overrides), args.out, args.realtime, parameters))
-    except RunError as error:
-        print(f"sma run: {error}", file=sys.stderr)
-        return 1
+    parameters = dict(_raw_assignment(text) for text in args.mpc_parameters)
+    run(RunOptions(args.scenario, _overrides(args.overrides), args.out, args.realtime, parameters))
     return 0
 
 
@@ -81,29 +78,21 @@ def _report(args: argparse.Namespace) -> int:
     return 0
 
 
-def _ros_node(name: str):  # type: ignore[no-untyped-def]
-    import os
-
-    import rclpy
-
-    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    rclpy.init()
-    return rclpy.create_node(name)
-
-
 def _play(args: argparse.Namespace) -> int:
     import rclpy
 
+    from sma_common.process import ros_process
+
     from .play import play
 
-    node = _ros_node("sma_play")
-    try:
-        sent = play(node, args.bag, args.rate, args.clock, args.topics, args.wait_for)
-    except KeyboardInterrupt:
-        return 130
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    with ros_process(interrupt=True):
+        node = rclpy.create_node("sma_play")
+        try:
+            sent = play(node, args.bag, args.rate, args.clock, args.topics, args.wait_for)
+        except KeyboardInterrupt:
+            return 130
+        finally:
+            node.destroy_node()
     print(f"sma play: {sent} messages from {args.bag}")
     return 0
 
@@ -185,13 +174,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         args.solvers = args.solvers or ["daqp", "osqp", "reference"]
     try:
         return int(args.handler(args))
-    except ConfigError as error:
+    except ConfigError as error:  # the user's settings: usage
         print(f"sma: error: {error}", file=sys.stderr)
         return 2
-    except (FileNotFoundError, ValueError, TimeoutError) as error:
+    except BagError as error:  # the user's bag: usage
         print(f"sma {args.command}: error: {error}", file=sys.stderr)
         return 2
-
+    except SmaError as error:  # the work itself failed (a node died, ...)
+        print(f"sma {args.command}: {error}", file=sys.stderr)
+        return 1
+    except OSError as error:  # a file or directory the user named
+        print(f"sma {args.command}: error: {error}", file=sys.stderr)
+        return 2
 
 if __name__ == "__main__":
     sys.exit(main())

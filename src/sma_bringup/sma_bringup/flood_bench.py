@@ -20,7 +20,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import rclpy
 from lifecycle_msgs.msg import Transition
 from lifecycle_msgs.srv import ChangeState
 from rclpy.experimental import EventsExecutor
@@ -29,9 +28,12 @@ from sensor_msgs.msg import Temperature
 
 from sma_beam_model.catalog import load_scenario
 from sma_common import topics
+from sma_common.process import ros_process
 from sma_common.stamps import to_nanoseconds
+from sma_common.timing import Timing
 from sma_interfaces.msg import TipDeflection, VoltageCommand, WirePower
 
+from .errors import RunError
 from .run import executable
 
 FLOODS = ("none", "repeated-stamp", "valid-stamp")
@@ -47,7 +49,7 @@ class FloodResult:
     answered: int
     worst_gap_ms: float  # between two commands at the rig
     watchdog_zeros: int  # 0 V commands answering no sample of the rig
-    latency_ms: tuple[float, float, float]  # sample -> its answer: median, p99, max
+    latency_us: Timing  # sample -> its answer
 
 
 class Rig:
@@ -77,7 +79,7 @@ class Rig:
                 (self._deflection, TipDeflection(deflection=float(deflection))))
         for publisher, msg in msgs:
             msg.header.stamp = stamp
-            publisher.publish(msg)  # type: ignore[attr-defined]
+            publisher.publish(msg)
         if self.recording:
             self.sent[to_nanoseconds(stamp)] = time.monotonic()
 
@@ -94,47 +96,43 @@ class Rig:
 
 def flood(kind: str, rate_hz: float, seconds: float) -> None:
     """The flooding process: `tip_deflection` at `rate_hz` for `seconds`, then it reports its rate."""
-    rclpy.init()
-    node = Node("flooder")
-    publisher = node.create_publisher(TipDeflection, topics.TIP_DEFLECTION, topics.PUBLISHER_QOS)
-    while publisher.get_subscription_count() == 0:
-        time.sleep(0.01)
-    fixed = node.get_clock().now().to_msg()
-    start, sent = time.monotonic(), 0
-    while (elapsed := time.monotonic() - start) < seconds:
-        if sent > rate_hz * elapsed:
-            time.sleep(0.0002)
-            continue
-        for _ in range(FLOOD_BATCH):
-            msg = TipDeflection(deflection=1e-3)
-            msg.header.stamp = fixed if kind == "repeated-stamp" else node.get_clock().now().to_msg()
-            publisher.publish(msg)
-        sent += FLOOD_BATCH
-    print(f"{sent / seconds:.0f}", flush=True)
-    node.destroy_node()
-    rclpy.try_shutdown()
+    with ros_process():
+        node = Node("flooder")
+        publisher = node.create_publisher(TipDeflection, topics.TIP_DEFLECTION, topics.PUBLISHER_QOS)
+        while publisher.get_subscription_count() == 0:
+            time.sleep(0.01)  # discovery runs in the middleware's own threads
+        fixed = node.get_clock().now().to_msg()
+        start, sent = time.monotonic(), 0
+        while (elapsed := time.monotonic() - start) < seconds:
+            if sent > rate_hz * elapsed:
+                time.sleep(0.0002)  # pacing the flood
+                continue
+            for _ in range(FLOOD_BATCH):
+                msg = TipDeflection(deflection=1e-3)
+                msg.header.stamp = fixed if kind == "repeated-stamp" else node.get_clock().now().to_msg()
+                publisher.publish(msg)
+            sent += FLOOD_BATCH
+        print(f"{sent / seconds:.0f}", flush=True)
+        node.destroy_node()
 
 
 def bench_flood(scenario: str, rate_hz: float, seconds: float) -> list[FloodResult]:
     period_s = load_scenario(scenario).scenario.sample_time_s
-    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    rclpy.init()
-    node = Node("flood_bench_rig")
-    executor = EventsExecutor()
-    executor.add_node(node)
-    mpc = subprocess.Popen([executable("sma_mpc_controller", "mpc_node"), "--ros-args", "-p", f"scenario:={scenario}",
-                            "--log-level", "error"], env=os.environ.copy())
-    try:
-        rig = Rig(node, period_s)
-        _activate(node, executor)
-        results = [_phase(executor, rig, kind, rate_hz, seconds, period_s) for kind in FLOODS]
-    finally:
-        mpc.terminate()
-        mpc.wait(timeout=30)
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return results
+    with ros_process(interrupt=True):
+        node = Node("flood_bench_rig")
+        executor = EventsExecutor()
+        executor.add_node(node)
+        mpc = subprocess.Popen([executable("sma_mpc_controller", "mpc_node"), "--ros-args", "-p",
+                                f"scenario:={scenario}", "--log-level", "error"], env=os.environ.copy())
+        try:
+            rig = Rig(node, period_s)
+            _activate(node, executor)
+            return [_phase(executor, rig, kind, rate_hz, seconds, period_s) for kind in FLOODS]
+        finally:
+            mpc.terminate()
+            mpc.wait(timeout=30)
+            executor.shutdown()
+            node.destroy_node()
 
 
 def _spin_for(executor: EventsExecutor, seconds: float) -> None:
@@ -146,7 +144,7 @@ def _spin_for(executor: EventsExecutor, seconds: float) -> None:
 def _activate(node: Node, executor: EventsExecutor) -> None:
     client = node.create_client(ChangeState, "/mpc_node/change_state")
     if not client.wait_for_service(timeout_sec=STARTUP_TIMEOUT_S):
-        raise TimeoutError("mpc_node did not come up")
+        raise RunError("mpc_node did not come up")
     for transition in (Transition.TRANSITION_CONFIGURE, Transition.TRANSITION_ACTIVATE):
         future = client.call_async(ChangeState.Request(transition=Transition(id=transition)))
         deadline = time.monotonic() + STARTUP_TIMEOUT_S
@@ -154,7 +152,7 @@ def _activate(node: Node, executor: EventsExecutor) -> None:
             executor.spin_once(timeout_sec=0.05)
         result: Any = future.result()
         if result is None or not result.success:
-            raise TimeoutError(f"mpc_node transition {transition} failed")
+            raise RunError(f"mpc_node transition {transition} failed")
     _spin_for(executor, 1.0)  # matched and ticking
 
 
@@ -178,13 +176,10 @@ def _phase(executor: EventsExecutor, rig: Rig, kind: str, rate_hz: float, second
         out, _ = flooder.communicate(timeout=60)
         reached = float(out.strip() or 0.0)
     gaps = np.diff(np.array(rig.command_times)) * 1e3
-    latencies = np.array([rig.answers[s] - t for s, t in rig.sent.items() if s in rig.answers]) * 1e3
-    stats = (float(np.median(latencies)), float(np.percentile(latencies, 99)), float(latencies.max())) \
-        if latencies.size else (float("nan"),) * 3
+    latencies = [rig.answers[s] - t for s, t in rig.sent.items() if s in rig.answers]
     sent = set(rig.sent)
-    return FloodResult(kind, reached, len(rig.sent), int(latencies.size),
-                       float(gaps.max()) if gaps.size else float("inf"),
-                       sum(stamp not in sent for stamp in rig.zero_stamps), stats)
+    return FloodResult(kind, reached, len(rig.sent), len(latencies), float(gaps.max()) if gaps.size else float("inf"),
+                       sum(stamp not in sent for stamp in rig.zero_stamps), Timing.of_seconds(latencies))
 
 
 def as_table(results: list[FloodResult], period_s: float) -> str:
@@ -192,7 +187,7 @@ def as_table(results: list[FloodResult], period_s: float) -> str:
               f"{'watchdog 0 V':>12} | {'latency med ms':>14} {'p99':>6} {'max':>6}")
     lines = [header, "-" * len(header)]
     for r in results:
-        med, p99, worst = r.latency_ms
+        med, p99, worst = r.latency_us.median / 1e3, r.latency_us.p99 / 1e3, r.latency_us.max / 1e3
         lines.append(f"{r.flood:15} {r.rate_hz:>7.0f} | {r.samples:>7} {r.answered:>8} | {r.worst_gap_ms:>12.1f} "
                      f"{r.watchdog_zeros:>12} | {med:>14.2f} {p99:>6.2f} {worst:>6.2f}")
     lines.append(f"Ts = {period_s * 1e3:.0f} ms; a worst gap within 2 Ts means no due tick was delayed by more "

@@ -3,7 +3,6 @@ optionally /clock with the bag's time, so that nodes on sim time follow the reco
 
 from __future__ import annotations
 
-import importlib
 import time
 from pathlib import Path
 
@@ -13,14 +12,12 @@ from rclpy.publisher import Publisher
 from rosbags.rosbag2 import Reader
 from rosgraph_msgs.msg import Clock
 
+from sma_beam_model.errors import ConfigError
 from sma_common import topics
+from sma_common.message_types import message_class
 from sma_common.stamps import from_nanoseconds
 
-
-def _message_class(msgtype: str) -> type:
-    package, _, name = msgtype.split("/")
-    return getattr(importlib.import_module(f"{package}.msg"), name)
-
+from .errors import RunError
 
 WAIT_TIMEOUT_S = 60.0
 
@@ -29,7 +26,7 @@ def _wait_for_subscribers(publishers: list[Publisher], count: int) -> None:
     deadline = time.monotonic() + WAIT_TIMEOUT_S
     while any(p.get_subscription_count() < count for p in publishers):
         if time.monotonic() > deadline:
-            raise TimeoutError(f"fewer than {count} subscriber(s) after {WAIT_TIMEOUT_S:.0f} s")
+            raise RunError(f"fewer than {count} subscriber(s) after {WAIT_TIMEOUT_S:.0f} s")
         time.sleep(0.05)  # discovery runs in the middleware's own threads
 
 
@@ -38,12 +35,12 @@ def play(node: Node, bag_path: Path, rate: float = 1.0, clock: bool = False,
     """Publish the bag's messages in order at their bag times / rate; returns how many were sent.
     With `wait_for`, start once every topic has that many subscribers (at most WAIT_TIMEOUT_S)."""
     if not rate > 0:
-        raise ValueError(f"rate must be positive, got {rate}")
+        raise ConfigError("--rate", f"must be positive, got {rate}")
     sent = 0
     with Reader(bag_path) as reader:
         wanted = [c for c in reader.connections if c.topic != topics.CLOCK
                   and (only is None or c.topic.lstrip("/") in only)]
-        publishers = {c.id: node.create_publisher(_message_class(c.msgtype), c.topic, topics.PUBLISHER_QOS)
+        publishers = {c.id: node.create_publisher(message_class(c.msgtype), c.topic, topics.PUBLISHER_QOS)
                       for c in wanted}
         clock_publisher = node.create_publisher(Clock, topics.CLOCK, topics.PUBLISHER_QOS) if clock else None
         _wait_for_subscribers(list(publishers.values()), wait_for)

@@ -13,8 +13,6 @@ writes the counts into the bag's metadata and closes the bag.
 from __future__ import annotations
 
 import json
-import os
-import signal
 import sys
 import threading
 from dataclasses import dataclass, field
@@ -22,14 +20,17 @@ from pathlib import Path
 
 import rclpy
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
-from rclpy.signals import SignalHandlerOptions
+from rclpy.subscription import Subscription
+from rosbags.interfaces import Connection
 from rosbags.rosbag2 import StoragePlugin, Writer
 
 from sma_beam_model.catalog import model_path, scenario_path
 from sma_beam_model.scenario import load_scenario_file
 from sma_common import topics
+from sma_common.message_types import message_class
+from sma_common.process import ros_process
 
-from .bag_format import MODEL_KEY, RECORDER_KEY, RUN_KEY, SCENARIO_KEY, TOPIC_TYPES, stamp_ns, typestore
+from .bag_format import MODEL_KEY, PHASES, RECORDER_KEY, RUN_KEY, SCENARIO_KEY, TOPIC_TYPES, stamp_ns, typestore
 
 WAIT_NS = 100_000_000  # wake at least every 0.1 s to see a stop request
 
@@ -63,7 +64,7 @@ def record(output: Path, topic_names: list[str], scenario: str, run: str, stop: 
     """Record until `stop` is set; returns what was received. `ready_file` is created once every
     topic has a matched publisher, so that a run can start without losing its first messages."""
     node = rclpy.create_node("recorder")
-    subscriptions = [node.create_subscription(_msg_class(TOPIC_TYPES[name]), name, lambda _: None,
+    subscriptions = [node.create_subscription(message_class(TOPIC_TYPES[name]), name, lambda _: None,
                                               topics.RECORDER_QOS, raw=True)
                      for name in topic_names]
     store = typestore()
@@ -100,7 +101,8 @@ def record(output: Path, topic_names: list[str], scenario: str, run: str, stop: 
     return counts
 
 
-def _take_all(subscriptions: list, connections: list, writer: Writer, counts: Counts) -> None:
+def _take_all(subscriptions: list[Subscription], connections: list[Connection], writer: Writer,
+              counts: Counts) -> None:
     for sub, connection in zip(subscriptions, connections, strict=True):
         while True:
             taken = sub.handle.take_message(sub.msg_type, True)
@@ -111,36 +113,22 @@ def _take_all(subscriptions: list, connections: list, writer: Writer, counts: Co
             counts.add(connection.topic, info.get("publication_sequence_number"))
 
 
-def _msg_class(msgtype: str) -> type:
-    package, _, name = msgtype.split("/")
-    module = __import__(f"{package}.msg", fromlist=[name])
-    return getattr(module, name)
-
-
 def main(argv: list[str] | None = None) -> int:
     """recorder OUTPUT_DIR --scenario S --run closed_loop|open_loop [--topic T ...] [--ros-args ...]"""
     import argparse
 
-    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     args = rclpy.utilities.remove_ros_args(sys.argv if argv is None else ["recorder", *argv])[1:]
     parser = argparse.ArgumentParser(prog="recorder", description=__doc__.split("\n\n")[0])
     parser.add_argument("output", type=Path, help="bag directory to create (must not exist)")
     parser.add_argument("--scenario", required=True, help="the run's scenario (stored in the bag)")
-    parser.add_argument("--run", required=True, choices=["closed_loop", "open_loop"])
+    parser.add_argument("--run", required=True, choices=PHASES)
     parser.add_argument("--topic", dest="topics", action="append", choices=sorted(TOPIC_TYPES),
                         help="topic to record (repeatable; default: all)")
     parser.add_argument("--ready-file", type=Path, help="created once every topic has a publisher")
     options = parser.parse_args(args)
-    rclpy.init(args=sys.argv if argv is None else ["recorder", *argv],
-               signal_handler_options=SignalHandlerOptions.NO)
-    stop = threading.Event()
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, lambda *_: stop.set())
-    try:
+    with ros_process(sys.argv if argv is None else ["recorder", *argv]) as stop:
         counts = record(options.output, options.topics or sorted(TOPIC_TYPES), options.scenario, options.run, stop,
                         options.ready_file)
-    finally:
-        rclpy.try_shutdown()
     received = sum(c.received for c in counts.topics.values())
     dropped = sum(c.dropped for c in counts.topics.values())
     print(f"recorder: {received} messages in {options.output}, {dropped} dropped", flush=True)

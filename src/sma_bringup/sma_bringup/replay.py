@@ -18,6 +18,7 @@ from sma_mpc_controller.controller import MpcController
 from sma_mpc_controller.measurements import Measurements, Reading
 
 from .bag_reader import Series, read_run, recorded_configs
+from .errors import BagError
 
 
 @dataclass(frozen=True)
@@ -38,7 +39,7 @@ def replay_controller(bag_path: Path) -> ReplayResult:
                                                            topics.WIRE_POWER))
     commands, diagnostics = bag.get(topics.VOLTAGE_COMMAND), bag.get(topics.MPC_DIAGNOSTICS)
     if deflection is None or commands is None or diagnostics is None:
-        raise ValueError(f"{bag_path}: no closed-loop run (needs tip_deflection, voltage_command, mpc_diagnostics)")
+        raise BagError(f"{bag_path}: no closed-loop run (needs tip_deflection, voltage_command, mpc_diagnostics)")
     configs = recorded_configs(bag)
     controller = MpcController(configs[0][1])
     next_config = 1

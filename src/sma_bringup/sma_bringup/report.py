@@ -12,10 +12,11 @@ import numpy as np
 
 from sma_beam_model.statespace import Matrix
 from sma_common import topics
+from sma_common.timing import Timing
 
+from .bag_format import CLOSED, OPEN
 from .bag_reader import RunBag, read_run, recorded_configs
 
-CLOSED, OPEN = "closed_loop", "open_loop"
 SIM_STATS = "plant_sim_stats.json"  # real-time runs: the simulator's command latencies
 
 
@@ -36,13 +37,6 @@ def excess_integral(values: Matrix, limit: float | None, upper: bool, sample_tim
         return 0.0
     excess = values - limit if upper else limit - values
     return float(np.sum(np.clip(excess, 0.0, None)) * sample_time_s)
-
-
-def _timing_us(seconds: Matrix) -> dict[str, float]:
-    us = np.asarray(seconds, dtype=float) * 1e6
-    if us.size == 0:
-        return {"median": float("nan"), "p99": float("nan"), "max": float("nan")}
-    return {"median": float(np.median(us)), "p99": float(np.percentile(us, 99)), "max": float(us.max())}
 
 
 def _response(bag: RunBag) -> dict[str, float]:
@@ -94,8 +88,8 @@ def compute_report(closed: RunBag, opened: RunBag, run_dir: Path | None = None) 
         statuses = Counter(diagnostics.fields["status_name"].tolist())
         solved = diagnostics.fields["status"] == 0
         report["solver"] = {"name": str(diagnostics.fields["solver_name"][-1]), "status_counts": dict(statuses),
-                            "solve_time_us": _timing_us(diagnostics.fields["solve_time"][solved])}
-        report["tick_time_us"] = _timing_us(diagnostics.fields["tick_time"])
+                            "solve_time_us": Timing.of_seconds(diagnostics.fields["solve_time"][solved]).as_dict()}
+        report["tick_time_us"] = Timing.of_seconds(diagnostics.fields["tick_time"]).as_dict()
         report["deadline_misses"] = int(diagnostics.fields["deadline_misses"].max())
         report["fallback_ticks"] = int(np.sum(diagnostics.fields["fallback_active"]))
     if run_dir is not None and (run_dir / SIM_STATS).is_file():

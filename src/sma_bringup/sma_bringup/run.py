@@ -21,32 +21,29 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TextIO
 
-import rclpy
 import yaml
 from ament_index_python.packages import get_package_prefix
 from lifecycle_msgs.msg import State, Transition
 from lifecycle_msgs.srv import ChangeState, GetState
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 from std_srvs.srv import Trigger
 
 from sma_beam_model.catalog import LoadedScenario, load_scenario, model_path, shipped_models
 from sma_beam_model.config import to_mapping
 from sma_beam_model.scenario import Mode
 from sma_common import topics
+from sma_common.process import ros_process
 from sma_mpc_controller.parameters import config_from_parameters, parameter_specs, parameter_values
 
-from .report import CLOSED, OPEN, SIM_STATS, summary, write_report
+from .bag_format import CLOSED, OPEN
+from .errors import RunError
+from .report import SIM_STATS, summary, write_report
 
 STARTUP_TIMEOUT_S = 60.0  # processes up, services answered, topics matched
 STOP_TIMEOUT_S = 30.0
 ANSWER_TIMEOUT_S = 2.0  # a service answer lost in discovery is asked for again after this
 LOG_TAIL_LINES = 15
-
-
-class RunError(RuntimeError):
-    """The run could not go on; the message says which node and why."""
 
 
 @dataclass
@@ -252,31 +249,23 @@ class Orchestrator:
         self.progress(f"{phase}: {ticks} ticks in {elapsed:.1f} s ({ticks / elapsed:.0f} ticks/s)")
 
 
-def _interrupt(_signum: int, _frame: object) -> None:
-    raise KeyboardInterrupt
-
-
 def run(options: RunOptions, progress: Callable[[str], None] | None = None) -> dict[str, Any]:
     """The whole run; returns the report. RunError says what went wrong (bags kept)."""
     loaded, out = prepare(options)
     scenario = loaded.scenario
     show = progress or (lambda text: print(text, file=sys.stderr, flush=True))
-    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    # Our own handling of SIGINT and SIGTERM: stop the nodes (0 V, bags finalised), then leave.
-    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
-    previous = signal.signal(signal.SIGTERM, _interrupt)
-    orchestrator = Orchestrator(out, options.realtime, show, options.mpc_parameters)
     identification = scenario.mode is Mode.CHIRP
-    try:
-        for phase in (OPEN,) if identification else (CLOSED, OPEN):
-            orchestrator.run_phase(phase, scenario.ticks)
-    except KeyboardInterrupt:
-        raise RunError(f"interrupted: the nodes were stopped, the bags so far are in {out}") from None
-    finally:
-        orchestrator.stop_all()
-        orchestrator.close()
-        rclpy.try_shutdown()
-        signal.signal(signal.SIGTERM, previous)
+    # SIGINT and SIGTERM interrupt the run: the nodes are stopped (0 V, bags finalised), then it leaves.
+    with ros_process(interrupt=True):
+        orchestrator = Orchestrator(out, options.realtime, show, options.mpc_parameters)
+        try:
+            for phase in (OPEN,) if identification else (CLOSED, OPEN):
+                orchestrator.run_phase(phase, scenario.ticks)
+        except KeyboardInterrupt:
+            raise RunError(f"interrupted: the nodes were stopped, the bags so far are in {out}") from None
+        finally:
+            orchestrator.stop_all()
+            orchestrator.close()
     if identification:
         show(f"wrote {out / OPEN}: the open-loop chirp, recorded for identification (no controller, no report)")
         return {}

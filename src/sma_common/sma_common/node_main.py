@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import os
-import signal
-import threading
 from collections.abc import Callable, Sequence
 from typing import Protocol, runtime_checkable
 
@@ -12,7 +9,8 @@ import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
+
+from .process import ros_process
 
 
 @runtime_checkable
@@ -34,28 +32,22 @@ def run_node(make_node: Callable[[], Node], args: Sequence[str] | None = None) -
     middleware still up. The EventsExecutor handles about ten times the messages per second of
     the default executor (about 22,700 against 2,300 per second, measured on a 2-core machine).
     """
-    # DDS must not leave loopback unless the user chose otherwise.
-    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    stop = threading.Event()
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, lambda *_: stop.set())
-    node = None
-    executor = EventsExecutor()
-    try:
-        node = make_node()
-        executor.add_node(node)
-        # Checked once: a runtime Protocol check costs microseconds, and the loop runs per event.
-        stoppable = node if isinstance(node, SafeStop) else None
-        # spin_once with a timeout, so that the signal handler runs between calls.
-        while not stop.is_set() and not (stoppable is not None and stoppable.finished) and rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if isinstance(node, SafeStop) and rclpy.ok():
-            node.stop_safely()
-        executor.shutdown()
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    with ros_process(args) as stop:
+        node = None
+        executor = EventsExecutor()
+        try:
+            node = make_node()
+            executor.add_node(node)
+            # Checked once: a runtime Protocol check costs microseconds, and the loop runs per event.
+            stoppable = node if isinstance(node, SafeStop) else None
+            # spin_once with a timeout, so that the signal handler runs between calls.
+            while not stop.is_set() and not (stoppable is not None and stoppable.finished) and rclpy.ok():
+                executor.spin_once(timeout_sec=0.1)
+        except (KeyboardInterrupt, ExternalShutdownException):
+            pass
+        finally:
+            if isinstance(node, SafeStop) and rclpy.ok():
+                node.stop_safely()
+            executor.shutdown()
+            if node is not None:
+                node.destroy_node()

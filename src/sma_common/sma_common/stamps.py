@@ -6,7 +6,7 @@ NANOSECONDS_PER_SECOND = 1_000_000_000
 
 
 def to_seconds(stamp: Time) -> float:
-    return float(stamp.sec) + stamp.nanosec * 1e-9
+    return float(stamp.sec) + float(stamp.nanosec) * 1e-9
 
 
 def to_nanoseconds(stamp: Time) -> int:

@@ -12,30 +12,15 @@ from __future__ import annotations
 from collections import Counter
 from dataclasses import dataclass
 
-import numpy as np
-
 from sma_beam_model.catalog import LoadedScenario
 from sma_beam_model.plant import make_plant
+from sma_common.timing import Timing
 
 from .closed_loop import run_closed_loop
 from .config import MpcConfig
 from .controller import MpcController, TickResult
 from .solver_reference import ReferenceSolver
 from .status import SolverStatus
-
-
-@dataclass(frozen=True)
-class Timing:
-    """Microseconds."""
-
-    median: float
-    p99: float
-    max: float
-
-    @classmethod
-    def of(cls, seconds: list[float]) -> Timing:
-        us = np.array(seconds) * 1e6
-        return cls(float(np.median(us)), float(np.percentile(us, 99)), float(np.max(us)))
 
 
 @dataclass(frozen=True)
@@ -67,8 +52,8 @@ def bench(loaded: LoadedScenario, solver: str, ticks: int | None = None) -> Benc
     trajectory = run_closed_loop(controller, make_plant(scenario, loaded.models), ticks, compare_with_reference)
     solved = [t for t in trajectory.ticks if t.status is SolverStatus.SOLVED]
     return BenchResult(
-        scenario.name, solver, ticks, Timing.of([t.solve_time_s for t in solved]),
-        Timing.of([t.tick_time_s for t in solved]), dict(Counter(t.status.name for t in trajectory.ticks)),
+        scenario.name, solver, ticks, Timing.of_seconds([t.solve_time_s for t in solved]),
+        Timing.of_seconds([t.tick_time_s for t in solved]), dict(Counter(t.status.name for t in trajectory.ticks)),
         sum(t.fallback_active for t in trajectory.ticks), max(deviations, default=float("nan")),
         controller.deadline_misses)
 

@@ -212,6 +212,10 @@ class MpcNode(LifecycleNode):
             self._publish_zero()
             self._command_pub.wait_for_all_acked(FINAL_COMMAND_ACK_TIMEOUT)
 
+    def destroy_node(self) -> None:
+        self._watchdog.stop()  # its thread must not outlive the publisher it uses
+        super().destroy_node()
+
     def _destroy_entities(self) -> None:
         if self.controller is None:
             return
@@ -282,7 +286,7 @@ class MpcNode(LifecycleNode):
                                       throttle_duration_sec=1.0)
 
     def _now_s(self) -> float:
-        return self.get_clock().now().nanoseconds * 1e-9
+        return float(self.get_clock().now().nanoseconds) * 1e-9
 
 
 def _descriptor(spec: ParameterSpec) -> ParameterDescriptor:

@@ -153,7 +153,10 @@ def config_from_parameters(values: Mapping[str, ParameterValue], ceilings: HardC
             ceilings = _starting_ceilings(config, {name: optional(name) for name in CEILINGS})
         return replace(config, ceilings=ceilings)
     except ConfigError as error:
-        raise ConfigError(_parameter_of(error.field), error.problem) from None
+        names = {scenario_key: name for name, scenario_key in SCENARIO_KEYS.items()}
+        if error.field in names:  # a scenario value set by a parameter: the parameter is to blame
+            raise ConfigError(names[error.field], error.problem) from None
+        raise
 
 
 def parameter_values(specs: list[ParameterSpec], given: Mapping[str, object]) -> dict[str, ParameterValue]:
@@ -200,7 +203,6 @@ def _starting_ceilings(config: MpcConfig, given: Mapping[str, float | None]) -> 
 
 
 def _parameter_of(field: str) -> str:
-    """The parameter behind a scenario or settings field ("file: controller.horizon" -> "horizon")."""
-    key = field.rsplit(": ", 1)[-1]
+    """The parameter behind a scenario or settings field ("controller.horizon" -> "horizon")."""
     names = {scenario_key: name for name, scenario_key in SCENARIO_KEYS.items()}
-    return names.get(key, key)
+    return names.get(field, field)

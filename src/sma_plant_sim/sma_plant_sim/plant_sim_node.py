@@ -19,7 +19,6 @@ import math
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -30,6 +29,7 @@ from sma_beam_model.catalog import load_scenario
 from sma_common import topics
 from sma_common.node_main import run_node
 from sma_common.stamps import from_nanoseconds, to_nanoseconds
+from sma_common.timing import Timing
 from sma_interfaces.msg import TipDeflection, VoltageCommand, WirePower
 
 from .simulation import Sample, Simulation
@@ -178,13 +178,11 @@ class PlantSimNode(Node):
     def _write_stats(self) -> None:
         if not self._stats_file:
             return
-        latencies_us = np.array(self._latencies_s) * 1e6
         stats: dict[str, Any] = {"ticks_done": self.sim.tick, "ticks": self.sim.ticks,
                                  "mode": "lockstep" if self.lockstep else "realtime"}
-        if latencies_us.size:
-            stats["command_latency_us"] = {"median": float(np.median(latencies_us)),
-                                           "p99": float(np.percentile(latencies_us, 99)),
-                                           "max": float(latencies_us.max()), "count": int(latencies_us.size)}
+        if self._latencies_s:
+            latency = Timing.of_seconds(self._latencies_s).as_dict()
+            stats["command_latency_us"] = {**latency, "count": len(self._latencies_s)}
             stats["late_commands"] = self._late_commands
         Path(self._stats_file).write_text(json.dumps(stats, indent=2))
 

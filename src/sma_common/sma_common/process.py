@@ -1,0 +1,44 @@
+"""One ROS process: DDS discovery kept on this machine, rclpy up, and our own SIGINT/SIGTERM handling."""
+
+from __future__ import annotations
+
+import os
+import signal
+import threading
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from types import FrameType
+
+import rclpy
+from rclpy.signals import SignalHandlerOptions
+
+DISCOVERY_RANGE = "ROS_AUTOMATIC_DISCOVERY_RANGE"
+
+
+def keep_discovery_local() -> None:
+    """DDS discovery stays on loopback unless the user chose otherwise (a multi-host rig sets SUBNET)."""
+    os.environ.setdefault(DISCOVERY_RANGE, "LOCALHOST")
+
+
+@contextmanager
+def ros_process(args: Sequence[str] | None = None, interrupt: bool = False) -> Iterator[threading.Event]:
+    """rclpy initialised for this process until the block ends. SIGINT and SIGTERM set the event
+    yielded (or, with `interrupt`, raise KeyboardInterrupt in the main thread) instead of rclpy's
+    own handler, which would shut the middleware down before a node could publish its last 0 V or
+    a recorder close its bag."""
+    keep_discovery_local()
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop = threading.Event()
+
+    def on_signal(_signum: int, _frame: FrameType | None) -> None:
+        stop.set()
+        if interrupt:
+            raise KeyboardInterrupt
+
+    previous = {signum: signal.signal(signum, on_signal) for signum in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield stop
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+        rclpy.try_shutdown()
