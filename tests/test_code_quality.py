@@ -1,13 +1,13 @@
-"""The workspace is ruff-clean, and the pure packages are mypy-clean (strict), as CI requires."""
+"""The workspace is ruff-clean, and every Python package of src is mypy-clean (strict), as CI requires."""
 
 import subprocess
 import sys
 from pathlib import Path
 
 WORKSPACE = Path(__file__).resolve().parent.parent
-PURE_PACKAGES = ["src/sma_beam_model/sma_beam_model", "src/sma_mpc_controller/sma_mpc_controller",
-                 "src/sma_plant_sim/sma_plant_sim",
-                 "src/sma_bringup/sma_bringup"]
+PACKAGES = ["src/sma_beam_model/sma_beam_model", "src/sma_common/sma_common",
+            "src/sma_mpc_controller/sma_mpc_controller", "src/sma_plant_sim/sma_plant_sim",
+            "src/sma_bringup/sma_bringup"]
 
 
 def run(*command: str) -> subprocess.CompletedProcess[str]:
@@ -20,6 +20,6 @@ def test_ruff_finds_nothing_in_the_workspace():
     assert result.returncode == 0, result.stdout + result.stderr
 
 
-def test_mypy_strict_passes_on_the_pure_packages():
-    result = run("mypy", "--cache-dir", str(WORKSPACE / "build" / ".mypy_cache"), *PURE_PACKAGES)
+def test_mypy_strict_passes_on_every_package_nodes_included():
+    result = run("mypy", "--cache-dir", str(WORKSPACE / "build" / ".mypy_cache"), *PACKAGES)
     assert result.returncode == 0, result.stdout + result.stderr
