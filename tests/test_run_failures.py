@@ -58,7 +58,7 @@ def test_bad_values_are_refused_before_anything_starts(ros_env, tmp_path):
     out = tmp_path / "never"
     result = sma("run", "paper-simulation", "--out", str(out), "--set", "controller.voltage_max_v=-1", env=ros_env)
     assert result.returncode == 2
-    assert "controller.voltage_max_v: must be >= 0 V" in result.stderr
+    assert "controller.voltage_max_v: must admit 0 V, the wire's safe state" in result.stderr
     assert not out.exists()
     result = sma("run", "no-such-scenario", env=ros_env)
     assert result.returncode == 2 and "no-such-scenario" in result.stderr

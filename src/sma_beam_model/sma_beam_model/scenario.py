@@ -27,6 +27,7 @@ import yaml
 
 from .config import from_mapping, require, with_overrides
 from .errors import ConfigError
+from .settings import check_ranges, setting
 
 FORMAT = "sma-scenario/1"
 
@@ -40,29 +41,29 @@ class Mode(enum.Enum):
 class ControllerSettings:
     """The MPC problem: horizon, cost weights and limits (Sect. 3.3-3.5)."""
 
-    horizon: int = 10  # np, prediction steps
-    output_weight: float = 1.0  # Q = output_weight * Cd' Cd; 1e6 weighs deflection in mm
-    input_weight: float = 1e-4  # R
-    voltage_min_v: float = -8.0
-    voltage_max_v: float = 8.0
-    temperature_min_c: float | None = None  # None: no limit
-    temperature_max_c: float | None = None
-    power_min_w: float | None = None
-    power_max_w: float | None = None
-    soft_state_limits: bool = True  # thermal limits as soft constraints with an exact penalty
+    horizon: int = setting(10, "Prediction horizon np", unit="ticks", low=1, high=200)
+    output_weight: float = setting(1.0, "Q = output_weight * Cd'Cd; 1e6 weighs the deflection in mm",
+                                   unit="1/m^2", low=1e-12, high=1e12)
+    input_weight: float = setting(1e-4, "R, the weight of u^2 in the cost", unit="1/V^2", low=1e-15, high=1e6)
+    voltage_min_v: float = setting(-8.0, "Lower voltage limit, hard", unit="V", low=-100.0, high=0.0)
+    voltage_max_v: float = setting(8.0, "Upper voltage limit, hard", unit="V", low=0.0, high=100.0)
+    temperature_min_c: float | None = setting(None, "Lower wire temperature limit; NaN (null in a file): none",
+                                   unit="degC")
+    temperature_max_c: float | None = setting(None, "Upper wire temperature limit; NaN (null in a file): none",
+                                   unit="degC")
+    power_min_w: float | None = setting(None, "Lower wire power limit; NaN (null in a file): none",
+                                   unit="W")
+    power_max_w: float | None = setting(None, "Upper wire power limit; NaN (null in a file): none",
+                                   unit="W")
+    soft_state_limits: bool = setting(True, "Thermal limits as soft constraints with an exact penalty (true) "
+                                      "or hard (false)")
 
     def __post_init__(self) -> None:
-        require(1 <= self.horizon <= 200, "horizon", f"must be 1 to 200 steps, got {self.horizon}")
-        require(math.isfinite(self.output_weight) and self.output_weight > 0, "output_weight",
-                f"must be positive, got {self.output_weight}")
-        require(math.isfinite(self.input_weight) and self.input_weight > 0, "input_weight",
-                f"must be positive, got {self.input_weight}")
-        require(math.isfinite(self.voltage_min_v) and math.isfinite(self.voltage_max_v), "voltage_min_v",
-                "voltage limits must be finite")
+        for name, value in (("voltage_min_v", -self.voltage_min_v), ("voltage_max_v", self.voltage_max_v)):
+            require(value >= 0, name, f"must admit 0 V, the wire's safe state (got {getattr(self, name)})")
+        check_ranges(self)
         require(self.voltage_min_v < self.voltage_max_v, "voltage_min_v",
                 f"must be below voltage_max_v ({self.voltage_min_v} >= {self.voltage_max_v})")
-        require(self.voltage_min_v <= 0, "voltage_min_v", "must be <= 0 V: 0 V, the wire's safe state, must be allowed")
-        require(self.voltage_max_v >= 0, "voltage_max_v", "must be >= 0 V: 0 V, the wire's safe state, must be allowed")
         for low, high in (("temperature_min_c", "temperature_max_c"), ("power_min_w", "power_max_w")):
             lo, hi = getattr(self, low), getattr(self, high)
             if lo is not None and hi is not None:
@@ -132,9 +133,12 @@ class Scenario:
     name: str
     description: str = ""
     model: str = "paper-eq29"
-    sample_time_s: float
+    sample_time_s: float = setting(description="Controller period Ts; the models are discretised at it", unit="s",
+                                   low=1e-5, high=10.0, read_only=True)
     duration_s: float
-    ambient_temperature_c: float = 22.0
+    ambient_temperature_c: float = setting(22.0, "Ambient temperature; the thermal model's state is the "
+                                           "temperature above it", unit="degC", low=-50.0, high=100.0,
+                                           read_only=True)
     mode: Mode = Mode.CLOSED_LOOP
     controller: ControllerSettings = ControllerSettings()
     initial: InitialState = InitialState()
@@ -143,8 +147,7 @@ class Scenario:
 
     def __post_init__(self) -> None:
         require(self.format == FORMAT, "format", f"must be {FORMAT!r}, got {self.format!r}")
-        require(math.isfinite(self.sample_time_s) and self.sample_time_s > 0, "sample_time_s",
-                f"must be a positive time in seconds, got {self.sample_time_s}")
+        check_ranges(self)
         require(math.isfinite(self.duration_s) and self.duration_s >= self.sample_time_s, "duration_s",
                 f"must be at least one sample time, got {self.duration_s}")
         step = self.plant_step_s

@@ -62,6 +62,13 @@ def _bench_flood(args: argparse.Namespace) -> int:
     return 0
 
 
+def _parameters(args: argparse.Namespace) -> int:
+    from .parameter_docs import parameter_table
+
+    print(parameter_table(args.scenario), end="")
+    return 0
+
+
 def _run(args: argparse.Namespace) -> int:
     from .run import RunOptions, run
 
@@ -135,6 +142,11 @@ def build_parser() -> argparse.ArgumentParser:
                               help="flood messages per second (default: 20000)")
     flood_parser.add_argument("--seconds", type=float, default=10.0, help="seconds per phase (default: 10)")
     flood_parser.set_defaults(handler=_bench_flood)
+
+    parameters_parser = commands.add_parser("parameters", help="every node parameter, as a Markdown table")
+    parameters_parser.add_argument("--scenario", default="paper-simulation",
+                                   help="scenario whose values are the defaults (default: %(default)s)")
+    parameters_parser.set_defaults(handler=_parameters)
 
     run_parser = commands.add_parser("run", help="run a scenario closed loop and open loop, record, report")
     _add_scenario_arguments(run_parser)

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 from sma_beam_model.config import require
 from sma_beam_model.model_file import BeamModels
 from sma_beam_model.scenario import Scenario
+from sma_beam_model.settings import check_ranges, setting
 
 from .estimator import EstimatorSettings
 from .plausibility import plausible_ranges
@@ -20,17 +20,18 @@ from .solvers import DEFAULT_SOLVER, SOLVERS
 class SafetySettings:
     """How the safety layer is tuned; its voltage limits come from the scenario."""
 
-    stale_after_ticks: int = 5  # measurements older than this many periods give 0 V
-    max_shifted_ticks: int = 3  # solver failures in a row bridged by the previous plan
-    over_temperature_cutoff_c: float | None = None  # None: the soft upper limit + 5 K, or 80 degC
-    future_stamp_tolerance_ticks: int = 2  # readings stamped further ahead of the clock give 0 V
+    stale_after_ticks: int = setting(5, "Measurements older than this many periods give 0 V", unit="ticks",
+                                     low=1, high=1000)
+    max_shifted_ticks: int = setting(3, "Solver failures in a row bridged by the previous plan before 0 V",
+                                     unit="ticks", low=0, high=100)
+    over_temperature_cutoff_c: float | None = setting(None, "Hard cutoff: 0 V above it until back below the "
+                                                      "upper limit; NaN: upper limit + 5 K (80 degC without one)",
+                                                      unit="degC")
+    future_stamp_tolerance_ticks: int = setting(2, "Readings stamped further ahead of the node's clock than this "
+                                                "many periods are refused", unit="ticks", low=1, high=1000)
 
     def __post_init__(self) -> None:
-        require(1 <= self.stale_after_ticks <= 1000, "stale_after_ticks", "must be 1 to 1000")
-        require(0 <= self.max_shifted_ticks <= 100, "max_shifted_ticks", "must be 0 to 100")
-        require(1 <= self.future_stamp_tolerance_ticks <= 1000, "future_stamp_tolerance_ticks", "must be 1 to 1000")
-        cutoff = self.over_temperature_cutoff_c
-        require(cutoff is None or math.isfinite(cutoff), "over_temperature_cutoff_c", "must be finite")
+        check_ranges(self)
 
 
 @dataclass(frozen=True)
@@ -38,16 +39,17 @@ class HardCeilings:
     """Limits fixed when the controller starts, that no live change of the settings can exceed:
     live limits can only be tighter."""
 
-    voltage_v: float  # largest |u| ever commanded [V]
-    cutoff_c: float  # highest over-temperature cutoff [degC]
-    max_data_age_s: float  # longest a measurement may be old and still be used [s]
+    voltage_v: float = setting(description="Hard ceiling of |voltage|, fixed at start: no live change of the "
+                               "voltage limits can exceed it; NaN: the starting limits", unit="V", low=1e-3,
+                               high=100.0, read_only=True, parameter="hard_voltage_limit_v")
+    cutoff_c: float = setting(description="Hard ceiling of the over-temperature cutoff, fixed at start; NaN: "
+                              "the starting cutoff", unit="degC", read_only=True, parameter="hard_cutoff_c")
+    max_data_age_s: float = setting(description="Hard ceiling of the data age, fixed at start: stale_after_ticks "
+                                    "* Ts can never exceed it; NaN: the starting value", unit="s", low=1e-6,
+                                    high=100.0, read_only=True, parameter="hard_max_data_age_s")
 
     def __post_init__(self) -> None:
-        require(math.isfinite(self.voltage_v) and self.voltage_v > 0, "hard_voltage_limit_v",
-                "must be positive and finite")
-        require(math.isfinite(self.cutoff_c), "hard_cutoff_c", "must be finite")
-        require(math.isfinite(self.max_data_age_s) and self.max_data_age_s > 0, "hard_max_data_age_s",
-                "must be positive and finite")
+        check_ranges(self)
 
 
 DEFAULT_CUTOFF_MARGIN_K = 5.0
@@ -67,7 +69,6 @@ class MpcConfig:
 
     def __post_init__(self) -> None:
         require(self.solver in SOLVERS, "solver", f"must be one of {', '.join(SOLVERS)}, got {self.solver!r}")
-        require(self.qp.slack_linear_weight > 0, "soft_penalty", "must be positive")
         if self.ceilings is not None:
             self._check_against(self.ceilings)
         self.safety_limits()  # validates the cutoff against the limits

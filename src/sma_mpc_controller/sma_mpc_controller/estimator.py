@@ -13,6 +13,7 @@ import numpy as np
 from scipy.linalg import solve_discrete_are
 
 from sma_beam_model.config import require
+from sma_beam_model.settings import check_ranges, setting
 from sma_beam_model.statespace import Matrix, StateSpace
 from sma_beam_model.thermal import POWER, TEMPERATURE
 
@@ -21,12 +22,13 @@ from sma_beam_model.thermal import POWER, TEMPERATURE
 class EstimatorSettings:
     """Noise levels of the Kalman filter (standard deviations)."""
 
-    deflection_noise_m: float = 5e-6  # laser sensor noise
-    process_noise_m_s: float = 2e-4  # unmodelled disturbance of the tip velocity per sample
+    deflection_noise_m: float = setting(5e-6, "Kalman filter: deflection sensor noise, standard deviation",
+                                        unit="m", low=1e-12, high=1.0)
+    process_noise_m_s: float = setting(2e-4, "Kalman filter: tip velocity disturbance per period, standard "
+                                       "deviation", unit="m/s", low=1e-12, high=100.0)
 
     def __post_init__(self) -> None:
-        require(self.deflection_noise_m > 0, "deflection_noise_m", "must be positive")
-        require(self.process_noise_m_s > 0, "process_noise_m_s", "must be positive")
+        check_ranges(self)
 
 
 class DeformationEstimator:

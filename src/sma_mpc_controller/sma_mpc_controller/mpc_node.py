@@ -22,7 +22,7 @@ from array import array
 from typing import Any
 
 from lifecycle_msgs.srv import ChangeState
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType, SetParametersResult
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.duration import Duration
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.parameter import Parameter
@@ -30,8 +30,10 @@ from sensor_msgs.msg import Temperature
 
 from sma_beam_model.catalog import load_scenario
 from sma_beam_model.errors import ConfigError
+from sma_beam_model.settings import ParameterSpec, ParameterValue
 from sma_common import topics
 from sma_common.node_main import run_node
+from sma_common.parameters import declare
 from sma_common.stamps import to_seconds
 from sma_interfaces.msg import ControllerSettings, MpcDiagnostics, TipDeflection, VoltageCommand, WirePower
 
@@ -41,8 +43,6 @@ from .measurements import Reading
 from .parameters import (
     MODEL_FILE_DESCRIPTION,
     SCENARIO_DESCRIPTION,
-    ParameterSpec,
-    ParameterValue,
     config_from_parameters,
     parameter_specs,
     settings_json,
@@ -63,12 +63,13 @@ class MpcNode(LifecycleNode):
         # The scenario gives every other parameter its default, so it is declared first.
         scenario = self._declare_text("scenario", DEFAULT_SCENARIO, SCENARIO_DESCRIPTION)
         model_file = self._declare_text("model_file", "", MODEL_FILE_DESCRIPTION)
-        loaded = load_scenario(scenario, model=model_file or None)
-        self._specs = {spec.name: spec for spec in parameter_specs(loaded, scenario, model_file)}
-        for spec in self._specs.values():
-            if spec.name not in ("scenario", "model_file"):
-                self.declare_parameter(spec.name, spec.default, _descriptor(spec))
-        self.config = config_from_parameters(self._values())
+        try:
+            loaded = load_scenario(scenario, model=model_file or None)
+            self._specs = {spec.name: spec for spec in parameter_specs(loaded, scenario, model_file)}
+            declare(self, [spec for spec in self._specs.values() if spec.name not in ("scenario", "model_file")])
+            self.config = config_from_parameters(self._values())
+        except ConfigError as error:  # a bad scenario or parameter: one line, not a traceback
+            raise SystemExit(f"mpc_node: {error}") from None
         self._ceilings = self.config.ceilings  # fixed for the node's life
         self._pending: tuple[MpcConfig, MpcController | None] | None = None
         self.add_on_set_parameters_callback(self._check_parameters)
@@ -87,8 +88,7 @@ class MpcNode(LifecycleNode):
         self._publish_settings()
 
     def _declare_text(self, name: str, default: str, description: str) -> str:
-        spec = ParameterSpec(name, default, description, read_only=True)
-        return str(self.declare_parameter(name, default, _descriptor(spec)).value)
+        return str(declare(self, [ParameterSpec(name, default, description, read_only=True)])[name])
 
     def _values(self) -> dict[str, ParameterValue]:
         return {name: self.get_parameter(name).value for name in self._specs}
@@ -287,19 +287,6 @@ class MpcNode(LifecycleNode):
 
     def _now_s(self) -> float:
         return float(self.get_clock().now().nanoseconds) * 1e-9
-
-
-def _descriptor(spec: ParameterSpec) -> ParameterDescriptor:
-    descriptor = ParameterDescriptor(name=spec.name, description=spec.description, read_only=spec.read_only)
-    if spec.range is not None:
-        low, high = spec.range
-        if isinstance(spec.default, int) and not isinstance(spec.default, bool):
-            descriptor.type = ParameterType.PARAMETER_INTEGER
-            descriptor.integer_range = [IntegerRange(from_value=int(low), to_value=int(high))]
-        else:
-            descriptor.type = ParameterType.PARAMETER_DOUBLE
-            descriptor.floating_point_range = [FloatingPointRange(from_value=float(low), to_value=float(high))]
-    return descriptor
 
 
 def _diagnostics(result: TickResult, prediction: Prediction | None, solver: str, stamp: Any,

@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sma_beam_model.design import MpcDesign
+from sma_beam_model.settings import check_ranges, setting
 from sma_beam_model.statespace import Matrix
 
 INFINITY = 1e30  # "no bound", as OSQP and DAQP both read it
@@ -38,9 +39,14 @@ INFINITY = 1e30  # "no bound", as OSQP and DAQP both read it
 class QpSettings:
     """How soft limits are priced, in the QP's normalised objective units."""
 
-    slack_linear_weight: float = 1e6  # rho: exact-penalty weight per K or W of excess
+    slack_linear_weight: float = setting(1e6, "Exact-penalty weight (rho) of a soft limit's excess, per K or W, "
+                                         "in the QP's normalised units", low=1e-3, high=1e12,
+                                         parameter="soft_penalty")
     slack_quadratic_weight: float = 1.0  # w: keeps P positive definite (DAQP cycles with w << 1)
     slack_scale: float = 1e4  # kappa: the QP's slack variables are kappa s
+
+    def __post_init__(self) -> None:
+        check_ranges(self)
 
 
 class MpcQp:

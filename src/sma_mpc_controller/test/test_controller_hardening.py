@@ -194,3 +194,28 @@ def test_a_reconfigured_controller_carries_on_from_the_running_one():
     candidate.continue_from(running)
     a, b = commands(candidate, inputs[20:]), commands(reference, inputs[20:])
     assert max(abs(x.voltage - y.voltage) for x, y in zip(a, b, strict=True)) < 1e-6
+
+
+def test_every_declared_setting_is_a_parameter_that_reaches_the_configuration():
+    """One declaration per setting: the node's parameters are generated from the dataclasses, and
+    each value lands in the configuration it declares."""
+    from sma_beam_model.scenario import ControllerSettings
+    from sma_beam_model.settings import declared_settings
+    from sma_mpc_controller.config import SafetySettings
+    from sma_mpc_controller.estimator import EstimatorSettings
+    from sma_mpc_controller.qp import QpSettings
+
+    where = {ControllerSettings: lambda c: c.scenario.controller, SafetySettings: lambda c: c.safety,
+             EstimatorSettings: lambda c: c.estimator, QpSettings: lambda c: c.qp}
+    names = {spec.name for spec in parameter_specs(LOADED, "paper-simulation", "")}
+    checked = 0
+    for group, part in where.items():
+        for declared in declared_settings(group):
+            assert declared.name in names
+            if declared.setting.low is None or declared.kind is bool:
+                continue
+            value = declared.kind(declared.setting.low)
+            config = config_from_parameters(values_with(**{declared.name: value}))
+            assert getattr(part(config), declared.field) == value, declared.name
+            checked += 1
+    assert checked >= 10

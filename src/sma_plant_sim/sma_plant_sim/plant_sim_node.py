@@ -19,19 +19,22 @@ import math
 from pathlib import Path
 from typing import Any
 
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Temperature
 from std_srvs.srv import Trigger
 
 from sma_beam_model.catalog import load_scenario
+from sma_beam_model.errors import ConfigError
+from sma_beam_model.settings import parameter_specs_of
 from sma_common import topics
 from sma_common.node_main import run_node
+from sma_common.parameters import declare
 from sma_common.stamps import from_nanoseconds, to_nanoseconds
 from sma_common.timing import Timing
 from sma_interfaces.msg import TipDeflection, VoltageCommand, WirePower
 
+from .options import SimulatorOptions
 from .simulation import Sample, Simulation
 
 
@@ -39,25 +42,18 @@ class PlantSimNode(Node):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__("plant_sim", **kwargs)
 
-        def declare(name: str, default: Any, description: str) -> Any:
-            return self.declare_parameter(name, default, ParameterDescriptor(
-                description=description, read_only=True)).value
-
-        scenario = declare("scenario", "paper-simulation", "Shipped scenario name or scenario YAML file")
-        model_file = declare("model_file", "", "Model YAML file or shipped model; empty: the scenario's")
-        plant_kind = declare("plant_kind", "", "Simulated plant: linear (eq. 29) or physical (Joule heating "
-                             "through the rectifier); empty: the scenario's plant.kind")
-        self.lockstep = bool(declare("lockstep", True, "Lockstep with the controller on /clock (true) or "
-                                     "real time on a wall timer (false)"))
-        open_loop = bool(declare("open_loop", False, "Ignore commands: u = 0, or the scenario's chirp"))
-        autostart = bool(declare("autostart", False, "Start at once instead of waiting for ~/start"))
-        self._stats_file = str(declare("stats_file", "", "Where to write the run's statistics (JSON); "
-                                       "empty: nowhere"))
-        self._expected_subscribers = int(declare("expected_subscribers", 0, "~/start waits until every "
-                                                 "measurement topic has this many subscribers"))
-        self._open_loop_period_s = float(declare("open_loop_period_s", 0.0005, "Lockstep open loop: wall "
-                                                 "time between samples [s] (nothing to wait for, so paced)"))
-        loaded = load_scenario(scenario, {"plant.kind": plant_kind} if plant_kind else None, model_file or None)
+        values = declare(self, parameter_specs_of(SimulatorOptions()))
+        try:
+            options = SimulatorOptions(**values)  # type: ignore[arg-type]  # types as declared
+            loaded = load_scenario(options.scenario, {"plant.kind": options.plant_kind} if options.plant_kind
+                                   else None, options.model_file or None)
+        except ConfigError as error:
+            raise SystemExit(f"plant_sim: {error}") from None
+        self.lockstep = options.lockstep
+        self._stats_file = options.stats_file
+        self._expected_subscribers = options.expected_subscribers
+        self._open_loop_period_s = options.open_loop_period_s
+        open_loop, autostart = options.open_loop, options.autostart
         self.sim = Simulation(loaded.scenario, loaded.models, open_loop)
         qos = topics.PUBLISHER_QOS
         self._clock_publisher = self.create_publisher(Clock, topics.CLOCK, qos) if self.lockstep else None
