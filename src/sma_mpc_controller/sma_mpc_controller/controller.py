@@ -163,7 +163,7 @@ class MpcController:
         z, status = result.z, result.status
         if status is SolverStatus.SOLVED and not all_finite(z):
             status = SolverStatus.NUMERICAL_ERROR
-        if status is SolverStatus.SOLVED and self.qp.violation(z) > SOLUTION_TOLERANCE:
+        if status is SolverStatus.SOLVED and not self.qp.satisfied_by(z, SOLUTION_TOLERANCE):
             status = SolverStatus.INVALID_SOLUTION
         horizon = self.qp.horizon
         plan = z[:horizon]

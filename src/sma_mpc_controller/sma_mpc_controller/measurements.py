@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from dataclasses import dataclass, fields
+from operator import attrgetter
 from typing import NamedTuple
 
 
@@ -29,8 +30,11 @@ class Measurements:
 
     def items(self) -> Iterator[tuple[str, Reading | None]]:
         """(sensor name, reading) for every sensor, in field order."""
-        for field in SENSOR_FIELDS:
-            yield field, getattr(self, field)
+        return zip(SENSOR_FIELDS, self.readings(), strict=True)
+
+    def readings(self) -> tuple[Reading | None, ...]:
+        """Every sensor's reading, in field order (one C call: the tick reads them all)."""
+        return _READINGS(self)
 
     @classmethod
     def at(cls, now_s: float, deflection_m: float, temperature_c: float, power_w: float) -> Measurements:
@@ -39,4 +43,5 @@ class Measurements:
 
 
 SENSOR_FIELDS = tuple(field.name for field in fields(Measurements))
+_READINGS = attrgetter(*SENSOR_FIELDS)
 THERMAL_SENSORS = ("temperature", "power")

@@ -15,7 +15,7 @@ estimator (one absurd value would otherwise steer every later plan).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from sma_beam_model.config import require
 from sma_beam_model.deformation import mode_figures
@@ -23,7 +23,7 @@ from sma_beam_model.model_file import BeamModels
 from sma_beam_model.scenario import Scenario
 from sma_beam_model.thermal import POWER
 
-from .measurements import Measurements
+from .measurements import SENSOR_FIELDS, Measurements
 
 DEFLECTION_FACTOR = 10.0
 TEMPERATURE_FLOOR_K = 20.0
@@ -52,10 +52,16 @@ class Plausibility:
     temperature: PlausibleRange  # [degC]
     power: PlausibleRange  # [W]
 
+    def __post_init__(self) -> None:
+        ranges = [getattr(self, name) for name in SENSOR_FIELDS]
+        object.__setattr__(self, "bounds", tuple((r.low, r.high) for r in ranges))
+
+    bounds: tuple[tuple[float, float], ...] = field(init=False, repr=False, compare=False)  # in field order
+
     def first_implausible(self, measurements: Measurements) -> str | None:
         """The name of the first sensor whose reading is outside its range, or None."""
-        for name, reading in measurements.items():
-            if reading is not None and reading.value not in getattr(self, name):
+        for name, reading, (low, high) in zip(SENSOR_FIELDS, measurements.readings(), self.bounds, strict=True):
+            if reading is not None and not low <= reading.value <= high:
                 return name
         return None
 

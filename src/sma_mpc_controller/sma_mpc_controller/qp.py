@@ -83,7 +83,16 @@ class MpcQp:
             self.A[np.arange(limits.n_rows), self.horizon + limits.group] = -row_scale / self.slack_scale
         self._row_constant = limits.b * row_scale
         self._row_from_state = limits.E * row_scale[:, None]
-        self.row_upper = self._row_constant.copy()
+
+        # For checking an answer: every bound and row as one system G z <= h; the rows' part of h
+        # is row_upper itself (a view), so `update` keeps it current.
+        n_rows = limits.n_rows
+        eye = np.eye(n)
+        self._check_matrix = np.vstack([eye[: self.horizon], -eye, self.A])
+        self._check_bounds = np.concatenate([self.upper_bounds[: self.horizon], -self.lower_bounds,
+                                             self._row_constant])
+        self._check_values = np.zeros(self._check_bounds.size)
+        self.row_upper = self._check_bounds[self._check_bounds.size - n_rows:]
         self.row_lower = np.full(limits.n_rows, -INFINITY)
         self.slack_groups = limits.group_names if soft else ()
 
@@ -97,16 +106,16 @@ class MpcQp:
         np.matmul(self._row_from_state, thermal_state, out=self.row_upper)
         self.row_upper += self._row_constant
 
-    def violation(self, z: Matrix) -> float:
-        """How far `z` is outside the bounds and thermal rows (0 inside), each excess relative to
-        1 + the size of its bound, so one tolerance fits volts and the unit-norm rows alike."""
-        below = (self.lower_bounds - z) / (1.0 + np.abs(self.lower_bounds))
-        above = (z - self.upper_bounds) / (1.0 + np.abs(self.upper_bounds))
-        worst = max(float(below.max()), float(above.max()), 0.0)
-        if self.A.shape[0]:
-            rows = (self.A @ z - self.row_upper) / (1.0 + np.abs(self.row_upper))
-            worst = max(worst, float(rows.max()))
-        return worst
+    def satisfied_by(self, z: Matrix, tolerance: float) -> bool:
+        """Whether `z` keeps the bounds and thermal rows, each to within `tolerance` relative to
+        1 + the size of its bound (one tolerance then fits volts and the unit-norm rows alike).
+        The usual case costs one product: every excess already within the absolute tolerance."""
+        excess = self._check_values
+        np.matmul(self._check_matrix, z, out=excess)
+        excess -= self._check_bounds
+        if excess.max() <= tolerance:
+            return True
+        return bool(np.all(excess <= tolerance * (1.0 + np.abs(self._check_bounds))))
 
     def slacks(self, z: Matrix) -> Matrix:
         """The slacks s in K or W, one per entry of `slack_groups`."""

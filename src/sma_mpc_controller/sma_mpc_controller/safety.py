@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from sma_beam_model.config import require
 from sma_beam_model.statespace import Matrix
 
-from .measurements import Measurements
+from .measurements import SENSOR_FIELDS, THERMAL_SENSORS, Measurements
 from .plausibility import Plausibility
 from .status import SolverStatus
 
@@ -108,6 +108,8 @@ CLAMP_REPORT_TOLERANCE_V = 1e-6  # solver round-off beyond a limit is not report
 class SafetyLayer:
     def __init__(self, limits: SafetyLimits) -> None:
         self.limits = limits
+        needed = {"deflection", *(THERMAL_SENSORS if limits.thermal_measurements_required else ())}
+        self._needed = tuple(i for i, name in enumerate(SENSOR_FIELDS) if name in needed)  # must be fresh
         self.reset()
 
     def reset(self) -> None:
@@ -120,18 +122,23 @@ class SafetyLayer:
         """Rules 1-5, before any solving: the action that forces 0 V, or None."""
         if not math.isfinite(now_s):
             return self.zero(SafetyAction.ZERO_STALE_DATA)
-        present = [reading for _, reading in measurements.items() if reading is not None]
-        if not all(math.isfinite(r.value) and math.isfinite(r.stamp_s) for r in present):
-            return self.zero(SafetyAction.ZERO_NON_FINITE)
-        if any(r.stamp_s > now_s + self.limits.future_tolerance_s for r in present):
+        readings = measurements.readings()
+        latest_allowed = now_s + self.limits.future_tolerance_s
+        future = False
+        for reading in readings:
+            if reading is not None:
+                if not (math.isfinite(reading.value) and math.isfinite(reading.stamp_s)):
+                    return self.zero(SafetyAction.ZERO_NON_FINITE)
+                future = future or reading.stamp_s > latest_allowed
+        if future:
             return self.zero(SafetyAction.ZERO_BAD_STAMP)
         if self.limits.plausible.first_implausible(measurements) is not None:
             return self.zero(SafetyAction.ZERO_IMPLAUSIBLE)
         oldest_allowed = now_s - self.limits.stale_after_s
-        needed = (measurements.deflection, measurements.temperature, measurements.power) \
-            if self.limits.thermal_measurements_required else (measurements.deflection,)
-        if any(reading is None or reading.stamp_s < oldest_allowed for reading in needed):
-            return self.zero(SafetyAction.ZERO_STALE_DATA)
+        for index in self._needed:
+            reading = readings[index]
+            if reading is None or reading.stamp_s < oldest_allowed:
+                return self.zero(SafetyAction.ZERO_STALE_DATA)
         temperature = measurements.temperature
         if temperature is not None:
             if temperature.value > self.limits.cutoff_c:

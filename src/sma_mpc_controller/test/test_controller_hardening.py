@@ -65,17 +65,17 @@ def test_one_absurd_finite_reading_gives_one_zero_tick_then_the_same_commands_as
 
 def test_daqp_after_an_absurd_problem_answers_outside_its_bounds_and_the_controller_refuses_it():
     """Finding 1's mechanism: the warm start survives the absurd problem, the next answer is
-    flagged solved at tens of volts. The violation check turns it into a failure."""
+    flagged solved at tens of volts. The check of the answer turns it into a failure."""
     controller = MpcController(CONFIG)
     qp, daqp = controller.qp, DaqpSolver(controller.qp)
     normal = (np.array([5e-3, 0.0]), np.array([0.0, 28.0]))
     qp.update(*normal)
-    assert qp.violation(daqp.solve().z) == 0.0
+    assert qp.satisfied_by(daqp.solve().z, 1e-9)
     qp.update(np.array([5e-3, 0.0]), np.array([0.0, -1e300]))
     daqp.solve()
     qp.update(*normal)
     after = daqp.solve()
-    assert after.status is SolverStatus.SOLVED and qp.violation(after.z) > 1.0  # DAQP's own answer
+    assert after.status is SolverStatus.SOLVED and not qp.satisfied_by(after.z, 1.0)  # DAQP's own answer
     assert np.abs(after.z[:qp.horizon]).max() > 8.0
 
 
