@@ -4,6 +4,7 @@ import subprocess
 import time
 from pathlib import Path
 
+import pytest
 import rclpy
 
 from sma_common import topics
@@ -13,7 +14,8 @@ BAG = Path(__file__).resolve().parent.parent / "bags" / "paper-simulation" / "cl
 RATE = 10.0  # the 30 s recording in 3 s
 
 
-def test_play_republishes_the_recorded_deflections_in_order_at_the_rate(ros_env, monkeypatch):
+@pytest.mark.parametrize("topic", ["tip_deflection", "/tip_deflection"])
+def test_play_republishes_the_recorded_deflections_in_order_at_the_rate(ros_env, monkeypatch, topic):
     monkeypatch.setenv("ROS_DOMAIN_ID", ros_env["ROS_DOMAIN_ID"])
     context = rclpy.Context()
     rclpy.init(context=context)
@@ -25,7 +27,7 @@ def test_play_republishes_the_recorded_deflections_in_order_at_the_rate(ros_env,
                              topics.SUBSCRIBER_QOS)
     executor = rclpy.executors.SingleThreadedExecutor(context=context)
     executor.add_node(node)
-    player = subprocess.Popen(["sma", "play", str(BAG), "--rate", str(RATE), "--topic", "tip_deflection",
+    player = subprocess.Popen(["sma", "play", str(BAG), "--rate", str(RATE), "--topic", topic,
                                "--wait-for", "1"], env=ros_env, stdout=subprocess.PIPE, text=True)
     try:
         deadline = time.monotonic() + 120
@@ -43,3 +45,11 @@ def test_play_republishes_the_recorded_deflections_in_order_at_the_rate(ros_env,
     assert len(stamps) == 3000 and stamps == sorted(stamps)
     wall = received[-1][0] - received[0][0]
     assert 0.8 * 29.99 / RATE < wall < 3 * 29.99 / RATE  # paced, not dumped at once
+
+
+def test_a_topic_the_bag_does_not_have_is_a_one_line_error(ros_env):
+    result = subprocess.run(["sma", "play", str(BAG), "--topic", "/no_such_topic"], env=ros_env,
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2
+    assert "--topic: no recorded topic matches" in result.stderr and "/tip_deflection" in result.stderr
+    assert "Traceback" not in result.stderr

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import json
+import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 from sma_beam_model import catalog
@@ -40,16 +42,31 @@ def _describe(args: argparse.Namespace) -> int:
     return 0
 
 
+@contextlib.contextmanager
+def _native_output_to_stderr() -> Iterator[None]:
+    """File descriptor 1 points at stderr for the block: what a C library prints goes there, and
+    stdout keeps only what the command itself prints (valid JSON with --json)."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    os.dup2(2, 1)
+    try:
+        yield
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
 def _bench(args: argparse.Namespace) -> int:
     from sma_mpc_controller.bench import as_table, bench
 
     results = []
-    for name in args.scenarios:
-        loaded = catalog.load_scenario(name, _overrides(args.overrides))
-        for solver in args.solvers:
-            if not args.json:
+    with _native_output_to_stderr():  # OSQP 1.1.3 prints "Polishing not needed" from C
+        for name in args.scenarios:
+            loaded = catalog.load_scenario(name, _overrides(args.overrides))
+            for solver in args.solvers:
                 print(f"running {name} with {solver} ...", file=sys.stderr, flush=True)
-            results.append(bench(loaded, solver, args.ticks))
+                results.append(bench(loaded, solver, args.ticks))
     print(json.dumps([dataclasses.asdict(r) for r in results], indent=2) if args.json else as_table(results))
     return 0
 

@@ -38,8 +38,12 @@ def play(node: Node, bag_path: Path, rate: float = 1.0, clock: bool = False,
         raise ConfigError("--rate", f"must be positive, got {rate}")
     sent = 0
     with Reader(bag_path) as reader:
+        names = None if only is None else {name.strip("/") for name in only}  # with or without the slash
         wanted = [c for c in reader.connections if c.topic != topics.CLOCK
-                  and (only is None or c.topic.lstrip("/") in only)]
+                  and (names is None or c.topic.strip("/") in names)]
+        if not wanted:
+            recorded = ", ".join(sorted(c.topic for c in reader.connections))
+            raise ConfigError("--topic", f"no recorded topic matches {sorted(only or [])} (the bag has {recorded})")
         publishers = {c.id: node.create_publisher(message_class(c.msgtype), c.topic, topics.PUBLISHER_QOS)
                       for c in wanted}
         clock_publisher = node.create_publisher(Clock, topics.CLOCK, topics.PUBLISHER_QOS) if clock else None

@@ -6,7 +6,9 @@ voltage_command. Two modes:
   sample (same stamp), then advances one period. Deterministic, and as fast as the graph runs.
   The other nodes run on sim time (use_sim_time). In open loop there is no answer to wait
   for: a wall timer paces the samples (open_loop_period_s).
-- real time: a wall timer at the plant's step applies the latest command; samples every period.
+- real time: a wall timer at the plant's step applies the latest command, and 0 V once no
+  command has come for COMMAND_TIMEOUT_PERIODS periods (a dead controller means 0 V here too);
+  samples every period.
 The run starts on the ~/start service (std_srvs/Trigger) or at once with autostart, and the node
 exits when the scenario's duration is done. With open_loop the commands are ignored (u = 0, or
 the chirp of an identification scenario).
@@ -16,6 +18,7 @@ from __future__ import annotations
 
 import json
 import math
+import time
 from pathlib import Path
 from typing import Any
 
@@ -35,7 +38,7 @@ from sma_common.timing import Timing
 from sma_interfaces.msg import TipDeflection, VoltageCommand, WirePower
 
 from .options import SimulatorOptions
-from .simulation import Sample, Simulation
+from .simulation import COMMAND_TIMEOUT_PERIODS, CommandHold, Sample, Simulation
 
 
 class PlantSimNode(Node):
@@ -65,7 +68,7 @@ class PlantSimNode(Node):
         self.create_service(Trigger, "~/progress", self._on_progress)
         self._started = False
         self._finished = False
-        self._voltage = 0.0
+        self._hold = CommandHold(COMMAND_TIMEOUT_PERIODS * self.sim.scenario.sample_time_s)
         self._latencies_s: list[float] = []
         self._late_commands = 0
         if autostart:
@@ -116,7 +119,7 @@ class PlantSimNode(Node):
         if not math.isfinite(msg.voltage):
             self.get_logger().error(f"non-finite command {msg.voltage}: applying 0 V")
         if not self.lockstep:
-            self._voltage = voltage
+            self._hold.command(voltage, time.monotonic())
             latency = (self.get_clock().now().nanoseconds - to_nanoseconds(msg.header.stamp)) * 1e-9
             self._latencies_s.append(latency)
             self._late_commands += latency > self.sim.scenario.sample_time_s
@@ -137,7 +140,7 @@ class PlantSimNode(Node):
     def _on_plant_step(self) -> None:
         if self._finished:
             return
-        voltage = self.sim.open_loop_voltage() if self.sim.open_loop else self._voltage
+        voltage = self.sim.open_loop_voltage() if self.sim.open_loop else self._hold.voltage(time.monotonic())
         if self.sim.advance_step(voltage):
             self._next_or_finish()
 
@@ -180,6 +183,7 @@ class PlantSimNode(Node):
             latency = Timing.of_seconds(self._latencies_s).as_dict()
             stats["command_latency_us"] = {**latency, "count": len(self._latencies_s)}
             stats["late_commands"] = self._late_commands
+            stats["command_timeouts"] = self._hold.timeouts
         Path(self._stats_file).write_text(json.dumps(stats, indent=2))
 
 

@@ -79,3 +79,28 @@ class Simulation:
         self._steps_in_period = 0
         self.tick += 1
         return True
+
+
+COMMAND_TIMEOUT_PERIODS = 3  # real time: no valid command for this many periods and the wire gets 0 V
+
+
+class CommandHold:
+    """The voltage the simulated amplifier holds, as a real rig's shield would: the last valid
+    command, but 0 V once none has come for `timeout_s` (a dead or stalled controller never
+    leaves a voltage standing), and 0 V for a non-finite one."""
+
+    def __init__(self, timeout_s: float) -> None:
+        self._timeout_s = timeout_s
+        self._voltage = 0.0
+        self._received_s = -math.inf
+        self.timeouts = 0  # times the hold fell back to 0 V for want of commands
+
+    def command(self, voltage_v: float, now_s: float) -> None:
+        self._voltage = voltage_v if math.isfinite(voltage_v) else 0.0
+        self._received_s = now_s
+
+    def voltage(self, now_s: float) -> float:
+        if self._voltage != 0.0 and now_s - self._received_s > self._timeout_s:
+            self._voltage = 0.0
+            self.timeouts += 1
+        return self._voltage

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from sma_beam_model.catalog import load_scenario
-from sma_plant_sim.simulation import Simulation
+from sma_plant_sim.simulation import CommandHold, Simulation
 
 
 def test_lockstep_samples_at_the_sample_time_in_exact_nanoseconds():
@@ -46,3 +46,16 @@ def test_identification_run_applies_the_linear_chirp():
 def test_the_open_loop_reference_applies_zero_volts():
     loaded = load_scenario("paper-simulation")
     assert Simulation(loaded.scenario, loaded.models, open_loop=True).open_loop_voltage() == 0.0
+
+
+def test_the_held_command_falls_to_zero_when_commands_stop_and_refuses_non_finite_ones():
+    hold = CommandHold(timeout_s=0.03)
+    assert hold.voltage(0.0) == 0.0  # nothing received yet
+    hold.command(6.5, now_s=1.0)
+    assert hold.voltage(1.029) == 6.5  # within the timeout
+    assert hold.voltage(1.031) == 0.0 and hold.timeouts == 1  # a dead controller: 0 V
+    assert hold.voltage(2.0) == 0.0 and hold.timeouts == 1
+    hold.command(-3.0, now_s=2.0)
+    assert hold.voltage(2.01) == -3.0
+    hold.command(math.nan, now_s=2.02)
+    assert hold.voltage(2.02) == 0.0
