@@ -9,6 +9,10 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
 IN_ENV := tools/in-env.sh
 SETUP_STAMP := .venv/.sma-setup
+# The upstream launch and ros2cli sources, where the workplace provides them (apt Jazzy has them).
+ROS2_TOOLS_SRC := ../shared/ros2-tools
+ROS2_TOOLS := .ros2-tools
+ROS2_TOOLS_STAMP := $(if $(wildcard $(ROS2_TOOLS_SRC)/build.sh),$(ROS2_TOOLS)/.sma-built,)
 BUILD_STAMP := install/.sma-built
 COLCON_PATHS := --base-paths src tests
 PACKAGE_FILES := $(shell find src tests -type f \
@@ -26,9 +30,14 @@ help:
 $(SETUP_STAMP): requirements/ros-jazzy-pypi.txt requirements/python.txt tools/setup-env.sh
 	tools/setup-env.sh
 
-setup: $(SETUP_STAMP)
+setup: $(SETUP_STAMP) $(ROS2_TOOLS_STAMP)
 
-$(BUILD_STAMP): $(SETUP_STAMP) $(PACKAGE_FILES)
+# ros2 launch/lifecycle/param/topic and launch_testing, built from ../shared/ros2-tools when it exists.
+$(ROS2_TOOLS)/.sma-built: $(SETUP_STAMP) $(wildcard $(ROS2_TOOLS_SRC)/*)
+	$(IN_ENV) $(ROS2_TOOLS_SRC)/build.sh $(ROS2_TOOLS)
+	touch $@
+
+$(BUILD_STAMP): $(SETUP_STAMP) $(ROS2_TOOLS_STAMP) $(PACKAGE_FILES)
 	$(IN_ENV) colcon build $(COLCON_PATHS) --event-handlers console_cohesion- summary+
 	touch $@
 

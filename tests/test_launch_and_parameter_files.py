@@ -36,7 +36,7 @@ def node_class(name):
 
 @pytest.mark.parametrize("name", sorted(PARAMETER_FILES))
 def test_parameter_file_names_only_declared_parameters_with_accepted_values(name, context):
-    values = yaml.safe_load(PARAMETER_FILES[name].read_text())[name]["ros__parameters"]
+    values = yaml.safe_load(PARAMETER_FILES[name].read_text())["/**"]["ros__parameters"]
     overrides = [Parameter(key, value=value) for key, value in values.items()]
     node = node_class(name)(context=context, parameter_overrides=overrides)
     try:
@@ -51,12 +51,12 @@ def test_launch_files_load_where_launch_is_installed():
     if importlib.util.find_spec("launch") is None or importlib.util.find_spec("launch_ros") is None:
         pytest.skip("launch and launch_ros are not installed here (no PyPI wheels): the launch files are "
                     "checked on a full ROS 2 Jazzy install")
-    from launch import LaunchDescription
+    from launch import LaunchContext, LaunchDescription
     from launch.launch_description_sources import PythonLaunchDescriptionSource
 
     assert LAUNCH_FILES
     for path in LAUNCH_FILES:
-        description = PythonLaunchDescriptionSource(str(path)).get_launch_description(None)
+        description = PythonLaunchDescriptionSource(str(path)).get_launch_description(LaunchContext())
         assert isinstance(description, LaunchDescription)
         arguments = {a.name for a in description.get_launch_arguments()}
         assert "scenario" in arguments and "namespace" in arguments

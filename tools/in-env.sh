@@ -11,6 +11,11 @@ if [ "${ROS_DISTRO:-}" != jazzy ]; then
   export AMENT_PREFIX_PATH="$VIRTUAL_ENV${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}"
   export CMAKE_PREFIX_PATH="$VIRTUAL_ENV${CMAKE_PREFIX_PATH:+:$CMAKE_PREFIX_PATH}"
 fi
+if [ -f "$root/.ros2-tools/install/setup.bash" ]; then
+  # The upstream launch and ros2cli, built by `make setup` where ../shared/ros2-tools exists.
+  # shellcheck disable=SC1091
+  . "$root/.ros2-tools/install/setup.bash"
+fi
 if [ -f "$root/install/setup.bash" ]; then
   # shellcheck disable=SC1091
   . "$root/install/setup.bash"

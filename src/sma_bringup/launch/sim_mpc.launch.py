@@ -1,76 +1,98 @@
-"""The simulated beam, the MPC and the recorder, for users with a full ROS 2 Jazzy install.
+"""One simulated beam: the MPC, the simulator and the recorder, for users with a full ROS 2 Jazzy.
 
-    ros2 launch sma_bringup sim_mpc.launch.py scenario:=paper-simulation record:=true bag:=runs/my-run
+    ros2 launch sma_bringup sim_mpc.launch.py scenario:=paper-simulation
+    ros2 launch sma_bringup sim_mpc.launch.py namespace:=beam2 lockstep:=false bag:=runs/beam2
 
-The MPC node is configured and activated by lifecycle events; once it is active, the simulator
-is started with its ~/start service. In lockstep (the default) everything runs on /clock.
-Topic names are relative: a namespace (launch argument `namespace`) puts several beams on a graph.
+The MPC is configured and activated once by lifecycle events (a later `ros2 lifecycle set` is
+left alone); the simulator is started when the MPC first becomes active, and the launch ends
+when the simulator's run is done (keep_alive:=true keeps the MPC and recorder up).
+
+Several beams on one graph: each in its own namespace. Each beam's lockstep clock is its own,
+`/<namespace>/clock` (its simulator and MPC are remapped to it), so two lockstep beams never tick
+on each other's time. The bag defaults to a new directory runs/launch-TIME[-NAMESPACE].
 """
 
 import os
+import time
 
-from launch import LaunchDescription
+from launch import LaunchContext, LaunchDescription
 from launch.actions import (
     DeclareLaunchArgument,
     EmitEvent,
-    ExecuteProcess,
+    OpaqueFunction,
     RegisterEventHandler,
     SetEnvironmentVariable,
 )
-from launch.conditions import IfCondition
-from launch.events import matches_action
+from launch.conditions import IfCondition, UnlessCondition
+from launch.event_handlers import OnProcessExit
+from launch.events import Shutdown, matches_action
 from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
-from launch_ros.actions import LifecycleNode, Node, PushRosNamespace
+from launch_ros.actions import LifecycleNode, Node
 from launch_ros.event_handlers import OnStateTransition
 from launch_ros.events.lifecycle import ChangeState
 from launch_ros.substitutions import FindPackageShare
 from lifecycle_msgs.msg import Transition
 
 
-def generate_launch_description() -> LaunchDescription:
+def _beam(context: LaunchContext) -> list:
+    namespace = LaunchConfiguration("namespace").perform(context).strip("/")
     scenario = LaunchConfiguration("scenario")
-    lockstep = LaunchConfiguration("lockstep")
-    namespace = LaunchConfiguration("namespace")
-    mpc_params = PathJoinSubstitution([FindPackageShare("sma_mpc_controller"), "config", "mpc_node.yaml"])
-    sim_params = PathJoinSubstitution([FindPackageShare("sma_plant_sim"), "config", "plant_sim.yaml"])
+    lockstep = LaunchConfiguration("lockstep").perform(context).lower() == "true"
+    record = LaunchConfiguration("record").perform(context).lower() == "true"
+    bag = LaunchConfiguration("bag").perform(context) or os.path.join(
+        "runs", "launch-" + time.strftime("%Y%m%d-%H%M%S") + (f"-{namespace}" if namespace else ""))
+    clock = [("/clock", f"/{namespace}/clock")] if namespace else []
 
     mpc = LifecycleNode(
         package="sma_mpc_controller", executable="mpc_node", name="mpc_node", namespace=namespace,
-        parameters=[mpc_params, {"scenario": scenario, "use_sim_time": lockstep}], output="screen")
+        parameters=[LaunchConfiguration("mpc_params"), {"scenario": scenario, "use_sim_time": lockstep}],
+        remappings=clock, output="screen")
     sim = Node(
         package="sma_plant_sim", executable="plant_sim_node", name="plant_sim", namespace=namespace,
-        parameters=[sim_params, {"scenario": scenario, "lockstep": lockstep}], output="screen")
+        parameters=[LaunchConfiguration("sim_params"),
+                    {"scenario": scenario, "lockstep": lockstep, "autostart": True,
+                     "expected_subscribers": 2 if record else 1}],  # the MPC, and the recorder
+        remappings=clock, output="screen")
     recorder = Node(
         package="sma_bringup", executable="recorder", name="recorder", namespace=namespace,
-        arguments=[LaunchConfiguration("bag"), "--scenario", scenario, "--run", "closed_loop"],
-        condition=IfCondition(LaunchConfiguration("record")), output="screen")
-    configure = EmitEvent(event=ChangeState(lifecycle_node_matcher=matches_action(mpc),
-                                            transition_id=Transition.TRANSITION_CONFIGURE))
-    activate_when_configured = RegisterEventHandler(OnStateTransition(
-        target_lifecycle_node=mpc, goal_state="inactive",
-        entities=[EmitEvent(event=ChangeState(lifecycle_node_matcher=matches_action(mpc),
-                                              transition_id=Transition.TRANSITION_ACTIVATE))]))
-    start_sim_when_active = RegisterEventHandler(OnStateTransition(
-        target_lifecycle_node=mpc, goal_state="active",
-        entities=[ExecuteProcess(cmd=["ros2", "service", "call", "plant_sim/start", "std_srvs/srv/Trigger"],
-                                 output="screen")]))
+        arguments=[os.path.join(bag, "closed_loop"), "--scenario", scenario, "--run", "closed_loop"],
+        remappings=clock, condition=IfCondition(str(record)), output="screen")
 
+    def transition(transition_id: int) -> EmitEvent:
+        return EmitEvent(event=ChangeState(lifecycle_node_matcher=matches_action(mpc), transition_id=transition_id))
+
+    return [
+        # Once each: a manual deactivate/activate later must not re-trigger them.
+        RegisterEventHandler(OnStateTransition(target_lifecycle_node=mpc, goal_state="inactive", handle_once=True,
+                                               entities=[transition(Transition.TRANSITION_ACTIVATE)])),
+        RegisterEventHandler(OnStateTransition(target_lifecycle_node=mpc, goal_state="active", handle_once=True,
+                                               entities=[sim])),
+        RegisterEventHandler(OnProcessExit(target_action=sim, on_exit=[EmitEvent(event=Shutdown(
+            reason="the simulated run is done"))]), condition=UnlessCondition(LaunchConfiguration("keep_alive"))),
+        recorder,
+        mpc,
+        transition(Transition.TRANSITION_CONFIGURE),
+    ]
+
+
+def generate_launch_description() -> LaunchDescription:
+    mpc_params = PathJoinSubstitution([FindPackageShare("sma_mpc_controller"), "config", "mpc_node.yaml"])
+    sim_params = PathJoinSubstitution([FindPackageShare("sma_plant_sim"), "config", "plant_sim.yaml"])
     return LaunchDescription([
         # DDS stays on this machine unless the user chose a discovery range.
         SetEnvironmentVariable("ROS_AUTOMATIC_DISCOVERY_RANGE",
                                os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")),
+        DeclareLaunchArgument("namespace", default_value="", description="namespace of this beam's nodes"),
         DeclareLaunchArgument("scenario", default_value="paper-simulation",
                               description="shipped scenario name or scenario YAML file"),
+        DeclareLaunchArgument("mpc_params", default_value=mpc_params, description="mpc_node parameter file"),
+        DeclareLaunchArgument("sim_params", default_value=sim_params, description="plant_sim parameter file"),
         DeclareLaunchArgument("lockstep", default_value="true",
-                              description="lockstep on /clock (true) or real time (false)"),
+                              description="lockstep on the beam's own clock (true) or real time (false)"),
         DeclareLaunchArgument("record", default_value="true", description="record the run to an MCAP bag"),
-        DeclareLaunchArgument("bag", default_value="runs/launch/closed_loop", description="bag directory"),
-        DeclareLaunchArgument("namespace", default_value="", description="namespace of this beam's nodes"),
-        PushRosNamespace(namespace),
-        activate_when_configured,
-        start_sim_when_active,
-        recorder,
-        sim,
-        mpc,
-        configure,
+        DeclareLaunchArgument("bag", default_value="",
+                              description="run directory for the bag; empty: a new runs/launch-TIME[-NAMESPACE]"),
+        DeclareLaunchArgument("keep_alive", default_value="false",
+                              description="keep the MPC and recorder up when the simulated run is done"),
+        OpaqueFunction(function=_beam),
     ])

@@ -48,7 +48,8 @@ class RunBag:
     series: dict[str, Series]  # topic -> series
 
     def get(self, topic: str) -> Series | None:
-        return self.series.get("/" + topic.lstrip("/"))
+        """A topic's series, by its name without namespace ("tip_deflection")."""
+        return self.series.get(_base_name(topic))
 
 
 FIELDS: dict[str, tuple[str, ...]] = {
@@ -76,25 +77,31 @@ def read_run(path: Path) -> RunBag:
 def _read_run(path: Path) -> RunBag:
     with AnyReader([path], default_typestore=typestore()) as reader:
         custom = _custom_data(path)
-        wanted = {"/" + name: fields for name, fields in FIELDS.items()}
+        wanted = {_base_name(name): fields for name, fields in FIELDS.items()}
         columns: dict[str, dict[str, list[Any]]] = {topic: {f: [] for f in fields} for topic, fields in wanted.items()}
         stamps: dict[str, list[int]] = {topic: [] for topic in wanted}
         counts: dict[str, int] = {}
         for connection, _, raw in reader.messages():
             counts[connection.topic] = counts.get(connection.topic, 0) + 1
-            fields = wanted.get(connection.topic)
+            topic = _base_name(connection.topic)  # a beam's bag in a namespace reads the same
+            fields = wanted.get(topic)
             if fields is None:
                 continue
             msg = reader.deserialize(raw, connection.msgtype)
-            stamps[connection.topic].append(stamp_ns(raw))
+            stamps[topic].append(stamp_ns(raw))
             for name in fields:
-                columns[connection.topic][name].append(getattr(msg, name))
+                columns[topic][name].append(getattr(msg, name))
     series = {topic: Series(np.array(stamps[topic], dtype=np.int64),
                             {name: np.array(values) for name, values in columns[topic].items()})
               for topic in wanted if stamps[topic]}
     text = custom[SCENARIO_KEY]
     return RunBag(path, custom[RUN_KEY], parse_scenario(yaml.safe_load(text)), text,
                   parse_models(yaml.safe_load(custom[MODEL_KEY])), json.loads(custom[RECORDER_KEY]), counts, series)
+
+
+def _base_name(topic: str) -> str:
+    """"/beam2/tip_deflection" and "tip_deflection" -> "/tip_deflection"."""
+    return "/" + topic.rsplit("/", 1)[-1]
 
 
 def _custom_data(path: Path) -> dict[str, str]:

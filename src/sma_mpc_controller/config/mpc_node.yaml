@@ -1,6 +1,7 @@
 # Parameters of mpc_node (ros2 run sma_mpc_controller mpc_node --ros-args --params-file this-file).
-# Every value left out takes its default from the scenario; NaN removes a limit.
-mpc_node:
+# Every value left out takes its default from the scenario; NaN removes a limit. Keyed `/**`, so the
+# file applies whatever the node's namespace or name (a second beam in /beam2, a remapped name).
+/**:
   ros__parameters:
     scenario: paper-simulation
     solver: daqp

@@ -1,5 +1,6 @@
 # Parameters of plant_sim_node (ros2 run sma_plant_sim plant_sim_node --ros-args --params-file this-file).
-plant_sim:
+# Keyed `/**`, so the file applies in any namespace.
+/**:
   ros__parameters:
     scenario: paper-simulation
     lockstep: true       # false: real time on a wall timer

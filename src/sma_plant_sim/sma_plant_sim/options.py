@@ -16,10 +16,11 @@ class SimulatorOptions:
     lockstep: bool = setting(True, "Lockstep with the controller on /clock (true) or real time on a wall timer "
                              "(false)", read_only=True)
     open_loop: bool = setting(False, "Ignore commands: u = 0, or the scenario's chirp", read_only=True)
-    autostart: bool = setting(False, "Start at once instead of waiting for ~/start", read_only=True)
+    autostart: bool = setting(False, "Start as soon as every measurement topic has expected_subscribers "
+                              "subscribers, instead of waiting for ~/start", read_only=True)
     stats_file: str = setting("", "Where to write the run's statistics (JSON); empty: nowhere", read_only=True)
-    expected_subscribers: int = setting(0, "~/start waits until every measurement topic has this many "
-                                        "subscribers", low=0, high=1000, read_only=True)
+    expected_subscribers: int = setting(0, "~/start and autostart wait until every measurement topic has this "
+                                        "many subscribers", low=0, high=1000, read_only=True)
     open_loop_period_s: float = setting(0.0005, "Lockstep open loop: wall time between samples (nothing to "
                                         "wait for, so paced)", unit="s", low=1e-6, high=10.0, read_only=True)
 

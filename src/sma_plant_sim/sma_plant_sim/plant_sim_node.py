@@ -9,9 +9,10 @@ voltage_command. Two modes:
 - real time: a wall timer at the plant's step applies the latest command, and 0 V once no
   command has come for COMMAND_TIMEOUT_PERIODS periods (a dead controller means 0 V here too);
   samples every period.
-The run starts on the ~/start service (std_srvs/Trigger) or at once with autostart, and the node
-exits when the scenario's duration is done. With open_loop the commands are ignored (u = 0, or
-the chirp of an identification scenario).
+The run starts on the ~/start service (std_srvs/Trigger), or with autostart as soon as every
+measurement topic has `expected_subscribers` subscribers (a sample nobody hears would stall a
+lockstep run), and the node exits when the scenario's duration is done. With open_loop the
+commands are ignored (u = 0, or the chirp of an identification scenario).
 """
 
 from __future__ import annotations
@@ -39,6 +40,8 @@ from sma_interfaces.msg import TipDeflection, VoltageCommand, WirePower
 
 from .options import SimulatorOptions
 from .simulation import COMMAND_TIMEOUT_PERIODS, CommandHold, Sample, Simulation
+
+AUTOSTART_CHECK_S = 0.01  # how often autostart looks for its subscribers (wall time)
 
 
 class PlantSimNode(Node):
@@ -71,8 +74,7 @@ class PlantSimNode(Node):
         self._hold = CommandHold(COMMAND_TIMEOUT_PERIODS * self.sim.scenario.sample_time_s)
         self._latencies_s: list[float] = []
         self._late_commands = 0
-        if autostart:
-            self._start()
+        self._autostart_timer = self.create_timer(AUTOSTART_CHECK_S, self._autostart) if autostart else None
 
     @property
     def finished(self) -> bool:
@@ -82,8 +84,17 @@ class PlantSimNode(Node):
         self._write_stats()
 
     # -- running -------------------------------------------------------------------------------------
+    def _matched_subscribers(self) -> int:
+        return int(min(p.get_subscription_count() for p in (self._deflection, self._temperature, self._power)))
+
+    def _autostart(self) -> None:
+        if self._matched_subscribers() >= self._expected_subscribers and self._autostart_timer is not None:
+            self.destroy_timer(self._autostart_timer)
+            self._autostart_timer = None
+            self._start()
+
     def _on_start(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
-        matched = min(p.get_subscription_count() for p in (self._deflection, self._temperature, self._power))
+        matched = self._matched_subscribers()
         if self._started:  # asking twice is harmless (a lost answer is asked for again)
             response.success, response.message = True, "already running"
         elif matched < self._expected_subscribers:

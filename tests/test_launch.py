@@ -1,0 +1,96 @@
+"""The launch file with the real upstream tools (`ros2 launch`, `ros2 lifecycle`), as a ROS user runs
+it: the loop comes up, runs and ends by itself; two namespaced beams in lockstep each send what a
+single-beam run sends; a manual deactivate/activate is left alone. Skipped where the tools are
+not installed (a machine with neither apt Jazzy nor ../shared/ros2-tools)."""
+
+import shutil
+import signal
+import subprocess
+import time
+
+import numpy as np
+import pytest
+from conftest import RUN_TIMEOUT_S, sma
+
+from sma_bringup.bag_reader import read_run
+
+pytestmark = pytest.mark.skipif(shutil.which("ros2") is None or shutil.which("sma") is None,
+                                reason="ros2 (launch, ros2cli) is not installed here")
+
+
+def launch(env, *arguments):
+    return subprocess.Popen(["ros2", "launch", "sma_bringup", "sim_mpc.launch.py", *arguments], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def finish(process):
+    output, _ = process.communicate(timeout=RUN_TIMEOUT_S)
+    assert process.returncode == 0, output
+    return output
+
+
+def commands(bag):
+    series = read_run(bag).get("voltage_command")
+    assert series is not None
+    return series.stamp_ns, series.fields["voltage"]
+
+
+def test_the_launch_runs_the_closed_loop_records_it_and_ends_with_the_run(ros_env, tmp_path):
+    output = finish(launch(ros_env, f"bag:={tmp_path / 'run'}"))
+    assert "the simulated run is done" in output or "run complete" in output
+    bag = tmp_path / "run" / "closed_loop"
+    assert len(read_run(bag).get("tip_deflection")) == 3000
+    result = sma("replay-controller", str(bag), env=ros_env)
+    assert result.returncode == 0 and "identical: 3000" in result.stdout, result.stdout + result.stderr
+
+
+def test_two_namespaced_beams_in_lockstep_each_send_what_a_single_beam_run_sends(
+        ros_env, tmp_path, paper_simulation_run):
+    beams = {name: launch(ros_env, f"namespace:={name}", f"bag:={tmp_path / name}") for name in ("beam1", "beam2")}
+    for process in beams.values():
+        finish(process)
+    single_stamps, single_voltages = commands(paper_simulation_run / "closed_loop")
+    for name in beams:
+        bag = tmp_path / name / "closed_loop"
+        assert f"/{name}/tip_deflection" in read_run(bag).message_counts
+        stamps, voltages = commands(bag)
+        assert len(stamps) >= 3000  # a command a tick (the 0 V on stopping may race the recorder)
+        assert np.array_equal(stamps[:3000], single_stamps[:3000])
+        assert np.array_equal(voltages[:3000], single_voltages[:3000])  # its own clock, not the other beam's
+        result = sma("replay-controller", str(bag), env=ros_env)
+        assert result.returncode == 0 and "identical: 3000" in result.stdout, result.stdout + result.stderr
+
+
+def lifecycle(env, *arguments):
+    return subprocess.run(["ros2", "lifecycle", *arguments], env=env, capture_output=True, text=True, timeout=120)
+
+
+def wait_for_state(env, state, deadline_s=60.0):
+    deadline = time.monotonic() + deadline_s
+    while time.monotonic() < deadline:
+        result = lifecycle(env, "get", "/mpc_node")
+        if result.stdout.startswith(state):
+            return True
+        time.sleep(0.2)  # polling a CLI; nothing to wait on
+    return False
+
+
+def test_a_manual_deactivate_and_activate_under_the_launch_is_left_alone(ros_env, tmp_path):
+    process = launch(ros_env, "lockstep:=false", "record:=false")
+    try:
+        assert wait_for_state(ros_env, "active")
+        assert "Transitioning successful" in lifecycle(ros_env, "set", "/mpc_node", "deactivate").stdout
+        # The launch brought the node up once: it must neither re-activate it nor die.
+        assert wait_for_state(ros_env, "inactive") and process.poll() is None
+        time.sleep(1.0)  # long enough for a wrongly re-triggered handler to act
+        assert lifecycle(ros_env, "get", "/mpc_node").stdout.startswith("inactive") and process.poll() is None
+        assert "Transitioning successful" in lifecycle(ros_env, "set", "/mpc_node", "activate").stdout
+        assert wait_for_state(ros_env, "active") and process.poll() is None
+        # An invalid request is refused, the node stays where it is.
+        assert "Transitioning successful" not in lifecycle(ros_env, "set", "/mpc_node", "configure").stdout
+        assert lifecycle(ros_env, "get", "/mpc_node").stdout.startswith("active")
+    finally:
+        process.send_signal(signal.SIGINT)
+        output, _ = process.communicate(timeout=RUN_TIMEOUT_S)
+        subprocess.run(["ros2", "daemon", "stop"], env=ros_env, capture_output=True, timeout=60)
+    assert "executed more than once" not in output
