@@ -82,8 +82,12 @@ def compute_report(closed: RunBag, opened: RunBag, run_dir: Path | None = None) 
             "power_lower_w_s": excess_integral(p_w, c.power_min_w, False, ts),
         },
         "messages": {CLOSED: closed.message_counts, OPEN: opened.message_counts},
-        "dropped_messages": sum(t["dropped"] for bag in (closed, opened) for t in bag.recorder.values()),
     }
+    lost_at_end = {phase: missing for phase, bag in ((CLOSED, closed), (OPEN, opened))
+                   if (missing := messages_lost_at_end(bag, report["ticks"]))}
+    report["messages_lost_at_end"] = lost_at_end
+    report["dropped_messages"] = (sum(t["dropped"] for bag in (closed, opened) for t in bag.recorder.values())
+                                  + sum(n for missing in lost_at_end.values() for n in missing.values()))
     if diagnostics is not None:
         statuses = Counter(diagnostics.fields["status_name"].tolist())
         solved = diagnostics.fields["status"] == 0
@@ -95,6 +99,26 @@ def compute_report(closed: RunBag, opened: RunBag, run_dir: Path | None = None) 
     if run_dir is not None and (run_dir / SIM_STATS).is_file():
         report["realtime"] = json.loads((run_dir / SIM_STATS).read_text())
     return report
+
+
+# Topics with at least one message per tick of a completed run: the simulator's samples always;
+# the MPC's answers in lockstep (with /clock), where it answers every sample exactly once (in real
+# time it may skip a late sample, or tick on silence).
+SAMPLE_TOPICS = (topics.TIP_DEFLECTION, topics.WIRE_TEMPERATURE, topics.WIRE_POWER)
+LOCKSTEP_TOPICS = (topics.CLOCK, topics.MPC_DIAGNOSTICS, topics.VOLTAGE_COMMAND)
+
+
+def messages_lost_at_end(bag: RunBag, ticks: int) -> dict[str, int]:
+    """Per recorded topic, how many of a completed run's messages the bag lacks. Sequence numbers
+    cannot show a missing tail (nothing after it arrives), the count of ticks can."""
+    recorded = {topic.rsplit("/", 1)[-1]: topic for topic in bag.recorder}
+    expected = SAMPLE_TOPICS + (LOCKSTEP_TOPICS if topics.CLOCK.lstrip("/") in recorded else ())
+    lost = {}
+    for name in expected:
+        topic = recorded.get(name.lstrip("/"))
+        if topic is not None and bag.recorder[topic]["received"] < ticks:
+            lost[topic] = ticks - bag.recorder[topic]["received"]
+    return lost
 
 
 def report_from_run_dir(run_dir: Path) -> tuple[dict[str, Any], RunBag, RunBag]:
@@ -127,7 +151,8 @@ def summary(report: dict[str, Any]) -> str:
         lines.append(f"solver {report['solver']['name']}: {report['solver']['status_counts']}, solve median "
                      f"{solve['median']:.1f} us, p99 {solve['p99']:.1f} us; fallback ticks "
                      f"{report['fallback_ticks']}; deadline misses {report['deadline_misses']}")
-    lines.append(f"messages dropped: {report['dropped_messages']}")
+    lines.append(f"messages dropped: {report['dropped_messages']}" + (
+        f" (lost at the end: {report['messages_lost_at_end']})" if report["messages_lost_at_end"] else ""))
     if "realtime" in report and "command_latency_us" in report["realtime"]:
         latency = report["realtime"]["command_latency_us"]
         lines.append(f"command latency: median {latency['median']:.0f} us, p99 {latency['p99']:.0f} us; "

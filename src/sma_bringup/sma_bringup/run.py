@@ -272,4 +272,7 @@ def run(options: RunOptions, progress: Callable[[str], None] | None = None) -> d
     report = write_report(out)
     show(f"wrote {out / CLOSED}, {out / OPEN}, {out / 'report.json'}, {out / 'report.png'}")
     print(summary(report), flush=True)
+    if report["dropped_messages"]:
+        raise RunError(f"the bags lack {report['dropped_messages']} messages (see messages_lost_at_end and "
+                       f"the recorder's counts in {out / 'report.json'}): this run is incomplete")
     return report

@@ -23,6 +23,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Temperature
@@ -42,6 +43,7 @@ from .options import SimulatorOptions
 from .simulation import COMMAND_TIMEOUT_PERIODS, CommandHold, Sample, Simulation
 
 AUTOSTART_CHECK_S = 0.01  # how often autostart looks for its subscribers (wall time)
+FINAL_SAMPLES_ACK_TIMEOUT = Duration(seconds=10.0)
 
 
 class PlantSimNode(Node):
@@ -81,6 +83,14 @@ class PlantSimNode(Node):
         return self._finished
 
     def stop_safely(self) -> None:
+        """Before the process goes: every sample delivered to every subscriber (a process that
+        exits at once takes its unsent tail with it, and the recorder never sees it), then the stats."""
+        publishers = [self._deflection, self._temperature, self._power]
+        publishers += [self._clock_publisher] if self._clock_publisher is not None else []
+        for publisher in publishers:
+            if not publisher.wait_for_all_acked(FINAL_SAMPLES_ACK_TIMEOUT):
+                self.get_logger().warning(f"{publisher.topic_name}: not every subscriber acknowledged the last "
+                                          f"samples within {FINAL_SAMPLES_ACK_TIMEOUT.nanoseconds * 1e-9:.0f} s")
         self._write_stats()
 
     # -- running -------------------------------------------------------------------------------------
