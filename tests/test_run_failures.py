@@ -1,6 +1,7 @@
 """A run stopped by SIGINT or by a dying node keeps finalised bags; bad options stop it before it starts."""
 
 import json
+import os
 import signal
 import subprocess
 import time
@@ -12,10 +13,11 @@ from rosbags.rosbag2 import Reader
 START_TIMEOUT_S = 120.0
 
 
-def start_run(out, env):
+def start_run(out, env, own_group=False):
     """`sma run paper-experiment` in the background, returned once its closed loop is under way."""
     process = subprocess.Popen(["sma", "run", "paper-experiment", "--out", str(out)], env=env,
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               start_new_session=own_group)
     deadline = time.monotonic() + START_TIMEOUT_S
     for line in process.stderr:  # progress lines; waits on the run's own output
         if line.startswith("closed_loop:") and "ticks" in line and not line.startswith("closed_loop:   0.0%"):
@@ -31,6 +33,23 @@ def assert_finalised_bag(bag):
         read = sum(1 for _ in reader.messages())
     assert read > 0 and read == sum(c["received"] for c in counts.values())
     return counts
+
+
+def test_sigterm_to_the_whole_process_group_records_the_mpcs_final_zero_volts(ros_env, tmp_path):
+    """Every process stops at once (a terminal closed, a supervisor's SIGTERM to the group): the
+    recorder still takes the MPC's 0 V on stopping before it closes the bag."""
+    from sma_bringup.bag_reader import read_run
+
+    out = tmp_path / "terminated"
+    process = start_run(out, ros_env, own_group=True)
+    os.killpg(process.pid, signal.SIGTERM)
+    process.communicate(timeout=120)
+    assert_finalised_bag(out / "closed_loop")
+    bag = read_run(out / "closed_loop")
+    commands, ticks = bag.get("voltage_command"), bag.get("mpc_diagnostics")
+    assert commands is not None and ticks is not None
+    assert commands.fields["voltage"][-1] == 0.0
+    assert len(commands) == len(ticks) + 1  # every tick's command recorded, and then the 0 V
 
 
 def test_sigint_to_the_run_leaves_finalised_readable_bags(ros_env, tmp_path):

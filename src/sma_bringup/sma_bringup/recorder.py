@@ -6,8 +6,9 @@ Messages are taken serialised, straight from the middleware (rclpy's wait set, a
 written as they are; the bag time of a message is its own stamp (header.stamp, or /clock's
 clock), so a lockstep run's bag is on its simulated timeline. What it receives is counted
 against the publishers' sequence numbers (one publisher per topic, numbered from 1): the
-difference is reported as dropped. On SIGINT or SIGTERM it takes what is still queued,
-writes the counts into the bag's metadata and closes the bag.
+difference is reported as dropped. On SIGINT or SIGTERM it goes on taking messages until its
+publishers have gone (at most STOP_GRACE_S: nodes stopped at the same moment still send their
+last messages), then writes the counts into the bag's metadata and closes the bag.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from __future__ import annotations
 import json
 import sys
 import threading
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -33,6 +35,7 @@ from sma_common.process import ros_process
 from .bag_format import MODEL_KEY, PHASES, RECORDER_KEY, RUN_KEY, SCENARIO_KEY, TOPIC_TYPES, stamp_ns, typestore
 
 WAIT_NS = 100_000_000  # wake at least every 0.1 s to see a stop request
+STOP_GRACE_S = 5.0  # longer than the MPC waits for its final 0 V to be acknowledged (3 s)
 
 
 @dataclass
@@ -75,17 +78,27 @@ def record(output: Path, topic_names: list[str], scenario: str, run: str, stop: 
     counts = Counts({sub.topic_name: TopicCount() for sub in subscriptions})
     wait_set = _rclpy.WaitSet(len(subscriptions), 0, 0, 0, 0, 0, node.context.handle)
     waiting_for_publishers = ready_file is not None
+
+    def wait_and_take() -> None:
+        wait_set.clear_entities()
+        for sub in subscriptions:
+            wait_set.add_subscription(sub.handle)
+        wait_set.wait(WAIT_NS)
+        _take_all(subscriptions, connections, writer, counts)
+
     try:
         while not stop.is_set():
             if waiting_for_publishers and all(sub.get_publisher_count() > 0 for sub in subscriptions):
                 assert ready_file is not None
                 ready_file.touch()
                 waiting_for_publishers = False
-            wait_set.clear_entities()
-            for sub in subscriptions:
-                wait_set.add_subscription(sub.handle)
-            wait_set.wait(WAIT_NS)
-            _take_all(subscriptions, connections, writer, counts)
+            wait_and_take()
+        # Stopped together with the nodes (SIGTERM to a process group, a launch's shutdown): their
+        # last messages, the MPC's 0 V among them, are still on the way; take them until the
+        # publishers have gone, for at most STOP_GRACE_S.
+        deadline = time.monotonic() + STOP_GRACE_S
+        while any(sub.get_publisher_count() > 0 for sub in subscriptions) and time.monotonic() < deadline:
+            wait_and_take()
         _take_all(subscriptions, connections, writer, counts)  # what is still queued
     finally:
         try:
