@@ -113,3 +113,18 @@ def test_sma_report_recomputes_the_same_report_from_the_bags(paper_simulation_ru
     assert result.returncode == 0, result.stderr
     assert json.loads(result.stdout) == report
     assert (copy / "report.png").is_file()
+
+
+def test_a_real_time_run_reports_its_timing(ros_env, tmp_path):
+    """report.json and the summary carry the command latency, late commands and the plant timer's
+    jitter (figures, not asserted bounds: timing belongs to benchmarks)."""
+    from conftest import sma
+
+    out = tmp_path / "realtime"
+    result = sma("run", "paper-simulation", "--realtime", "--set", "duration_s=2.0", "--out", str(out), env=ros_env)
+    assert result.returncode == 0, result.stdout + result.stderr
+    realtime = json.loads((out / "report.json").read_text())["realtime"]
+    assert realtime["mode"] == "realtime" and realtime["ticks_done"] == 200
+    assert realtime["command_latency_us"]["count"] >= 190 and realtime["late_commands"] >= 0
+    assert set(realtime["plant_period_jitter_us"]) == {"median", "p99", "max"}
+    assert "command latency: median" in result.stdout and "plant timer jitter" in result.stdout

@@ -153,8 +153,13 @@ def summary(report: dict[str, Any]) -> str:
                      f"{report['fallback_ticks']}; deadline misses {report['deadline_misses']}")
     lines.append(f"messages dropped: {report['dropped_messages']}" + (
         f" (lost at the end: {report['messages_lost_at_end']})" if report["messages_lost_at_end"] else ""))
-    if "realtime" in report and "command_latency_us" in report["realtime"]:
-        latency = report["realtime"]["command_latency_us"]
-        lines.append(f"command latency: median {latency['median']:.0f} us, p99 {latency['p99']:.0f} us; "
-                     f"late commands {report['realtime']['late_commands']}")
+    realtime = report.get("realtime", {})
+    if "command_latency_us" in realtime:
+        latency = realtime["command_latency_us"]
+        lines.append(f"command latency: median {latency['median']:.0f} us, p99 {latency['p99']:.0f} us, max "
+                     f"{latency['max']:.0f} us; late commands {realtime['late_commands']} of {latency['count']}")
+    if "plant_period_jitter_us" in realtime:
+        jitter = realtime["plant_period_jitter_us"]
+        lines.append(f"plant timer jitter: median {jitter['median']:.0f} us, p99 {jitter['p99']:.0f} us, max "
+                     f"{jitter['max']:.0f} us")
     return "\n".join(lines)

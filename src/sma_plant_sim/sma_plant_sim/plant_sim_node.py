@@ -23,6 +23,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -75,6 +76,7 @@ class PlantSimNode(Node):
         self._finished = False
         self._hold = CommandHold(COMMAND_TIMEOUT_PERIODS * self.sim.scenario.sample_time_s)
         self._latencies_s: list[float] = []
+        self._step_times_s: list[float] = []  # real time: when each plant step ran (wall clock)
         self._late_commands = 0
         self._autostart_timer = self.create_timer(AUTOSTART_CHECK_S, self._autostart) if autostart else None
 
@@ -161,7 +163,9 @@ class PlantSimNode(Node):
     def _on_plant_step(self) -> None:
         if self._finished:
             return
-        voltage = self.sim.open_loop_voltage() if self.sim.open_loop else self._hold.voltage(time.monotonic())
+        now = time.monotonic()
+        self._step_times_s.append(now)
+        voltage = self.sim.open_loop_voltage() if self.sim.open_loop else self._hold.voltage(now)
         if self.sim.advance_step(voltage):
             self._next_or_finish()
 
@@ -205,6 +209,10 @@ class PlantSimNode(Node):
             stats["command_latency_us"] = {**latency, "count": len(self._latencies_s)}
             stats["late_commands"] = self._late_commands
             stats["command_timeouts"] = self._hold.timeouts
+        if len(self._step_times_s) > 1:
+            periods = np.diff(self._step_times_s)
+            stats["plant_period_us"] = Timing.of_seconds(periods).as_dict()
+            stats["plant_period_jitter_us"] = Timing.of_seconds(np.abs(periods - self.sim.plant_step_s)).as_dict()
         Path(self._stats_file).write_text(json.dumps(stats, indent=2))
 
 
