@@ -3,11 +3,13 @@
 The real `mpc_node` process (wall clock, paper-simulation by default) is fed a beam's samples at
 its period Ts by a rig node in this process, while a third process floods `tip_deflection` at a
 given rate, in turn with no flood, with one repeated stamp (which must never tick) and with new,
-valid stamps (which may tick at most once per half period). Printed per phase: the worst gap
-between two commands at the rig, the latency from a sample to its answer, and the samples left
-unanswered, and the 0 V commands that answered no sample (the MPC's real-time watchdog, when its
-executor could not tick for 3 periods). A gap of at most 2 Ts means a flood never delayed a due
-tick by more than one period; the gap bounds how long any voltage stood.
+valid stamps (which the controller cannot tell from the beam's, and may answer instead of them).
+Printed per phase: the worst gap between two commands at the rig (it bounds how long any voltage
+stood); the response, from each sample to the first command after it, whatever sample that
+answers (within Ts: no due tick was delayed by more than one period); the rig's own worst
+interval between samples (a starved rig widens the gaps by itself); the latency from a sample to
+its own answer, and the samples left unanswered; and the 0 V commands that answered no sample
+(the MPC's real-time watchdog, when its executor could not tick for 3 periods).
 """
 
 from __future__ import annotations
@@ -48,6 +50,8 @@ class FloodResult:
     samples: int
     answered: int
     worst_gap_ms: float  # between two commands at the rig
+    rig_worst_interval_ms: float  # between two samples the rig sent (above Ts: the rig itself was starved)
+    worst_response_ms: float  # from a sample sent to the first command after it, whatever it answers
     watchdog_zeros: int  # 0 V commands answering no sample of the rig
     latency_us: Timing  # sample -> its answer
 
@@ -176,22 +180,33 @@ def _phase(executor: EventsExecutor, rig: Rig, kind: str, rate_hz: float, second
         out, _ = flooder.communicate(timeout=60)
         reached = float(out.strip() or 0.0)
     gaps = np.diff(np.array(rig.command_times)) * 1e3
+    sent_times = np.array(sorted(rig.sent.values()))
+    intervals = np.diff(sent_times) * 1e3
+    commands = np.array(rig.command_times)
+    following = np.searchsorted(commands, sent_times)  # the first command after each sample
+    responses = (commands[following[following < commands.size]] - sent_times[following < commands.size]) * 1e3
     latencies = [rig.answers[s] - t for s, t in rig.sent.items() if s in rig.answers]
     sent = set(rig.sent)
     return FloodResult(kind, reached, len(rig.sent), len(latencies), float(gaps.max()) if gaps.size else float("inf"),
+                       float(intervals.max()) if intervals.size else float("inf"),
+                       float(responses.max()) if responses.size else float("inf"),
                        sum(stamp not in sent for stamp in rig.zero_stamps), Timing.of_seconds(latencies))
 
 
 def as_table(results: list[FloodResult], period_s: float) -> str:
     header = (f"{'flood':15} {'rate/s':>7} | {'samples':>7} {'answered':>8} | {'worst gap ms':>12} "
-              f"{'watchdog 0 V':>12} | {'latency med ms':>14} {'p99':>6} {'max':>6}")
+              f"{'rig worst Ts':>12} {'response':>8} {'watchdog 0 V':>12} | {'latency med ms':>14} {'p99':>6} "
+              f"{'max':>6}")
     lines = [header, "-" * len(header)]
     for r in results:
         med, p99, worst = r.latency_us.median / 1e3, r.latency_us.p99 / 1e3, r.latency_us.max / 1e3
         lines.append(f"{r.flood:15} {r.rate_hz:>7.0f} | {r.samples:>7} {r.answered:>8} | {r.worst_gap_ms:>12.1f} "
-                     f"{r.watchdog_zeros:>12} | {med:>14.2f} {p99:>6.2f} {worst:>6.2f}")
-    lines.append(f"Ts = {period_s * 1e3:.0f} ms; a worst gap within 2 Ts means no due tick was delayed by more "
-                 "than one period")
+                     f"{r.rig_worst_interval_ms:>12.1f} {r.worst_response_ms:>8.1f} {r.watchdog_zeros:>12} | "
+                     f"{med:>14.2f} {p99:>6.2f} {worst:>6.2f}")
+    lines.append(f"Ts = {period_s * 1e3:.0f} ms. response [ms]: the longest from a sample to the next command "
+                 "(whatever sample it answers); within Ts, no due tick was delayed by more than one period. "
+                 "rig worst Ts [ms]: the longest the rig itself took between two samples (above Ts: the rig "
+                 "was starved, and the worst gap with it)")
     return "\n".join(lines)
 
 

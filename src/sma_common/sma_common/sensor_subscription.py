@@ -1,9 +1,15 @@
-"""A sensor subscription that meets both kinds of sensor publisher (REP-2003).
+"""A sensor subscription that meets both kinds of sensor publisher (REP-2003), and reads each
+message's stamp and value straight from its bytes (`cdr.py`: a flood costs about half the CPU).
 
-It starts reliable, so that a reliable publisher (our simulator, the bridge) delivers every sample
-and a lockstep run stays deterministic. A reliable subscription cannot match a best-effort
-publisher (a driver with rclpy's sensor-data QoS), so the first time one appears the middleware
-reports the incompatibility and the subscription is made again best effort, which matches both.
+In real time it subscribes best effort, which matches every publisher: a lost sample costs one
+tick, while a reliable reader holds every later sample of a publisher back until a lost one is
+sent again (stalls of about 330 ms measured under a 20 k/s flood: `sma bench-flood`).
+
+In lockstep (`every_sample`) it starts reliable, so that a reliable publisher (our simulator, the
+bridge) delivers every sample and the run stays deterministic. A reliable subscription cannot
+match a best-effort publisher (a driver with rclpy's sensor-data QoS), so the first time one
+appears the middleware reports the incompatibility and the subscription is made again best
+effort, which matches both.
 """
 
 from __future__ import annotations
@@ -17,19 +23,34 @@ from rclpy.qos import QoSPolicyKind
 from rclpy.subscription import Subscription
 
 from . import topics
+from .cdr import stamped_value
+
+# on_reading(header.stamp.sec, header.stamp.nanosec, value)
+ReadingCallback = Callable[[int, int, float], None]
 
 
 class SensorSubscription:
-    def __init__(self, node: Node, msg_type: Any, topic: str, callback: Callable[[Any], None]) -> None:
-        self._node, self._msg_type, self._topic, self._callback = node, msg_type, topic, callback
-        self.best_effort = False
+    """`msg_type` begins with a std_msgs/Header followed by the float64 the callback is given."""
+
+    def __init__(self, node: Node, msg_type: Any, topic: str, on_reading: ReadingCallback,
+                 every_sample: bool) -> None:
+        self._node, self._msg_type, self._topic, self._on_reading = node, msg_type, topic, on_reading
+        self.best_effort = not every_sample
+        self.malformed = 0  # messages dropped because their bytes are not a well-formed message
         self._switch_timer: Any = None
-        self.subscription = self._subscribe(topics.SUBSCRIBER_QOS)
+        self.subscription = self._subscribe(topics.REALTIME_SENSOR_QOS if self.best_effort else topics.SUBSCRIBER_QOS)
 
     def _subscribe(self, qos: Any) -> Subscription:
         events = SubscriptionEventCallbacks(incompatible_qos=self._on_incompatible_qos)
-        return self._node.create_subscription(self._msg_type, self._topic, self._callback, qos,
-                                              event_callbacks=events)
+        return self._node.create_subscription(self._msg_type, self._topic, self._on_bytes, qos,
+                                              event_callbacks=events, raw=True)
+
+    def _on_bytes(self, data: bytes) -> None:
+        reading = stamped_value(data)
+        if reading is None:
+            self.malformed += 1
+        else:
+            self._on_reading(*reading)
 
     def _on_incompatible_qos(self, status: Any) -> None:
         if self.best_effort or self._switch_timer is not None:

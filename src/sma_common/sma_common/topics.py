@@ -3,8 +3,9 @@
 The QoS contract (REP-2003 where it speaks):
 
 - tip_deflection, wire_temperature, wire_power: published reliable, volatile, keep last
-  STREAM_DEPTH. The MPC subscribes reliable, and best effort as soon as a best-effort (sensor-data)
-  publisher appears (sensor_subscription.py); the recorder subscribes reliable.
+  STREAM_DEPTH. The MPC subscribes best effort in real time; in lockstep reliable, and best effort
+  as soon as a best-effort (sensor-data) publisher appears (sensor_subscription.py); the recorder
+  subscribes reliable.
 - voltage_command: published reliable, volatile, keep last STREAM_DEPTH; the plant (simulator,
   bridge) and the recorder subscribe reliable, volatile.
 - mpc_diagnostics, /clock: published reliable, volatile, keep last STREAM_DEPTH.
@@ -36,6 +37,9 @@ SUBSCRIBER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliabil
 # What a best-effort sensor publisher is met with (rclpy's qos_profile_sensor_data, REP-2003).
 SENSOR_DATA_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5, reliability=ReliabilityPolicy.BEST_EFFORT,
                              durability=DurabilityPolicy.VOLATILE)
+# The MPC's sensor subscriptions in real time: the newest sample matters, a lost one costs a tick.
+REALTIME_SENSOR_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.BEST_EFFORT,
+                                 durability=DurabilityPolicy.VOLATILE)
 RECORDER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=STREAM_DEPTH, reliability=ReliabilityPolicy.RELIABLE,
                           durability=DurabilityPolicy.VOLATILE)
 # The MPC's settings: rare, and a late subscriber (the recorder) must get every change.

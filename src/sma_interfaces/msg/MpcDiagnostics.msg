@@ -69,5 +69,7 @@ uint32 stale_data_ticks
 uint32 over_temperature_ticks
 uint32 solver_failures
 uint32 invalid_solutions
+# Sensor messages dropped on arrival as malformed (their bytes are not the message's CDR) [-].
+uint32 rejected_malformed
 # Times the real-time command watchdog published 0 V because no command had gone out for 3 periods [-].
 uint32 watchdog_trips

@@ -22,6 +22,7 @@ import threading
 from array import array
 from typing import Any
 
+from builtin_interfaces.msg import Time
 from lifecycle_msgs.srv import ChangeState
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.duration import Duration
@@ -36,7 +37,6 @@ from sma_common import topics
 from sma_common.node_main import run_node
 from sma_common.parameters import declare
 from sma_common.sensor_subscription import SensorSubscription
-from sma_common.stamps import to_seconds
 from sma_interfaces.msg import ControllerSettings, MpcDiagnostics, TipDeflection, VoltageCommand, WirePower
 
 from .config import MpcConfig
@@ -79,7 +79,7 @@ class MpcNode(LifecycleNode):
         self.controller: MpcController | None = None
         self._active = False
         self._gate = self._new_gate()
-        self._deflection_stamp: Any = None
+        self._deflection_stamp: tuple[int, int] | None = None  # (sec, nanosec) of the newest sample
         self._measuring = False  # a deflection arrived since activation
         self._last_tick_s = 0.0
         self._finalized = False
@@ -164,10 +164,11 @@ class MpcNode(LifecycleNode):
                                                             topics.STREAM_QOS)
         self._diagnostics_pub = self.create_lifecycle_publisher(MpcDiagnostics, topics.MPC_DIAGNOSTICS,
                                                                 topics.STREAM_QOS)
+        lockstep = bool(self.get_parameter("use_sim_time").value)  # every sample must arrive
         self._measurement_subscriptions = [
-            SensorSubscription(self, TipDeflection, topics.TIP_DEFLECTION, self._on_deflection),
-            SensorSubscription(self, Temperature, topics.WIRE_TEMPERATURE, self._on_temperature),
-            SensorSubscription(self, WirePower, topics.WIRE_POWER, self._on_power),
+            SensorSubscription(self, TipDeflection, topics.TIP_DEFLECTION, self._on_deflection, lockstep),
+            SensorSubscription(self, Temperature, topics.WIRE_TEMPERATURE, self._on_temperature, lockstep),
+            SensorSubscription(self, WirePower, topics.WIRE_POWER, self._on_power, lockstep),
         ]
         self._silence_timer = self.create_timer(self.config.scenario.sample_time_s, self._on_silence)
         self.get_logger().info(f"configured: {self.config.scenario.name}, solver {self.config.solver}, "
@@ -228,22 +229,22 @@ class MpcNode(LifecycleNode):
         self.controller = None
 
     # -- ticks ---------------------------------------------------------------------------------------
-    def _on_deflection(self, msg: TipDeflection) -> None:
-        if self._receive("deflection", msg.deflection, msg.header.stamp):
-            self._deflection_stamp = msg.header.stamp
+    def _on_deflection(self, sec: int, nanosec: int, value: float) -> None:
+        if self._receive("deflection", sec, nanosec, value):
+            self._deflection_stamp = sec, nanosec
             self._measuring = self._active
             self._tick_if_due()
 
-    def _on_temperature(self, msg: Temperature) -> None:
-        if self._receive("temperature", msg.temperature, msg.header.stamp):
+    def _on_temperature(self, sec: int, nanosec: int, value: float) -> None:
+        if self._receive("temperature", sec, nanosec, value):
             self._tick_if_due()
 
-    def _on_power(self, msg: WirePower) -> None:
-        if self._receive("power", msg.power, msg.header.stamp):
+    def _on_power(self, sec: int, nanosec: int, value: float) -> None:
+        if self._receive("power", sec, nanosec, value):
             self._tick_if_due()
 
-    def _receive(self, sensor: str, value: float, stamp: Any) -> bool:
-        return self._gate.receive(sensor, Reading(value, to_seconds(stamp)), self._now_s())
+    def _receive(self, sensor: str, sec: int, nanosec: int, value: float) -> bool:
+        return self._gate.receive(sensor, Reading(value, sec + nanosec * 1e-9), self._now_s())
 
     def _tick_if_due(self) -> None:
         if self._gate.tick_due():
@@ -260,7 +261,7 @@ class MpcNode(LifecycleNode):
         self._last_tick_s = now = self._now_s()
         self._gate.mark_ticked()
         result = self.controller.step(now, self._gate.measurements)
-        stamp = self._deflection_stamp or self.get_clock().now().to_msg()
+        stamp = self._command_stamp()
         command = VoltageCommand(voltage=result.voltage)
         command.header.stamp = stamp
         with self._publish_lock:
@@ -268,7 +269,17 @@ class MpcNode(LifecycleNode):
         self._watchdog.feed()
         self._diagnostics_pub.publish(_diagnostics(result, self.controller.predict(result), self.config.solver, stamp,
                                                    self.controller.safety.counters, self._gate.rejected_stamps,
-                                                   self._watchdog.trips))
+                                                   self._malformed(), self._watchdog.trips))
+
+    def _command_stamp(self) -> Time:
+        """The stamp of the deflection sample a command answers (the clock's now before any)."""
+        if self._deflection_stamp is None:
+            return self.get_clock().now().to_msg()
+        sec, nanosec = self._deflection_stamp
+        return Time(sec=sec, nanosec=nanosec)
+
+    def _malformed(self) -> int:
+        return sum(subscription.malformed for subscription in self._measurement_subscriptions)
 
     def _publish_zero(self) -> None:
         if self.controller is None:
@@ -294,9 +305,10 @@ class MpcNode(LifecycleNode):
 
 
 def _diagnostics(result: TickResult, prediction: Prediction | None, solver: str, stamp: Any,
-                 counters: SafetyCounters, stamps_refused_on_arrival: int, watchdog_trips: int) -> MpcDiagnostics:
+                 counters: SafetyCounters, stamps_refused_on_arrival: int, malformed: int,
+                 watchdog_trips: int) -> MpcDiagnostics:
     msg = MpcDiagnostics(
-        watchdog_trips=watchdog_trips,
+        watchdog_trips=watchdog_trips, rejected_malformed=malformed,
         rejected_non_finite=counters.rejected_non_finite,
         rejected_bad_stamp=counters.rejected_bad_stamp + stamps_refused_on_arrival,
         rejected_implausible=counters.rejected_implausible, stale_data_ticks=counters.stale_data,

@@ -33,6 +33,7 @@ class SampleGate:
         self.measurements = Measurements()
         self.rejected_stamps = 0
         self._ticked_stamp_s = -math.inf  # the deflection stamp of the last tick
+        self._ticked_thermal_s = dict.fromkeys(THERMAL_SENSORS, -math.inf)  # and the thermal ones
 
     def retune(self, future_tolerance_s: float, thermal_needed: bool) -> None:
         """New settings (a live parameter change); what the gate holds stays."""
@@ -52,16 +53,27 @@ class SampleGate:
 
     def tick_due(self) -> bool:
         """A deflection at least MIN_TICK_SPACING periods newer than the last one ticked on, and (when
-        thermal limits need them) the temperature and power of that same sample, or newer."""
+        thermal limits need them) a temperature and a power each of that same sample (stamped less
+        than MIN_TICK_SPACING periods before it, or after) or newer than the one ticked on. In
+        lockstep that is the same sample's; under a flood of new deflection stamps, the plant's own
+        thermal readings of the period still make one tick due."""
         deflection = self.measurements.deflection
         if deflection is None or deflection.stamp_s < self._ticked_stamp_s + self._min_spacing_s:
             return False
         if not self._thermal_needed:
             return True
-        thermal = (getattr(self.measurements, name) for name in THERMAL_SENSORS)
-        return all(r is not None and r.stamp_s >= deflection.stamp_s for r in thermal)
+        same_sample_from = deflection.stamp_s - self._min_spacing_s
+        for name in THERMAL_SENSORS:
+            reading = getattr(self.measurements, name)
+            if reading is None or reading.stamp_s <= min(same_sample_from, self._ticked_thermal_s[name]):
+                return False
+        return True
 
     def mark_ticked(self) -> None:
         """The held sample has had its tick."""
         if self.measurements.deflection is not None:
             self._ticked_stamp_s = self.measurements.deflection.stamp_s
+        for name in THERMAL_SENSORS:
+            reading = getattr(self.measurements, name)
+            if reading is not None:
+                self._ticked_thermal_s[name] = reading.stamp_s

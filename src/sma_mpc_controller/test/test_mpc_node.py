@@ -13,6 +13,8 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import serialize_message
+from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Temperature
 
 from sma_common import topics
@@ -295,20 +297,42 @@ def test_a_future_stamped_sample_is_refused_and_later_samples_still_tick(graph):
     assert rig.diagnostics[-1].rejected_bad_stamp >= 3 and rig.diagnostics[-1].status_name == "SOLVED"
 
 
-def test_a_best_effort_sensor_publisher_is_met_and_commands_are_never_replayed_to_late_joiners(graph):
-    """REP-2003 sensor data (best effort) on wire_temperature is accepted; voltage_command is volatile."""
+def test_malformed_sensor_bytes_are_counted_and_dropped_and_the_node_keeps_ticking(graph):
+    executor, mpc, rig = active_after_one_tick(graph)
+    good = serialize_message(TipDeflection(deflection=5e-3))
+    garbage = [b"", b"garbage", good[:-1], b"\x00\x07" + good[2:], b"\x00\x01\x00\x00" + b"\xff" * 40]
+    for data in garbage:
+        rig.deflection.publish(data)
+        rig.temperature.publish(data)
+    assert spin_until(executor, lambda: mpc._malformed() >= 2 * len(garbage)), mpc._malformed()
+    count = len(rig.commands)
+    stamp = rig.measure(executor, mpc)
+    assert spin_until(executor, lambda: len(rig.commands) > count and rig.diagnostics[-1].header.stamp == stamp)
+    assert rig.diagnostics[-1].status_name == "SOLVED" and rig.diagnostics[-1].rejected_malformed == mpc._malformed()
+
+
+@pytest.mark.parametrize("lockstep", [False, True])
+def test_a_best_effort_sensor_publisher_is_met_and_commands_are_never_replayed_to_late_joiners(graph, lockstep):
+    """REP-2003 sensor data (best effort) on wire_temperature is accepted; voltage_command is volatile.
+    In real time every sensor subscription is best effort from the start; in lockstep they are
+    reliable, and the one that meets a best-effort publisher turns best effort."""
     context, executor, add = graph
-    mpc = add(MpcNode(context=context))
+    mpc = add(MpcNode(context=context, parameter_overrides=[Parameter("use_sim_time", value=lockstep)]))
     rig = Rig(context)
     rig.node.destroy_publisher(rig.temperature)
     rig.temperature = rig.node.create_publisher(Temperature, topics.WIRE_TEMPERATURE, topics.SENSOR_DATA_QOS)
+    clock = rig.node.create_publisher(Clock, topics.CLOCK, topics.STREAM_QOS)
     add(rig.node)
     assert mpc.trigger_configure() == TransitionCallbackReturn.SUCCESS
     assert mpc.trigger_activate() == TransitionCallbackReturn.SUCCESS
     temperature = mpc._measurement_subscriptions[1]
     assert spin_until(executor, lambda: temperature.best_effort and rig.temperature.get_subscription_count() > 0)
-    assert not mpc._measurement_subscriptions[0].best_effort  # reliable publishers keep reliable delivery
+    assert mpc._measurement_subscriptions[0].best_effort is not lockstep  # reliable publishers, lockstep: reliable
     assert connected(executor, rig, mpc)
+    if lockstep:  # the simulator's clock stands at the sample's time
+        now = rig.node.get_clock().now()
+        clock.publish(Clock(clock=now.to_msg()))
+        assert spin_until(executor, lambda: mpc.get_clock().now() >= now)
     stamp = rig.measure(executor, mpc)
     assert spin_until(executor, lambda: rig.diagnostics and rig.diagnostics[-1].header.stamp == stamp)
     assert rig.commands[-1].voltage == pytest.approx(8.0) and rig.diagnostics[-1].status_name == "SOLVED"

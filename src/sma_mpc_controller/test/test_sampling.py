@@ -31,6 +31,10 @@ def test_a_tick_waits_for_the_whole_sample_and_never_repeats_one():
     assert not g.tick_due()  # ticked already
     offer(g, 2.0)  # the same stamps again
     assert not g.tick_due()
+    offer(g, 2.0 + TS, sensors=("deflection", "temperature"))
+    assert not g.tick_due()  # the power held is the previous sample's
+    offer(g, 2.0 + TS, sensors=("power",))
+    assert g.tick_due()
 
 
 def test_without_thermal_limits_the_deflection_alone_makes_a_sample():
@@ -48,6 +52,29 @@ def test_a_flood_of_new_stamps_ticks_at_most_once_per_half_period():
             ticks += 1
             g.mark_ticked()
     assert ticks == pytest.approx(1000 / 100 / 0.5, abs=1)
+
+
+def test_a_flood_of_new_deflection_stamps_ticks_once_per_sample_of_the_thermal_sensors():
+    g = gate()
+    ticks = 0
+    for k in range(1000):  # the plant samples every period, a flood sends 25 deflections per period
+        now = 1.0 + k * TS / 25
+        sensors = ("temperature", "power", "deflection") if k % 25 == 0 else ("deflection",)
+        offer(g, now, sensors=sensors)
+        if g.tick_due():
+            ticks += 1
+            g.mark_ticked()
+    assert ticks == 1000 // 25
+
+
+def test_a_tick_between_a_samples_thermal_readings_and_its_deflection_does_not_delay_the_next():
+    g = gate()
+    offer(g, 1.0)
+    g.mark_ticked()
+    offer(g, 1.0 + TS, sensors=("temperature", "power"))
+    g.mark_ticked()  # e.g. the silence timer, before this sample's deflection came
+    offer(g, 1.0 + TS, sensors=("deflection",))
+    assert g.tick_due()
 
 
 @pytest.mark.parametrize("bad_stamp", [1.0 + 2 * TS + 1e-6, 2.1e9, math.nan, math.inf, -math.inf])
