@@ -34,6 +34,8 @@ from launch_ros.events.lifecycle import ChangeState
 from launch_ros.substitutions import FindPackageShare
 from lifecycle_msgs.msg import Transition
 
+from sma_common import topics
+
 
 def _beam(context: LaunchContext) -> list:
     namespace = LaunchConfiguration("namespace").perform(context).strip("/")
@@ -44,6 +46,8 @@ def _beam(context: LaunchContext) -> list:
         "runs", "launch-" + time.strftime("%Y%m%d-%H%M%S") + (f"-{namespace}" if namespace else ""))
     clock = [("/clock", f"/{namespace}/clock")] if namespace else []
 
+    recorded = [*topics.SENSOR_TOPICS, topics.VOLTAGE_COMMAND, topics.MPC_DIAGNOSTICS, topics.MPC_SETTINGS,
+                *([topics.CLOCK] if lockstep else [])]
     mpc = LifecycleNode(
         package="sma_mpc_controller", executable="mpc_node", name="mpc_node", namespace=namespace,
         parameters=[LaunchConfiguration("mpc_params"), {"scenario": scenario, "use_sim_time": lockstep}],
@@ -56,7 +60,10 @@ def _beam(context: LaunchContext) -> list:
         remappings=clock, output="screen")
     recorder = Node(
         package="sma_bringup", executable="recorder", name="recorder", namespace=namespace,
-        arguments=[os.path.join(bag, "closed_loop"), "--scenario", scenario, "--run", "closed_loop"],
+        # The plant's topics last: the simulator, waiting for its two subscribers, then starts only
+        # once the recorder hears the MPC too (else its first commands can go unrecorded).
+        arguments=[os.path.join(bag, "closed_loop"), "--scenario", scenario, "--run", "closed_loop",
+                   "--plant-topics-last", *[a for topic in recorded for a in ("--topic", topic)]],
         remappings=clock, condition=IfCondition(str(record)), output="screen")
 
     def end_with_the_run(_event: Any, launch_context: LaunchContext) -> list[EmitEvent]:

@@ -71,19 +71,31 @@ def run_data(scenario: str, run: str) -> dict[str, str]:
 
 
 def record(output: Path, topic_names: list[str], scenario: str, run: str, stop: threading.Event,
-           ready_file: Path | None = None, compression: Compression = Compression.ZSTD) -> Counts:
+           ready_file: Path | None = None, compression: Compression = Compression.ZSTD,
+           plant_topics_last: bool = False) -> Counts:
     """Record until `stop` is set; returns what was received. `ready_file` is created once every
-    topic has a matched publisher, so that a run can start without losing its first messages."""
+    topic has a matched publisher, so that a run can start without losing its first messages.
+    With `plant_topics_last` the plant's topics are subscribed only once every other topic has a
+    publisher: a simulator that waits for its subscribers (a launch's autostart) then starts only
+    when the recorder hears the controller too."""
     writer = BagWriter(output, run_data(scenario, run), compression)
     node = rclpy.create_node("recorder")
-    subscriptions = [node.create_subscription(message_class(TOPIC_TYPES[name]), name, lambda _: None,
-                                              topics.recorder_qos(name), raw=True)
-                     for name in topic_names]
-    # Each topic's offered QoS as the contract has our publishers offer it (topics.py).
-    connections = [writer.add_topic(sub.topic_name, TOPIC_TYPES[name], topics.publisher_qos(name))
-                   for sub, name in zip(subscriptions, topic_names, strict=True)]
-    counts = Counts({sub.topic_name: TopicCount() for sub in subscriptions})
-    wait_set = _rclpy.WaitSet(len(subscriptions), 0, 0, 0, 0, 0, node.context.handle)
+    subscriptions: list[Subscription] = []
+    connections: list[str] = []
+    counts = Counts()
+
+    def subscribe(names: list[str]) -> None:
+        for name in names:
+            sub = node.create_subscription(message_class(TOPIC_TYPES[name]), name, lambda _: None,
+                                           topics.recorder_qos(name), raw=True)
+            # Each topic's offered QoS as the contract has our publishers offer it (topics.py).
+            connections.append(writer.add_topic(sub.topic_name, TOPIC_TYPES[name], topics.publisher_qos(name)))
+            subscriptions.append(sub)
+            counts.topics[sub.topic_name] = TopicCount()
+
+    later = [name for name in topic_names if name in topics.SENSOR_TOPICS] if plant_topics_last else []
+    subscribe([name for name in topic_names if name not in later])
+    wait_set = _rclpy.WaitSet(len(topic_names), 0, 0, 0, 0, 0, node.context.handle)
     waiting_for_publishers = ready_file is not None
 
     def wait_and_take() -> None:
@@ -96,7 +108,10 @@ def record(output: Path, topic_names: list[str], scenario: str, run: str, stop: 
 
     try:
         while not stop.is_set():
-            if waiting_for_publishers and all(sub.get_publisher_count() > 0 for sub in subscriptions):
+            if later and all(sub.get_publisher_count() > 0 for sub in subscriptions):
+                subscribe(later)
+                later = []
+            if waiting_for_publishers and not later and all(sub.get_publisher_count() > 0 for sub in subscriptions):
                 assert ready_file is not None
                 ready_file.touch()
                 waiting_for_publishers = False
@@ -140,12 +155,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--topic", dest="topics", action="append", choices=sorted(TOPIC_TYPES),
                         help="topic to record (repeatable; default: all)")
     parser.add_argument("--ready-file", type=Path, help="created once every topic has a publisher")
+    parser.add_argument("--plant-topics-last", action="store_true",
+                        help="subscribe to the plant's measurement topics only once every other topic has a "
+                             "publisher (a simulator waiting for its subscribers then waits for this too)")
     parser.add_argument("--compression", choices=[c.value for c in Compression], default=Compression.ZSTD.value,
                         help="compression of the MCAP chunks (default: %(default)s)")
     options = parser.parse_args(args)
     with ros_process(sys.argv if argv is None else ["recorder", *argv], exiting=True) as stop:
         counts = record(options.output, options.topics or sorted(TOPIC_TYPES), options.scenario, options.run, stop,
-                        options.ready_file, Compression(options.compression))
+                        options.ready_file, Compression(options.compression), options.plant_topics_last)
     received = sum(c.received for c in counts.topics.values())
     dropped = sum(c.dropped for c in counts.topics.values())
     print(f"recorder: {received} messages in {options.output}, {dropped} dropped", flush=True)
