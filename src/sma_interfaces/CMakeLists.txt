@@ -11,6 +11,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/VoltageCommand.msg"
   "msg/MpcDiagnostics.msg"
   "msg/ControllerSettings.msg"
+  "msg/ShieldStatus.msg"
   DEPENDENCIES std_msgs
 )
 

@@ -24,6 +24,7 @@ TOPIC_TYPES = {
     topics.VOLTAGE_COMMAND: "sma_interfaces/msg/VoltageCommand",
     topics.MPC_DIAGNOSTICS: "sma_interfaces/msg/MpcDiagnostics",
     topics.MPC_SETTINGS: "sma_interfaces/msg/ControllerSettings",
+    topics.SHIELD_STATUS: "sma_interfaces/msg/ShieldStatus",
     topics.CLOCK: "rosgraph_msgs/msg/Clock",
 }
 # The two bags of a run: the closed loop, and the open-loop (u = 0) reference.

@@ -26,6 +26,7 @@ WIRE_POWER = "wire_power"
 VOLTAGE_COMMAND = "voltage_command"
 MPC_DIAGNOSTICS = "mpc_diagnostics"
 MPC_SETTINGS = "mpc_settings"
+SHIELD_STATUS = "shield_status"
 CLOCK = "/clock"
 SENSOR_TOPICS = (TIP_DEFLECTION, WIRE_TEMPERATURE, WIRE_POWER)
 

@@ -1,0 +1,35 @@
+"""What the bridge needs of a rig, whatever its link: the back ends behind one small interface.
+
+A device delivers the rig's sample frames as they come (the rig's clock paces the loop) and
+takes command frames. `receive` returns the bytes of one frame, or None when none came within the
+timeout; it never decodes: the bridge counts what is malformed. `make_device` chooses the back
+end from the bridge's options; a back end's library is imported only when it is chosen.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Protocol
+
+if TYPE_CHECKING:
+    from .options import BridgeOptions
+
+
+class Device(Protocol):
+    def open(self) -> None: ...
+
+    def close(self) -> None: ...
+
+    def receive(self, timeout_s: float) -> bytes | None: ...
+
+    def send(self, frame: bytes) -> None: ...
+
+
+class DeviceError(OSError):
+    """The device cannot be opened or used: the message says which and why."""
+
+
+def make_device(options: BridgeOptions) -> Device:
+    """The back end `options.device` names (validated by BridgeOptions)."""
+    from .udp import UdpDevice
+
+    return UdpDevice(options.udp_local_host, options.udp_local_port, options.udp_rig_host, options.udp_rig_port)

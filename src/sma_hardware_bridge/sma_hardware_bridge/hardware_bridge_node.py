@@ -1,0 +1,306 @@
+"""`hardware_bridge_node`: a real rig on the graph, with the simulator's topics. Thin: frames
+(`protocol`), calibration, the shield and the device back end do the work.
+
+Lifecycle: configure opens the device (and starts reading it), cleanup releases it; only an active
+bridge publishes measurements and drives a non-zero voltage. The rig's samples pace everything: an I/O thread takes each
+frame, publishes wire_temperature (when the rig has the channel), wire_power and tip_deflection
+stamped with the device's sample time, and gives the shield its chance to trip (watchdog, over
+temperature) on every sample. A voltage_command is checked by the shield and written to the
+device at once. 0 V is written on deactivate, cleanup, shutdown, SIGINT/SIGTERM and any exception
+in the I/O path. Every trip is published on shield_status (and once a second), so it is recorded.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Callable
+from typing import Any
+
+from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
+from sensor_msgs.msg import Temperature
+
+from sma_beam_model.errors import ConfigError
+from sma_beam_model.settings import parameter_specs_of
+from sma_common import topics
+from sma_common.cdr import stamped_value
+from sma_common.node_main import run_node
+from sma_common.parameters import declare
+from sma_common.stamps import NANOSECONDS_PER_SECOND, from_nanoseconds
+from sma_interfaces.msg import ShieldStatus, TipDeflection, VoltageCommand, WirePower
+
+from .calibration import Calibration, Reading, load_calibration
+from .device import Device, DeviceError, make_device
+from .device_clock import DeviceClock
+from .options import BridgeOptions
+from .protocol import CommandFrame, FrameError, SampleFrame, sequence_after
+from .shield import Shield, ShieldLimits, Trip
+
+STATUS_PERIOD_S = 1.0
+POLL_S = 0.05  # the I/O thread's longest wait for a frame (so that it stops promptly)
+ANSWERABLE_SAMPLES = 256  # stamps of recent samples, to tell the rig which sample a command answers
+
+
+class HardwareBridgeNode(LifecycleNode):
+    def __init__(self, device_factory: Callable[[BridgeOptions], Device] = make_device, **kwargs: Any) -> None:
+        """`device_factory` makes the device on configure (tests give a scripted one)."""
+        super().__init__("hardware_bridge", **kwargs)
+        self._device_factory = device_factory
+        values = declare(self, parameter_specs_of(BridgeOptions()) + parameter_specs_of(ShieldLimits()))
+        try:
+            self.options = BridgeOptions(**{k: v for k, v in values.items()  # type: ignore[arg-type]
+                                            if k in BridgeOptions.__dataclass_fields__})
+            self.limits = ShieldLimits(**{k: v for k, v in values.items()  # type: ignore[arg-type]
+                                          if k in ShieldLimits.__dataclass_fields__})
+            if not self.options.calibration_file:
+                raise ConfigError("calibration_file", "required: the rig's calibration YAML")
+            self.calibration: Calibration = load_calibration(self.options.calibration_file)
+        except ConfigError as error:
+            raise SystemExit(f"hardware_bridge: {error}") from None
+        self._lock = threading.Lock()  # the I/O thread and the executor both use shield and device
+        self.shield = Shield(self.limits, self.options.sample_time_s)
+        self.device: Device | None = None
+        self._active = False
+        self._io_thread: threading.Thread | None = None
+        self._stop_io = threading.Event()
+        self._device_clock = DeviceClock()
+        self._status: Any = None  # the shield_status publisher, once configured
+        self._reset_counts()
+
+    def _reset_counts(self) -> None:
+        self.samples = self.malformed_frames = self.sequence_errors = self.device_silences = 0
+        self.device_silent = False
+        self._last_sequence: int | None = None
+        self._sample_sequences: dict[int, int] = {}  # stamp [ns] -> the sample's sequence
+        self._commands_sent = 0
+        self._answers = 0  # the sequence of the sample the latest command answers
+        self._last_written_v: float | None = None
+        self._last_status_s = 0.0
+
+    # -- lifecycle -----------------------------------------------------------------------------------
+    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+        options = self.options
+        self.device = self._device_factory(options)
+        try:
+            self.device.open()
+        except DeviceError as error:
+            self.get_logger().error(f"configure failed: {error}")
+            self.device = None
+            return TransitionCallbackReturn.FAILURE
+        qos = topics.STREAM_QOS
+        self._deflection = self.create_lifecycle_publisher(TipDeflection, topics.TIP_DEFLECTION, qos)
+        self._temperature = (self.create_lifecycle_publisher(Temperature, topics.WIRE_TEMPERATURE, qos)
+                             if self.calibration.temperature is not None else None)
+        self._power = self.create_lifecycle_publisher(WirePower, topics.WIRE_POWER, qos)
+        self._status = self.create_publisher(ShieldStatus, topics.SHIELD_STATUS, qos)
+        self._commands = self.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND, self._on_command,
+                                                  topics.SUBSCRIBER_QOS, raw=True)
+        self.shield = Shield(self.limits, options.sample_time_s)
+        self._device_clock.reset()
+        self._reset_counts()
+        self._write(0.0)
+        self._stop_io.clear()
+        self._io_thread = threading.Thread(target=self._io_loop, name="bridge-io", daemon=True)
+        self._io_thread.start()
+        self.get_logger().info(f"configured: {options.device} rig {options.udp_rig_host}:{options.udp_rig_port}, "
+                               f"Ts {options.sample_time_s * 1e3:g} ms, temperature channel "
+                               f"{'yes' if self._temperature is not None else 'no (not published)'}")
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        with self._lock:
+            self.shield = Shield(self.limits, self.options.sample_time_s)  # nothing from before drives
+            self._active = True
+        return super().on_activate(state)
+
+    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        self._to_zero(Trip.STOPPED)
+        return super().on_deactivate(state)
+
+    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+        self._release()
+        self._destroy_entities()
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
+        self.stop_safely()
+        return TransitionCallbackReturn.SUCCESS
+
+    @property
+    def finished(self) -> bool:
+        return False
+
+    def stop_safely(self) -> None:
+        """0 V at the device before the node goes (also from SIGINT/SIGTERM), then release it."""
+        self._release()
+
+    def destroy_node(self) -> None:
+        self._release()  # the I/O thread must not outlive the publishers it uses
+        super().destroy_node()
+
+    def _release(self) -> None:
+        self._to_zero(Trip.STOPPED)
+        self._stop_io.set()
+        if self._io_thread is not None:
+            self._io_thread.join(timeout=5.0)
+            self._io_thread = None
+        with self._lock:
+            if self.device is not None:
+                self.device.close()
+                self.device = None
+
+    def _destroy_entities(self) -> None:
+        self.destroy_subscription(self._commands)
+        for publisher in (self._deflection, self._temperature, self._power):
+            if publisher is not None:
+                self.destroy_lifecycle_publisher(publisher)
+        self.destroy_publisher(self._status)
+        self._status = None
+
+    def _to_zero(self, reason: Trip) -> None:
+        with self._lock:
+            self._active = False
+            self.shield.trip(reason)
+            self._write(0.0)
+        self._publish_status()
+
+    # -- commands (executor thread) ------------------------------------------------------------------
+    def _on_command(self, data: bytes) -> None:
+        command = stamped_value(data)
+        with self._lock:
+            if not self._active:
+                return
+            now_s = self._now_ns() * 1e-9
+            if command is None:
+                trip = self.shield.malformed()
+            else:
+                sec, nanosec, voltage = command
+                trip = self.shield.command(voltage, sec + nanosec * 1e-9, now_s)
+                self._answers = self._sample_sequences.get(sec * NANOSECONDS_PER_SECOND + nanosec, self._answers)
+            self._write(self.shield.output(now_s))
+        if trip is not Trip.NONE:
+            self._publish_status()
+
+    # -- samples (I/O thread) ------------------------------------------------------------------------
+    def _io_loop(self) -> None:
+        timeout_s = self.options.device_timeout_periods * self.options.sample_time_s
+        last_sample_s = time.monotonic()
+        while not self._stop_io.is_set():
+            try:
+                if self._take_sample():
+                    last_sample_s = time.monotonic()
+                elif time.monotonic() - last_sample_s > timeout_s:
+                    self._on_silence()
+            except Exception as error:  # anything at all in the I/O path: 0 V first, then report
+                with self._lock:
+                    self.shield.trip(Trip.IO_ERROR)
+                    self._write_best_effort_zero()
+                self.get_logger().error(f"I/O error, 0 V written: {error!r}", throttle_duration_sec=1.0)
+                self._stop_io.wait(POLL_S)
+
+    def _take_sample(self) -> bool:
+        """One frame from the device, if one comes within POLL_S: True when it was a good sample."""
+        device = self.device
+        if device is None:
+            return False
+        data = device.receive(min(POLL_S, self.options.sample_time_s * self.options.device_timeout_periods))
+        now_ns = self._now_ns()
+        if data is None:
+            return False
+        try:
+            frame = SampleFrame.decode(data)
+        except FrameError as error:
+            self.malformed_frames += 1
+            self.get_logger().warning(f"sample frame dropped: {error}", throttle_duration_sec=1.0)
+            return False
+        if self._last_sequence is not None and not sequence_after(frame.sequence, self._last_sequence):
+            self.sequence_errors += 1
+            return False
+        if self.device_silent:
+            self.device_silent = False
+            self.get_logger().info("device answering again")
+        self._last_sequence = frame.sequence
+        self.samples += 1
+        stamp_ns = self._device_clock.host_time_ns(frame.device_time_ns, now_ns)
+        reading = self.calibration.reading(frame)
+        with self._lock:
+            trips_before = self.shield.total_trips()
+            if reading.temperature_c is not None:
+                self.shield.temperature(reading.temperature_c)
+            self._sample_sequences[stamp_ns] = frame.sequence
+            if len(self._sample_sequences) > ANSWERABLE_SAMPLES:
+                del self._sample_sequences[next(iter(self._sample_sequences))]
+            voltage = self.shield.output(now_ns * 1e-9) if self._active else 0.0
+            if voltage != self._last_written_v:
+                self._write(voltage)
+            tripped = self.shield.total_trips() != trips_before
+        self._publish_sample(stamp_ns, reading)
+        if tripped or now_ns * 1e-9 - self._last_status_s >= STATUS_PERIOD_S:
+            self._publish_status()
+        return True
+
+    def _on_silence(self) -> None:
+        if not self.device_silent:
+            self.device_silent = True
+            self.device_silences += 1
+            with self._lock:
+                if self._active:
+                    self.shield.trip(Trip.IO_ERROR)
+                self._write(0.0)
+            self.get_logger().error(f"device silent: no sample for {self.options.device_timeout_periods} periods; "
+                                    "publishing nothing, 0 V written")
+            self._publish_status()
+
+    def _publish_sample(self, stamp_ns: int, reading: Reading) -> None:
+        stamp = from_nanoseconds(stamp_ns)
+        power = WirePower(power=reading.power_w, voltage=reading.voltage_v, current=reading.current_a)
+        deflection = TipDeflection(deflection=reading.deflection_m)
+        power.header.stamp = deflection.header.stamp = stamp
+        power.header.frame_id = "sma_wire"
+        deflection.header.frame_id = "laser_sensor"
+        if self._temperature is not None and reading.temperature_c is not None:
+            temperature = Temperature(temperature=reading.temperature_c, variance=0.0)
+            temperature.header.stamp, temperature.header.frame_id = stamp, "sma_wire"
+            self._temperature.publish(temperature)
+        self._power.publish(power)
+        self._deflection.publish(deflection)  # last: the MPC ticks on it
+
+    # -- device output (under the lock) --------------------------------------------------------------
+    def _write(self, voltage_v: float) -> None:
+        if self.device is None:
+            return
+        self._commands_sent += 1
+        self.device.send(CommandFrame(self._commands_sent, self._answers,
+                                      self.calibration.output_v(voltage_v)).encode())
+        self._last_written_v = voltage_v
+
+    def _write_best_effort_zero(self) -> None:
+        try:
+            self._write(0.0)
+        except OSError:
+            self._last_written_v = None  # try again on the next sample
+
+    # -- status --------------------------------------------------------------------------------------
+    def _publish_status(self) -> None:
+        with self._lock:
+            shield = self.shield
+            msg = ShieldStatus(last_trip=int(shield.last_trip), last_trip_name=shield.last_trip.name,
+                               trips=[shield.trips.get(reason, 0) for reason in Trip],
+                               clamped_commands=shield.clamped, active=self._active,
+                               over_temperature_latched=shield.latched,
+                               output_voltage=0.0 if self._last_written_v is None else self._last_written_v,
+                               samples=self.samples, malformed_frames=self.malformed_frames,
+                               sequence_errors=self.sequence_errors, device_silences=self.device_silences,
+                               device_silent=self.device_silent)
+        now_ns = self._now_ns()
+        msg.header.stamp = from_nanoseconds(now_ns)
+        self._last_status_s = now_ns * 1e-9
+        if self._status is not None:
+            self._status.publish(msg)
+
+    def _now_ns(self) -> int:
+        return int(self.get_clock().now().nanoseconds)
+
+
+def main(args: list[str] | None = None) -> None:
+    run_node(HardwareBridgeNode, args)

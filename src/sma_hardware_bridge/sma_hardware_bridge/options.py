@@ -1,0 +1,33 @@
+"""How `hardware_bridge_node` is run: its parameters, each declared once. No ROS here.
+
+The shield's limits (`shield.ShieldLimits`) are parameters too, read only: the rig's own limits
+are fixed when the bridge starts, whatever the controller is told later.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from sma_beam_model.errors import ConfigError
+from sma_beam_model.settings import check_ranges, setting
+
+DEVICES = ("udp",)
+
+
+@dataclass(frozen=True, kw_only=True)
+class BridgeOptions:
+    device: str = setting("udp", f"Device back end: {', '.join(DEVICES)}", read_only=True)
+    calibration_file: str = setting("", "The rig's calibration YAML (raw channels to SI); required", read_only=True)
+    sample_time_s: float = setting(0.001, "The rig's sample period", unit="s", low=1e-5, high=10.0, read_only=True)
+    device_timeout_periods: int = setting(5, "No sample for this many periods: the device is silent (reported, "
+                                          "nothing published, 0 V)", low=1, high=100000, read_only=True)
+    udp_local_host: str = setting("0.0.0.0", "udp: address to receive the rig's samples on", read_only=True)
+    udp_local_port: int = setting(5005, "udp: port to receive the rig's samples on (0: any free port)",
+                                  low=0, high=65535, read_only=True)
+    udp_rig_host: str = setting("127.0.0.1", "udp: the rig's address, where commands go", read_only=True)
+    udp_rig_port: int = setting(5006, "udp: the rig's port, where commands go", low=1, high=65535, read_only=True)
+
+    def __post_init__(self) -> None:
+        check_ranges(self)
+        if self.device not in DEVICES:
+            raise ConfigError("device", f"{self.device!r} is not a device back end (known: {', '.join(DEVICES)})")

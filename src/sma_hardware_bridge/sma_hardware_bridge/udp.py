@@ -1,0 +1,56 @@
+"""The `udp` back end: one datagram per frame, to and from a real-time target (see the README)."""
+
+from __future__ import annotations
+
+import socket
+
+from .device import DeviceError
+
+RECEIVE_BUFFER_BYTES = 1 << 16  # larger than any frame: an oversized datagram is read whole, then refused
+
+
+class UdpDevice:
+    """Listens on `local_port` for the rig's samples; sends commands to `rig_host:rig_port`.
+    Datagrams from any other address are not the rig's: they are dropped and counted."""
+
+    def __init__(self, local_host: str, local_port: int, rig_host: str, rig_port: int) -> None:
+        self._local = (local_host, local_port)
+        self._rig = (rig_host, rig_port)
+        self._socket: socket.socket | None = None
+        self.foreign_datagrams = 0
+
+    def open(self) -> None:
+        try:
+            self._rig = (socket.gethostbyname(self._rig[0]), self._rig[1])
+            self._socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+            self._socket.bind(self._local)
+        except OSError as error:
+            self.close()
+            raise DeviceError(f"udp: cannot listen on {self._local[0]}:{self._local[1]} for the rig "
+                              f"{self._rig[0]}:{self._rig[1]}: {error}") from None
+
+    @property
+    def local_port(self) -> int:
+        assert self._socket is not None
+        return int(self._socket.getsockname()[1])
+
+    def close(self) -> None:
+        if self._socket is not None:
+            self._socket.close()
+            self._socket = None
+
+    def receive(self, timeout_s: float) -> bytes | None:
+        assert self._socket is not None, "receive on a closed device"
+        self._socket.settimeout(timeout_s)
+        try:
+            data, sender = self._socket.recvfrom(RECEIVE_BUFFER_BYTES)
+        except TimeoutError:
+            return None
+        if sender[0] != self._rig[0]:
+            self.foreign_datagrams += 1
+            return None
+        return data
+
+    def send(self, frame: bytes) -> None:
+        assert self._socket is not None, "send on a closed device"
+        self._socket.sendto(frame, self._rig)

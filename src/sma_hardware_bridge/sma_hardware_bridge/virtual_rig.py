@@ -1,0 +1,167 @@
+"""`virtual_rig`: a scenario's plant behind the bridge's UDP protocol, as a real-time target would be.
+
+Every plant step (the scenario's plant.step_s, finer than or equal to its period), on its own
+clock: the commands that came are taken (malformed or not newer ones counted and dropped; the last
+good one is held, as a DAC holds its output) and the plant advances one step under the amplifier
+voltage held; every sample period the plant's sensors are read first and sent as raw DAQ volts
+(the calibration inverted, then quantised like a 16-bit ADC over ±10 V). It keeps no
+watchdog of its own: whatever voltage the bridge last wrote stands, so the bridge's shield is what
+a test of it measures. `--log` writes, per period, the sample sent and the voltage applied
+(CSV: sequence, device_time_ns, deflection_m, applied_v, command_sequence), and, per command, the time from the
+sample it answers to its arrival (CSV beside it, `.commands.csv`), and the true tip deflection.
+The plant's power sensor (eq. 5's P for the linear plant, u^2/R for the physical one) goes on the
+power channel when the calibration has one.
+"""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import socket
+import sys
+import time
+from pathlib import Path
+
+from sma_beam_model.catalog import load_scenario
+from sma_beam_model.errors import ConfigError
+from sma_beam_model.plant import make_plant
+
+from .calibration import Calibration, Linear, load_calibration
+from .protocol import CommandFrame, FrameError, SampleFrame, sequence_after
+
+ADC_RANGE_V = 10.0
+ADC_STEP_V = 2 * ADC_RANGE_V / 2**16
+NANOSECONDS = 1_000_000_000
+MAX_LAG_STEPS = 10  # a loop further behind than this skips ahead instead of bursting steps
+
+
+def _raw(channel: Linear, value: float) -> float:
+    """What the DAQ reads for a calibrated `value`: the calibration inverted, clipped and quantised."""
+    volts = min(max((value - channel.offset) / channel.gain, -ADC_RANGE_V), ADC_RANGE_V)
+    return round(volts / ADC_STEP_V) * ADC_STEP_V
+
+
+class VirtualRig:
+    def __init__(self, scenario: str, plant_kind: str | None, calibration: Calibration, listen: tuple[str, int],
+                 bridge: tuple[str, int]) -> None:
+        loaded = load_scenario(scenario, {"plant.kind": plant_kind} if plant_kind else None)
+        self.period_s = loaded.scenario.sample_time_s
+        self._plant = make_plant(loaded.scenario, loaded.models)
+        self._steps_per_period = round(self.period_s / self._plant.step_s)
+        self._steps = 0
+        self._calibration = calibration
+        self._bridge = bridge
+        self._socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self._socket.bind(listen)
+        self._socket.setblocking(False)
+        self.output_v = 0.0  # the DAQ output held
+        self.sequence = 0
+        self.command_sequence: int | None = None
+        self.bad_commands: dict[str, int] = {}
+        self.periods: list[tuple[int, int, float, float, int]] = []  # sequence, time, deflection, V, command
+        self.command_latencies: list[tuple[int, int, float]] = []  # command, sample answered, seconds
+        self._sent_at: dict[int, float] = {}
+
+    @property
+    def port(self) -> int:
+        return int(self._socket.getsockname()[1])
+
+    def _take_commands(self) -> None:
+        while True:
+            try:
+                data = self._socket.recv(4096)
+            except BlockingIOError:
+                return
+            arrived = time.monotonic()
+            try:
+                command = CommandFrame.decode(data)
+            except FrameError as error:
+                self.bad_commands[error.reason] = self.bad_commands.get(error.reason, 0) + 1
+                continue
+            if self.command_sequence is not None and not sequence_after(command.sequence, self.command_sequence):
+                self.bad_commands["sequence"] = self.bad_commands.get("sequence", 0) + 1
+                continue
+            self.command_sequence, self.output_v = command.sequence, command.output_v
+            sent = self._sent_at.get(command.answers)
+            if sent is not None:
+                self.command_latencies.append((command.sequence, command.answers, arrived - sent))
+
+    def step(self, device_time_ns: int) -> None:
+        """One plant step: the commands that came applied at once, a sample sent at each period."""
+        self._take_commands()
+        c = self._calibration
+        if self._steps % self._steps_per_period == 0:
+            out = self._plant.measure()
+            temperature = None if c.temperature is None else _raw(c.temperature, out.temperature_c)
+            power = None if c.power is None else _raw(c.power, out.power_w)
+            frame = SampleFrame(self.sequence, device_time_ns, _raw(c.laser, out.deflection_m),
+                                _raw(c.voltage_monitor, out.voltage_v), _raw(c.current_monitor, out.current_a),
+                                temperature, power)
+            self._socket.sendto(frame.encode(), self._bridge)
+            self._sent_at[self.sequence] = time.monotonic()
+            self._sent_at.pop(self.sequence - 1000, None)
+            self.periods.append((self.sequence, device_time_ns, out.deflection_m, c.amplifier_gain * self.output_v,
+                                 self.command_sequence or 0))
+            self.sequence += 1
+        self._plant.advance(c.amplifier_gain * self.output_v, self._plant.step_s)
+        self._steps += 1
+
+    def run(self, seconds: float, stop: list[bool]) -> None:
+        start = time.monotonic()
+        deadline = start
+        step_s = self._plant.step_s
+        while not stop[0] and (seconds <= 0 or deadline - start < seconds):
+            now = time.monotonic()
+            if now < deadline:
+                time.sleep(deadline - now)
+            elif now - deadline > MAX_LAG_STEPS * step_s:
+                deadline = now
+            self.step(round((deadline - start) * NANOSECONDS))
+            deadline += step_s
+
+    def write_log(self, path: Path) -> None:
+        lines = ["sequence,device_time_ns,deflection_m,applied_v,command_sequence"]
+        lines += [f"{s},{t},{float(y)!r},{float(v)!r},{c}" for s, t, y, v, c in self.periods]
+        path.write_text("\n".join(lines) + "\n")
+        lines = ["command_sequence,answers,latency_s"]
+        lines += [f"{c},{a},{float(dt)!r}" for c, a, dt in self.command_latencies]
+        path.with_suffix(".commands.csv").write_text("\n".join(lines) + "\n")
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(prog="virtual_rig", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--scenario", default="paper-experiment")
+    parser.add_argument("--plant-kind", choices=["linear", "physical"], default=None)
+    parser.add_argument("--calibration", required=True, help="the rig's calibration YAML (as the bridge's)")
+    parser.add_argument("--listen", default="127.0.0.1:5006", help="HOST:PORT for commands")
+    parser.add_argument("--bridge", default="127.0.0.1:5005", help="HOST:PORT the samples go to")
+    parser.add_argument("--seconds", type=float, default=0.0, help="run this long (0: until SIGINT/SIGTERM)")
+    parser.add_argument("--log", type=Path, default=None, help="CSV of every period (and of every command)")
+    parser.add_argument("--port-file", type=Path, default=None, help="write the port it listens on here")
+    options = parser.parse_args(argv)
+    try:
+        rig = VirtualRig(options.scenario, options.plant_kind, load_calibration(options.calibration),
+                         _address(options.listen), _address(options.bridge))
+    except (ConfigError, OSError) as error:
+        sys.exit(f"virtual_rig: {error}")
+    stop = [False]
+
+    def request_stop(_signum: int, _frame: object) -> None:
+        stop[0] = True
+
+    signal.signal(signal.SIGINT, request_stop)
+    signal.signal(signal.SIGTERM, request_stop)
+    if options.port_file is not None:
+        options.port_file.write_text(str(rig.port))
+    rig.run(options.seconds, stop)
+    if options.log is not None:
+        rig.write_log(options.log)
+
+
+def _address(text: str) -> tuple[str, int]:
+    host, _, port = text.rpartition(":")
+    return host, int(port)
+
+
+if __name__ == "__main__":
+    main()

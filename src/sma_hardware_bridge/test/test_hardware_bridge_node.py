@@ -1,0 +1,298 @@
+"""The bridge node on a real graph, with a scripted device: what is published, what reaches the
+device, and every shield trip giving 0 V at the device."""
+
+import math
+import os
+import queue
+import struct
+import time
+from pathlib import Path
+
+import pytest
+import rclpy
+import yaml
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.lifecycle import TransitionCallbackReturn
+from rclpy.parameter import Parameter
+from rclpy.serialization import serialize_message
+from sensor_msgs.msg import Temperature
+
+from sma_common import topics
+from sma_hardware_bridge.hardware_bridge_node import HardwareBridgeNode
+from sma_hardware_bridge.protocol import CommandFrame, SampleFrame
+from sma_hardware_bridge.shield import Trip
+from sma_interfaces.msg import ShieldStatus, TipDeflection, VoltageCommand, WirePower
+
+DOMAIN_ID = 23  # this file's graph only
+TIMEOUT_S = 30.0
+TS = 0.1  # long enough for a loaded machine to answer within the shield's 3 periods
+CALIBRATION = {"laser": {"gain": 0.002}, "voltage_monitor": {"gain": 2.0}, "current_monitor": {"gain": 1.0},
+               "temperature": {"gain": 10.0}, "amplifier_gain": 2.0, "output_range_v": 5.0}
+
+
+class ScriptedDevice:
+    """The test puts sample frames in and reads the command frames the bridge wrote."""
+
+    def __init__(self) -> None:
+        self.incoming: queue.Queue[bytes] = queue.Queue()
+        self.written: list[CommandFrame] = []
+        self.opened = False
+
+    def open(self):
+        self.opened = True
+
+    def close(self):
+        self.opened = False
+
+    def receive(self, timeout_s):
+        try:
+            return self.incoming.get(timeout=timeout_s)
+        except queue.Empty:
+            return None
+
+    def send(self, frame):
+        self.written.append(CommandFrame.decode(frame))
+
+    @property
+    def output_v(self):
+        return self.written[-1].output_v if self.written else None
+
+
+@pytest.fixture
+def graph(tmp_path):
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=DOMAIN_ID)
+    executor = SingleThreadedExecutor(context=context)
+    nodes = []
+
+    def add(node):
+        nodes.append(node)
+        executor.add_node(node)
+        return node
+
+    yield context, executor, add, tmp_path
+    for node in nodes:
+        executor.remove_node(node)
+        node.destroy_node()
+    executor.shutdown()
+    rclpy.shutdown(context=context)
+
+
+def spin_until(executor, condition, timeout=TIMEOUT_S):
+    deadline = time.monotonic() + timeout
+    while not condition() and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.01)
+    return condition()
+
+
+class Controller:
+    """A stand-in for the MPC: hears the samples and status, sends (good or bad) commands."""
+
+    def __init__(self, context):
+        self.node = rclpy.create_node("controller", context=context)
+        self.samples: list[TipDeflection] = []
+        self.temperatures: list[Temperature] = []
+        self.powers: list[WirePower] = []
+        self.status: list[ShieldStatus] = []
+        qos = topics.SUBSCRIBER_QOS
+        self.node.create_subscription(TipDeflection, topics.TIP_DEFLECTION, self.samples.append, qos)
+        self.node.create_subscription(Temperature, topics.WIRE_TEMPERATURE, self.temperatures.append, qos)
+        self.node.create_subscription(WirePower, topics.WIRE_POWER, self.powers.append, qos)
+        self.node.create_subscription(ShieldStatus, topics.SHIELD_STATUS, self.status.append, qos)
+        self.commands = self.node.create_publisher(VoltageCommand, topics.VOLTAGE_COMMAND, topics.STREAM_QOS)
+
+    def command(self, voltage, stamp=None):
+        msg = VoltageCommand(voltage=voltage)
+        msg.header.stamp = self.samples[-1].header.stamp if stamp is None else stamp
+        self.commands.publish(msg)
+
+
+class Rig:
+    """Feeds the scripted device one sample frame per call."""
+
+    def __init__(self, device):
+        self.device, self.sequence = device, 0
+
+    def sample(self, temperature_v=5.0, laser_v=1.0, sequence=None):
+        self.sequence += 1
+        frame = SampleFrame(self.sequence if sequence is None else sequence, time.monotonic_ns(), laser_v, 1.0, 0.5,
+                            temperature_v, None)
+        self.device.incoming.put(frame.encode())
+
+
+def bridge_on(graph, calibration=CALIBRATION, activate=True, **parameters):
+    context, executor, add, tmp_path = graph
+    path = tmp_path / "rig.yaml"
+    path.write_text(yaml.safe_dump(calibration))
+    device = ScriptedDevice()
+    parameters = {"calibration_file": str(path), "sample_time_s": TS, "device_timeout_periods": 100, **parameters}
+    overrides = [Parameter(name, value=value) for name, value in parameters.items()]
+    bridge = add(HardwareBridgeNode(device_factory=lambda _options: device, context=context,
+                                    parameter_overrides=overrides))
+    controller = Controller(context)
+    add(controller.node)
+    assert bridge.trigger_configure() == TransitionCallbackReturn.SUCCESS and device.opened
+    assert spin_until(executor, lambda: controller.commands.get_subscription_count() > 0
+                      and bridge._deflection.get_subscription_count() > 0)
+    if activate:
+        assert bridge.trigger_activate() == TransitionCallbackReturn.SUCCESS
+    return executor, bridge, controller, Rig(device), device
+
+
+def sampled(executor, controller, rig, **sample):
+    count = len(controller.samples)
+    rig.sample(**sample)
+    assert spin_until(executor, lambda: len(controller.samples) > count)
+
+
+def driving(graph, voltage=4.0, **parameters):
+    """An active bridge whose device holds `voltage` (DAQ volts: half of it)."""
+    executor, bridge, controller, rig, device = bridge_on(graph, **parameters)
+    sampled(executor, controller, rig)
+    controller.command(voltage)
+    assert spin_until(executor, lambda: device.output_v == voltage / 2)
+    return executor, bridge, controller, rig, device
+
+
+def test_samples_are_published_calibrated_and_stamped_by_the_device_and_the_wire_starts_at_zero(graph):
+    executor, _bridge, controller, rig, device = bridge_on(graph)
+    assert device.written and device.output_v == 0.0  # configure writes 0 V
+    sampled(executor, controller, rig, laser_v=2.5, temperature_v=5.1)
+    assert spin_until(executor, lambda: controller.temperatures and controller.powers)
+    assert controller.samples[-1].deflection == pytest.approx(0.005)
+    assert controller.temperatures[-1].temperature == pytest.approx(51.0)
+    assert controller.powers[-1].power == pytest.approx(2.0 * 0.5) and controller.powers[-1].voltage == 2.0
+    stamp = controller.samples[-1].header.stamp
+    assert controller.powers[-1].header.stamp == stamp == controller.temperatures[-1].header.stamp
+    assert abs(stamp.sec + stamp.nanosec * 1e-9 - time.time()) < 5.0  # on the host's clock
+
+
+def test_without_a_temperature_channel_no_temperature_is_published(graph):
+    calibration = {k: v for k, v in CALIBRATION.items() if k != "temperature"}
+    executor, bridge, controller, rig, _device = bridge_on(graph, calibration=calibration)
+    assert bridge._temperature is None
+    sampled(executor, controller, rig)
+    assert spin_until(executor, lambda: controller.powers) and controller.temperatures == []
+
+
+def test_an_inactive_bridge_publishes_and_drives_nothing(graph):
+    executor, _bridge, controller, rig, device = bridge_on(graph, activate=False)
+    rig.sample()
+    written = len(device.written)
+    controller.command(4.0, stamp=rclpy.clock.Clock().now().to_msg())
+    spin_until(executor, lambda: len(device.written) > written, timeout=1.0)
+    assert all(frame.output_v == 0.0 for frame in device.written) and controller.samples == []
+
+
+def test_a_valid_command_reaches_the_device_scaled_and_answering_its_sample(graph):
+    executor, _bridge, controller, rig, device = driving(graph, voltage=4.0)
+    assert device.written[-1].answers == rig.sequence
+    controller.command(20.0)  # beyond the rig's 8 V: clamped
+    assert spin_until(executor, lambda: device.output_v == 4.0)
+
+
+def _raw_command(voltage_bytes):
+    good = serialize_message(VoltageCommand(voltage=1.0))
+    return good[:-8] + voltage_bytes
+
+
+@pytest.mark.parametrize("attack", ["nan", "inf", "malformed", "out_of_order", "stale", "future"])
+def test_every_bad_command_gives_zero_at_the_device_at_once(graph, attack):
+    executor, _bridge, controller, _rig, device = driving(graph)
+    stamp = controller.samples[-1].header.stamp
+    seconds = stamp.sec + stamp.nanosec * 1e-9
+    if attack in ("nan", "inf"):
+        controller.command(math.nan if attack == "nan" else math.inf)
+    elif attack == "malformed":
+        controller.commands.publish(b"\x00\x01\x00\x00garbage")
+    elif attack == "out_of_order":  # older than the command accepted
+        controller.command(3.0, stamp=rclpy.time.Time(seconds=seconds - 0.5 * TS).to_msg())
+    elif attack == "stale":  # newer than the command accepted, but answering a sample 3.5 periods old
+        time.sleep(4 * TS)
+        controller.command(3.0, stamp=rclpy.time.Time(seconds=seconds + 0.5 * TS).to_msg())
+    else:
+        controller.command(3.0, stamp=rclpy.time.Time(seconds=time.time() + 10 * TS).to_msg())
+    assert spin_until(executor, lambda: device.output_v == 0.0)
+    expected = {"nan": Trip.NON_FINITE, "inf": Trip.NON_FINITE, "malformed": Trip.MALFORMED,
+                "out_of_order": Trip.OUT_OF_ORDER, "stale": Trip.STALE_STAMP, "future": Trip.FUTURE_STAMP}[attack]
+    assert spin_until(executor, lambda: controller.status and controller.status[-1].last_trip == expected)
+    assert controller.status[-1].trips[expected] == 1
+
+
+def test_the_watchdog_gives_zero_within_its_periods_when_commands_stop(graph):
+    executor, _bridge, controller, rig, device = driving(graph)
+    last_command = time.monotonic()
+    while device.output_v != 0.0 and time.monotonic() - last_command < TIMEOUT_S:
+        sampled(executor, controller, rig)  # the rig keeps sampling; nothing answers
+        time.sleep(TS)
+    waited = time.monotonic() - last_command
+    assert device.output_v == 0.0 and waited >= 3 * TS
+    assert spin_until(executor, lambda: controller.status and controller.status[-1].last_trip == Trip.WATCHDOG)
+
+
+def test_over_temperature_latches_zero_until_below_the_reenable_level(graph):
+    executor, _bridge, controller, rig, device = driving(graph)
+    sampled(executor, controller, rig, temperature_v=6.1)  # 61 degC > 60
+    assert spin_until(executor, lambda: device.output_v == 0.0)
+    controller.command(4.0)
+    sampled(executor, controller, rig, temperature_v=5.7)  # 57 degC: still latched
+    controller.command(4.0)
+    spin_until(executor, lambda: device.output_v != 0.0, timeout=0.5)
+    assert device.output_v == 0.0
+    sampled(executor, controller, rig, temperature_v=5.4)  # 54 degC: open again
+    controller.command(4.0)
+    assert spin_until(executor, lambda: device.output_v == 2.0)
+    assert spin_until(executor, lambda: controller.status and controller.status[-1].trips[Trip.OVER_TEMPERATURE] == 1)
+
+
+def test_malformed_or_repeated_sample_frames_are_counted_dropped_and_the_bridge_keeps_running(graph):
+    executor, bridge, controller, rig, device = bridge_on(graph)
+    sampled(executor, controller, rig)
+    good = SampleFrame(rig.sequence + 1, 0, 1.0, 1.0, 1.0, 5.0, None).encode()
+    garbage = [good[:-1], good + b"\0", b"garbage", b"", b"XXXX" + good[4:],
+               good[:20] + struct.pack("<d", math.nan) + good[28:]]
+    for data in garbage:
+        device.incoming.put(data)
+    rig.sample(sequence=rig.sequence)  # repeated
+    rig.sample(sequence=rig.sequence - 5)  # older
+    count = len(controller.samples)
+    rig.sequence += 1
+    sampled(executor, controller, rig)  # a good one after all that
+    assert len(controller.samples) == count + 1
+    assert bridge.malformed_frames == len(garbage) and bridge.sequence_errors == 2
+
+
+def test_a_silent_device_is_reported_nothing_stale_is_published_and_the_wire_gets_zero(graph):
+    executor, bridge, controller, rig, device = driving(graph, device_timeout_periods=3)
+    count = len(controller.samples)
+    assert spin_until(executor, lambda: controller.status and controller.status[-1].device_silent)
+    assert device.output_v == 0.0 and len(controller.samples) == count
+    assert controller.status[-1].last_trip == Trip.IO_ERROR
+    sampled(executor, controller, rig)  # answering again
+    assert not bridge.device_silent
+
+
+@pytest.mark.parametrize("transition", ["deactivate", "cleanup", "shutdown"])
+def test_zero_is_written_on_every_way_out(graph, transition):
+    _executor, bridge, _controller, _rig, device = driving(graph)
+    if transition == "deactivate":
+        assert bridge.trigger_deactivate() == TransitionCallbackReturn.SUCCESS
+    elif transition == "cleanup":
+        bridge.trigger_deactivate()
+        device.written.append(CommandFrame(0, 0, 9.9))  # so that the 0 V must come from cleanup
+        assert bridge.trigger_cleanup() == TransitionCallbackReturn.SUCCESS
+        assert not device.opened
+    else:
+        assert bridge.trigger_shutdown() == TransitionCallbackReturn.SUCCESS
+    assert device.output_v == 0.0
+
+
+def test_a_bad_calibration_file_is_refused_naming_the_field(graph, tmp_path: Path):
+    context, _executor, _add, _ = graph
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump({**CALIBRATION, "laser": {"gain": 0.0}}))
+    with pytest.raises(SystemExit, match=r"laser\.gain: must not be zero"):
+        HardwareBridgeNode(context=context, parameter_overrides=[Parameter("calibration_file", value=str(path))])
+    with pytest.raises(SystemExit, match="calibration_file: required"):
+        HardwareBridgeNode(context=context)

@@ -1,0 +1,40 @@
+# The hardware bridge's shield and device (on `shield_status`): published on every trip and once a
+# second, so every trip is recorded.
+
+# stamp: when this status was taken (the bridge's clock).
+std_msgs/Header header
+
+# Trip reasons [-]; mirror sma_hardware_bridge.shield.Trip.
+uint8 TRIP_NONE=0
+uint8 TRIP_NON_FINITE=1
+uint8 TRIP_MALFORMED=2
+uint8 TRIP_OUT_OF_ORDER=3
+uint8 TRIP_STALE_STAMP=4
+uint8 TRIP_FUTURE_STAMP=5
+uint8 TRIP_WATCHDOG=6
+uint8 TRIP_OVER_TEMPERATURE=7
+uint8 TRIP_STOPPED=8
+uint8 TRIP_IO_ERROR=9
+# The latest trip, and its name, e.g. "WATCHDOG" [-].
+uint8 last_trip
+string last_trip_name
+# Trips since configure, by reason (index = reason) [-].
+uint32[] trips
+# Commands clamped to the rig's own voltage limits [-].
+uint32 clamped_commands
+
+# True while the bridge is active (the only state in which it drives a non-zero voltage) [-].
+bool active
+# True while the over-temperature latch holds the wire at 0 V [-].
+bool over_temperature_latched
+# The amplifier voltage the shield allows now [V].
+float64 output_voltage
+
+# Sample frames from the device [-]: received and published; dropped as malformed (any reason) or
+# as not newer than the last (sequence); times the device fell silent (no sample within the timeout).
+uint64 samples
+uint32 malformed_frames
+uint32 sequence_errors
+uint32 device_silences
+# True while the device is silent: no measurement is published then [-].
+bool device_silent
