@@ -1,5 +1,6 @@
-"""The MPC driving the virtual rig through the hardware bridge over a real UDP socket: the beam is
-damped, and `kill -9` of the MPC leaves the device at 0 V within the shield's periods."""
+"""The MPC driving the virtual rig through the hardware bridge over a real UDP socket and over a
+pseudo-terminal: the beam is damped as in simulation, and `kill -9` of the MPC leaves the device at
+0 V within the shield's periods."""
 
 import csv
 import signal
@@ -9,6 +10,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 import rclpy
 from lifecycle_msgs.msg import Transition
 from lifecycle_msgs.srv import ChangeState
@@ -65,29 +67,42 @@ def read_rig_log(path: Path):
     return deflection, applied, command
 
 
-def test_the_mpc_damps_the_virtual_rig_through_the_bridge_and_kill_9_of_it_gives_zero(ros_env, tmp_path):
+def wait_for_file(path: Path) -> str:
+    deadline = time.monotonic() + TIMEOUT_S
+    while not path.exists() and time.monotonic() < deadline:
+        time.sleep(0.01)
+    return path.read_text()
+
+
+@pytest.mark.parametrize("link", ["udp", "serial"])
+def test_the_mpc_damps_the_virtual_rig_through_the_bridge_and_kill_9_of_it_gives_zero(ros_env, tmp_path, link):
+    """Over a real UDP socket, or a real pseudo-terminal as the serial line."""
     loaded = load_scenario(SCENARIO)
     period_s = loaded.scenario.sample_time_s
-    rig_port, bridge_port = free_udp_port(), free_udp_port()
     calibration = str(calibration_file())
-    log = tmp_path / "rig.csv"
-    processes = {
-        "bridge": subprocess.Popen([
-            executable("sma_hardware_bridge", "hardware_bridge_node"), "--ros-args",
-            "-p", f"calibration_file:={calibration}", "-p", f"sample_time_s:={period_s}",
-            "-p", "udp_local_host:=127.0.0.1", "-p", f"udp_local_port:={bridge_port}",
-            "-p", f"udp_rig_port:={rig_port}", "-p", "device_timeout_periods:=100000"], env=ros_env),
-        "mpc": subprocess.Popen([executable("sma_mpc_controller", "mpc_node"), "--ros-args",
-                                 "-p", f"scenario:={SCENARIO}"], env=ros_env),
-    }
+    log, port_file, start_file = tmp_path / "rig.csv", tmp_path / "rig.port", tmp_path / "rig.start"
+    rig_command = [executable("sma_hardware_bridge", "virtual_rig"), "--scenario", SCENARIO,
+                   "--calibration", calibration, "--log", str(log), "--port-file", str(port_file),
+                   "--start-file", str(start_file)]
+    if link == "udp":
+        rig_port, bridge_port = free_udp_port(), free_udp_port()
+        rig_command += ["--listen", f"127.0.0.1:{rig_port}", "--bridge", f"127.0.0.1:{bridge_port}"]
+        device = ["-p", "udp_local_host:=127.0.0.1", "-p", f"udp_local_port:={bridge_port}",
+                  "-p", f"udp_rig_port:={rig_port}"]
+    processes = {"rig": subprocess.Popen([*rig_command, *(["--serial"] if link == "serial" else [])], env=ros_env)}
+    if link == "serial":
+        device = ["-p", "device:=serial", "-p", f"serial_port:={wait_for_file(port_file)}"]
+    processes["bridge"] = subprocess.Popen([
+        executable("sma_hardware_bridge", "hardware_bridge_node"), "--ros-args",
+        "-p", f"calibration_file:={calibration}", "-p", f"sample_time_s:={period_s}",
+        "-p", "device_timeout_periods:=100000", *device], env=ros_env)
+    processes["mpc"] = subprocess.Popen([executable("sma_mpc_controller", "mpc_node"), "--ros-args",
+                                         "-p", f"scenario:={SCENARIO}"], env=ros_env)
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=int(ros_env["ROS_DOMAIN_ID"]))
     try:
         bring_up(context, ["hardware_bridge", "mpc_node"])
-        processes["rig"] = subprocess.Popen([
-            executable("sma_hardware_bridge", "virtual_rig"), "--scenario", SCENARIO, "--calibration", calibration,
-            "--listen", f"127.0.0.1:{rig_port}", "--bridge", f"127.0.0.1:{bridge_port}", "--log", str(log)],
-            env=ros_env)
+        start_file.touch()  # the rig's clock, and the beam, start now
         time.sleep(DRIVE_S)  # the rig runs on its own clock; nothing here to wait on but time
         processes["mpc"].send_signal(signal.SIGKILL)
         processes["mpc"].wait(timeout=TIMEOUT_S)

@@ -3,7 +3,7 @@
 <package format="3">
   <name>sma_hardware_bridge</name>
   <version>0.1.0</version>
-  <description>The hardware bridge: a lifecycle node that drives a real rig (UDP real-time target; serial and NI-DAQmx to come) with the simulator's topics, behind a shield that trusts neither the controller nor the device; and the virtual rig that tests it over a real socket.</description>
+  <description>The hardware bridge: a lifecycle node that drives a real rig (UDP real-time target or serial line; NI-DAQmx to come) with the simulator's topics, behind a shield that trusts neither the controller nor the device; and the virtual rig that tests it over a real socket and a pseudo-terminal.</description>
   <maintainer email="maintainers@sma-beam-mpc.org">sma-beam-mpc maintainers</maintainer>
   <license>Apache-2.0</license>
 
@@ -14,6 +14,7 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>lifecycle_msgs</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-serial</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

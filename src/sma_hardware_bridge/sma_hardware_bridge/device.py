@@ -15,6 +15,12 @@ if TYPE_CHECKING:
 
 
 class Device(Protocol):
+    @property
+    def link_errors(self) -> int:
+        """What the link dropped before it made a frame (datagrams from another host, serial bytes
+        that failed framing or the CRC)."""
+        ...
+
     def open(self) -> None: ...
 
     def close(self) -> None: ...
@@ -30,6 +36,10 @@ class DeviceError(OSError):
 
 def make_device(options: BridgeOptions) -> Device:
     """The back end `options.device` names (validated by BridgeOptions)."""
+    if options.device == "serial":
+        from .serial_line import SerialDevice
+
+        return SerialDevice(options.serial_port, options.serial_baudrate)
     from .udp import UdpDevice
 
     return UdpDevice(options.udp_local_host, options.udp_local_port, options.udp_rig_host, options.udp_rig_port)

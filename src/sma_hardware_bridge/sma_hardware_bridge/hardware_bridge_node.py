@@ -102,7 +102,9 @@ class HardwareBridgeNode(LifecycleNode):
         self._stop_io.clear()
         self._io_thread = threading.Thread(target=self._io_loop, name="bridge-io", daemon=True)
         self._io_thread.start()
-        self.get_logger().info(f"configured: {options.device} rig {options.udp_rig_host}:{options.udp_rig_port}, "
+        link = (options.serial_port if options.device == "serial"
+                else f"{options.udp_rig_host}:{options.udp_rig_port}")
+        self.get_logger().info(f"configured: {options.device} rig {link}, "
                                f"Ts {options.sample_time_s * 1e3:g} ms, temperature channel "
                                f"{'yes' if self._temperature is not None else 'no (not published)'}")
         return TransitionCallbackReturn.SUCCESS
@@ -291,7 +293,8 @@ class HardwareBridgeNode(LifecycleNode):
                                output_voltage=0.0 if self._last_written_v is None else self._last_written_v,
                                samples=self.samples, malformed_frames=self.malformed_frames,
                                sequence_errors=self.sequence_errors, device_silences=self.device_silences,
-                               device_silent=self.device_silent)
+                               device_silent=self.device_silent,
+                               link_errors=0 if self.device is None else self.device.link_errors)
         now_ns = self._now_ns()
         msg.header.stamp = from_nanoseconds(now_ns)
         self._last_status_s = now_ns * 1e-9

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from sma_beam_model.errors import ConfigError
 from sma_beam_model.settings import check_ranges, setting
 
-DEVICES = ("udp",)
+DEVICES = ("udp", "serial")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -26,6 +26,9 @@ class BridgeOptions:
                                   low=0, high=65535, read_only=True)
     udp_rig_host: str = setting("127.0.0.1", "udp: the rig's address, where commands go", read_only=True)
     udp_rig_port: int = setting(5006, "udp: the rig's port, where commands go", low=1, high=65535, read_only=True)
+    serial_port: str = setting("/dev/ttyUSB0", "serial: the rig's serial device", read_only=True)
+    serial_baudrate: int = setting(921600, "serial: line speed (a 1 kHz rig needs about 67 kB/s of samples)",
+                                   low=50, high=20_000_000, read_only=True)
 
     def __post_init__(self) -> None:
         check_ranges(self)

@@ -17,7 +17,7 @@ class UdpDevice:
         self._local = (local_host, local_port)
         self._rig = (rig_host, rig_port)
         self._socket: socket.socket | None = None
-        self.foreign_datagrams = 0
+        self.link_errors = 0  # datagrams from another host than the rig's
 
     def open(self) -> None:
         try:
@@ -47,7 +47,7 @@ class UdpDevice:
         except TimeoutError:
             return None
         if sender[0] != self._rig[0]:
-            self.foreign_datagrams += 1
+            self.link_errors += 1
             return None
         return data
 

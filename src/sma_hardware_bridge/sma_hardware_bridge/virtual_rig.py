@@ -1,4 +1,6 @@
-"""`virtual_rig`: a scenario's plant behind the bridge's UDP protocol, as a real-time target would be.
+"""`virtual_rig`: a scenario's plant behind the bridge's protocol, as a real-time target would be:
+over UDP (`--listen`, `--bridge`), or over a serial line (`--serial`: a pseudo-terminal, whose
+device name is written to `--port-file` for the bridge's serial_port).
 
 Every plant step (the scenario's plant.step_s, finer than or equal to its period), on its own
 clock: the commands that came are taken (malformed or not newer ones counted and dropped; the last
@@ -16,10 +18,13 @@ power channel when the calibration has one.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import os
 import signal
 import socket
 import sys
 import time
+import tty
 from pathlib import Path
 
 from sma_beam_model.catalog import load_scenario
@@ -27,11 +32,12 @@ from sma_beam_model.errors import ConfigError
 from sma_beam_model.plant import make_plant
 
 from .calibration import Calibration, Linear, load_calibration
-from .protocol import CommandFrame, FrameError, SampleFrame, sequence_after
+from .protocol import COMMAND_BYTES, CommandFrame, FrameError, SampleFrame, SerialDecoder, encode_serial, sequence_after
 
 ADC_RANGE_V = 10.0
 ADC_STEP_V = 2 * ADC_RANGE_V / 2**16
 NANOSECONDS = 1_000_000_000
+START_POLL_S = 0.01
 MAX_LAG_STEPS = 10  # a loop further behind than this skips ahead instead of bursting steps
 
 
@@ -41,19 +47,69 @@ def _raw(channel: Linear, value: float) -> float:
     return round(volts / ADC_STEP_V) * ADC_STEP_V
 
 
+class UdpLink:
+    def __init__(self, listen: tuple[str, int], bridge: tuple[str, int]) -> None:
+        self._bridge = bridge
+        self._socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self._socket.bind(listen)
+        self._socket.setblocking(False)
+        self.name = str(self._socket.getsockname()[1])
+
+    def send(self, frame: bytes) -> None:
+        self._socket.sendto(frame, self._bridge)
+
+    def receive(self) -> list[bytes]:
+        """Every datagram that came (without waiting)."""
+        datagrams = []
+        while True:
+            try:
+                datagrams.append(self._socket.recv(4096))
+            except BlockingIOError:
+                return datagrams
+
+
+class PtyLink:
+    """The rig's end of a pseudo-terminal; the bridge opens the other end (`name`) as its serial port."""
+
+    def __init__(self) -> None:
+        self._master, follower = os.openpty()
+        tty.setraw(follower)
+        os.set_blocking(self._master, False)
+        self.name = os.ttyname(follower)
+        self._follower = follower  # kept open: the pty lives while either end is open
+        self._decoder = SerialDecoder((COMMAND_BYTES,))
+
+    @property
+    def errors(self) -> dict[str, int]:
+        return self._decoder.errors
+
+    def send(self, frame: bytes) -> None:
+        with contextlib.suppress(BlockingIOError):  # nobody reads the line: lost, as on a real wire
+            os.write(self._master, encode_serial(frame))
+
+    def receive(self) -> list[bytes]:
+        data = b""
+        while True:
+            try:
+                chunk = os.read(self._master, 4096)
+            except (BlockingIOError, OSError):
+                break
+            if not chunk:
+                break
+            data += chunk
+        return self._decoder.feed(data) if data else []
+
+
 class VirtualRig:
-    def __init__(self, scenario: str, plant_kind: str | None, calibration: Calibration, listen: tuple[str, int],
-                 bridge: tuple[str, int]) -> None:
+    def __init__(self, scenario: str, plant_kind: str | None, calibration: Calibration,
+                 link: UdpLink | PtyLink) -> None:
         loaded = load_scenario(scenario, {"plant.kind": plant_kind} if plant_kind else None)
         self.period_s = loaded.scenario.sample_time_s
         self._plant = make_plant(loaded.scenario, loaded.models)
         self._steps_per_period = round(self.period_s / self._plant.step_s)
         self._steps = 0
         self._calibration = calibration
-        self._bridge = bridge
-        self._socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self._socket.bind(listen)
-        self._socket.setblocking(False)
+        self._link = link
         self.output_v = 0.0  # the DAQ output held
         self.sequence = 0
         self.command_sequence: int | None = None
@@ -62,16 +118,8 @@ class VirtualRig:
         self.command_latencies: list[tuple[int, int, float]] = []  # command, sample answered, seconds
         self._sent_at: dict[int, float] = {}
 
-    @property
-    def port(self) -> int:
-        return int(self._socket.getsockname()[1])
-
     def _take_commands(self) -> None:
-        while True:
-            try:
-                data = self._socket.recv(4096)
-            except BlockingIOError:
-                return
+        for data in self._link.receive():
             arrived = time.monotonic()
             try:
                 command = CommandFrame.decode(data)
@@ -97,7 +145,7 @@ class VirtualRig:
             frame = SampleFrame(self.sequence, device_time_ns, _raw(c.laser, out.deflection_m),
                                 _raw(c.voltage_monitor, out.voltage_v), _raw(c.current_monitor, out.current_a),
                                 temperature, power)
-            self._socket.sendto(frame.encode(), self._bridge)
+            self._link.send(frame.encode())
             self._sent_at[self.sequence] = time.monotonic()
             self._sent_at.pop(self.sequence - 1000, None)
             self.periods.append((self.sequence, device_time_ns, out.deflection_m, c.amplifier_gain * self.output_v,
@@ -136,12 +184,16 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--listen", default="127.0.0.1:5006", help="HOST:PORT for commands")
     parser.add_argument("--bridge", default="127.0.0.1:5005", help="HOST:PORT the samples go to")
     parser.add_argument("--seconds", type=float, default=0.0, help="run this long (0: until SIGINT/SIGTERM)")
+    parser.add_argument("--start-file", type=Path, default=None,
+                        help="the plant's clock starts once this file exists (the link is open before)")
     parser.add_argument("--log", type=Path, default=None, help="CSV of every period (and of every command)")
-    parser.add_argument("--port-file", type=Path, default=None, help="write the port it listens on here")
+    parser.add_argument("--serial", action="store_true", help="a serial line (a pseudo-terminal) instead of UDP")
+    parser.add_argument("--port-file", type=Path, default=None,
+                        help="write the UDP port it listens on, or the serial device name, here")
     options = parser.parse_args(argv)
     try:
-        rig = VirtualRig(options.scenario, options.plant_kind, load_calibration(options.calibration),
-                         _address(options.listen), _address(options.bridge))
+        link = PtyLink() if options.serial else UdpLink(_address(options.listen), _address(options.bridge))
+        rig = VirtualRig(options.scenario, options.plant_kind, load_calibration(options.calibration), link)
     except (ConfigError, OSError) as error:
         sys.exit(f"virtual_rig: {error}")
     stop = [False]
@@ -152,7 +204,9 @@ def main(argv: list[str] | None = None) -> None:
     signal.signal(signal.SIGINT, request_stop)
     signal.signal(signal.SIGTERM, request_stop)
     if options.port_file is not None:
-        options.port_file.write_text(str(rig.port))
+        options.port_file.write_text(link.name)
+    while options.start_file is not None and not options.start_file.exists() and not stop[0]:
+        time.sleep(START_POLL_S)
     rig.run(options.seconds, stop)
     if options.log is not None:
         rig.write_log(options.log)

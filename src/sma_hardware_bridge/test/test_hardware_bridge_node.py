@@ -37,6 +37,7 @@ class ScriptedDevice:
         self.incoming: queue.Queue[bytes] = queue.Queue()
         self.written: list[CommandFrame] = []
         self.opened = False
+        self.link_errors = 0
 
     def open(self):
         self.opened = True

@@ -38,3 +38,6 @@ uint32 sequence_errors
 uint32 device_silences
 # True while the device is silent: no measurement is published then [-].
 bool device_silent
+# What the link dropped before it made a frame [-]: datagrams from another host than the rig's,
+# serial bytes that failed framing or the CRC.
+uint32 link_errors
