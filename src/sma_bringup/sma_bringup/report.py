@@ -39,6 +39,13 @@ def excess_integral(values: Matrix, limit: float | None, upper: bool, sample_tim
     return float(np.sum(np.clip(excess, 0.0, None)) * sample_time_s)
 
 
+def _extent(values: Matrix) -> dict[str, float | None]:
+    """min and max; None for a series with no samples."""
+    if values.size == 0:
+        return {"min": None, "max": None}
+    return {"min": float(values.min()), "max": float(values.max())}
+
+
 def _response(bag: RunBag) -> dict[str, float]:
     deflection = bag.get(topics.TIP_DEFLECTION)
     assert deflection is not None, f"{bag.path}: no tip_deflection"
@@ -60,8 +67,9 @@ def compute_report(closed: RunBag, opened: RunBag, run_dir: Path | None = None) 
     power = closed.get(topics.WIRE_POWER)
     commands = closed.get(topics.VOLTAGE_COMMAND)
     diagnostics = closed.get(topics.MPC_DIAGNOSTICS)
-    assert temperature is not None and power is not None
-    t_c, p_w = temperature.fields["temperature"], power.fields["power"]
+    # A damaged run (a recorder that lost a topic) still gets its report, with those figures empty.
+    t_c = np.empty(0) if temperature is None else temperature.fields["temperature"]
+    p_w = np.empty(0) if power is None else power.fields["power"]
     closed_response, open_response = _response(closed), _response(opened)
     report: dict[str, Any] = {
         "scenario": scenario.name,
@@ -73,8 +81,8 @@ def compute_report(closed: RunBag, opened: RunBag, run_dir: Path | None = None) 
         OPEN: open_response,
         "iae_ratio": closed_response["iae"] / open_response["iae"] if open_response["iae"] else float("nan"),
         "max_abs_voltage_v": float(np.max(np.abs(commands.fields["voltage"]))) if commands else 0.0,
-        "temperature_c": {"min": float(t_c.min()), "max": float(t_c.max())},
-        "power_w": {"min": float(p_w.min()), "max": float(p_w.max())},
+        "temperature_c": _extent(t_c),
+        "power_w": _extent(p_w),
         "constraint_violation": {
             "temperature_upper_k_s": excess_integral(t_c, c.temperature_max_c, True, ts),
             "temperature_lower_k_s": excess_integral(t_c, c.temperature_min_c, False, ts),
@@ -138,6 +146,11 @@ def write_report(run_dir: Path) -> dict[str, Any]:
     return report
 
 
+def _range(extent: dict[str, float | None], decimals: int) -> str:
+    low, high = extent["min"], extent["max"]
+    return "none recorded" if low is None or high is None else f"{low:.{decimals}f} .. {high:.{decimals}f}"
+
+
 def summary(report: dict[str, Any]) -> str:
     """A few lines for the terminal."""
     lines = [
@@ -145,8 +158,7 @@ def summary(report: dict[str, Any]) -> str:
         f"settling time (5 %): closed loop {report[CLOSED]['settling_time_5pct_s']:.2f} s, "
         f"open loop {report[OPEN]['settling_time_5pct_s']:.2f} s",
         f"IAE: closed/open = {report['iae_ratio']:.3f}; max |u| = {report['max_abs_voltage_v']:.2f} V",
-        f"temperature {report['temperature_c']['min']:.2f} .. {report['temperature_c']['max']:.2f} degC, "
-        f"power {report['power_w']['min']:.3f} .. {report['power_w']['max']:.3f} W",
+        f"temperature {_range(report['temperature_c'], 2)} degC, power {_range(report['power_w'], 3)} W",
     ]
     if "solver" in report:
         solve = report["solver"]["solve_time_us"]
