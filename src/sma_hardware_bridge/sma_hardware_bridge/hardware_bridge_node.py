@@ -24,6 +24,7 @@ from sma_beam_model.errors import ConfigError
 from sma_beam_model.settings import parameter_specs_of
 from sma_common import topics
 from sma_common.cdr import stamped_value
+from sma_common.lifecycle import refuse_impossible_transitions
 from sma_common.node_main import run_node
 from sma_common.parameters import declare
 from sma_common.stamps import NANOSECONDS_PER_SECOND, from_nanoseconds
@@ -66,6 +67,7 @@ class HardwareBridgeNode(LifecycleNode):
         self._device_clock = DeviceClock()
         self._status: Any = None  # the shield_status publisher, once configured
         self._reset_counts()
+        refuse_impossible_transitions(self)
 
     def _reset_counts(self) -> None:
         self.samples = self.malformed_frames = self.sequence_errors = self.device_silences = 0

@@ -37,19 +37,19 @@ class Trip(IntEnum):
 @dataclass(frozen=True, kw_only=True)
 class ShieldLimits:
     voltage_min_v: float = setting(-8.0, "The rig's lowest amplifier voltage; commands are clamped to it",
-                                   unit="V", low=-100.0, high=0.0)
+                                   unit="V", low=-100.0, high=0.0, read_only=True)
     voltage_max_v: float = setting(8.0, "The rig's highest amplifier voltage; commands are clamped to it",
-                                   unit="V", low=0.0, high=100.0)
+                                   unit="V", low=0.0, high=100.0, read_only=True)
     cutoff_c: float = setting(60.0, "Measured wire temperature above which the wire gets 0 V, latched",
-                              unit="degC", low=0.0, high=200.0)
+                              unit="degC", low=0.0, high=200.0, read_only=True)
     reenable_c: float = setting(55.0, "The latch opens again below this temperature", unit="degC",
-                                low=0.0, high=200.0)
+                                low=0.0, high=200.0, read_only=True)
     watchdog_periods: int = setting(3, "0 V when no valid command came for this many sample periods",
-                                    low=1, high=1000)
+                                    low=1, high=1000, read_only=True)
     max_command_age_periods: int = setting(3, "A command answering a sample older than this many periods is "
-                                           "stale: 0 V", low=1, high=1000)
+                                           "stale: 0 V", low=1, high=1000, read_only=True)
     future_tolerance_periods: int = setting(2, "A command stamped further ahead of the clock than this many "
-                                            "periods is refused: 0 V", low=0, high=1000)
+                                            "periods is refused: 0 V", low=0, high=1000, read_only=True)
 
     def __post_init__(self) -> None:
         check_ranges(self)

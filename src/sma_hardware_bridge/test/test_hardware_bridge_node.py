@@ -11,6 +11,8 @@ from pathlib import Path
 import pytest
 import rclpy
 import yaml
+from lifecycle_msgs.msg import Transition
+from lifecycle_msgs.srv import ChangeState
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.parameter import Parameter
@@ -297,3 +299,26 @@ def test_a_bad_calibration_file_is_refused_naming_the_field(graph, tmp_path: Pat
         HardwareBridgeNode(context=context, parameter_overrides=[Parameter("calibration_file", value=str(path))])
     with pytest.raises(SystemExit, match="calibration_file: required"):
         HardwareBridgeNode(context=context)
+
+
+def test_the_rigs_limits_cannot_be_changed_live(graph):
+    _executor, bridge, _controller, _rig, _device = bridge_on(graph)
+    for name, value in (("voltage_max_v", 100.0), ("cutoff_c", 200.0), ("watchdog_periods", 1000)):
+        assert not bridge.set_parameters([Parameter(name, value=value)])[0].successful, name
+    assert bridge.shield.limits.voltage_max_v == 8.0
+
+
+def test_an_impossible_transition_is_refused_and_the_bridge_stays_in_its_state(graph):
+    """rclpy 7.1.6 raises from the change_state service for it, which would end the process."""
+    context, executor, add, tmp_path = graph
+    path = tmp_path / "rig.yaml"
+    path.write_text(yaml.safe_dump(CALIBRATION))
+    bridge = add(HardwareBridgeNode(device_factory=lambda _options: ScriptedDevice(), context=context,
+                                    parameter_overrides=[Parameter("calibration_file", value=str(path))]))
+    caller = add(rclpy.create_node("caller", context=context))
+    client = caller.create_client(ChangeState, "/hardware_bridge/change_state")
+    assert client.wait_for_service(timeout_sec=TIMEOUT_S)
+    for label in ("activate", "deactivate", "cleanup"):
+        future = client.call_async(ChangeState.Request(transition=Transition(label=label)))
+        assert spin_until(executor, future.done) and not future.result().success, label
+        assert bridge._state_machine.current_state[1] == "unconfigured"

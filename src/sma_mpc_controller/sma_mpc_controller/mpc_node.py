@@ -23,7 +23,6 @@ from array import array
 from typing import Any
 
 from builtin_interfaces.msg import Time
-from lifecycle_msgs.srv import ChangeState
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.duration import Duration
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
@@ -34,6 +33,7 @@ from sma_beam_model.catalog import load_scenario
 from sma_beam_model.errors import ConfigError
 from sma_beam_model.settings import ParameterSpec, ParameterValue
 from sma_common import topics
+from sma_common.lifecycle import refuse_impossible_transitions
 from sma_common.node_main import run_node
 from sma_common.parameters import declare
 from sma_common.sensor_subscription import SensorSubscription
@@ -85,7 +85,7 @@ class MpcNode(LifecycleNode):
         self._finalized = False
         self._publish_lock = threading.Lock()  # the executor and the watchdog thread both publish
         self._watchdog = CommandWatchdog(WATCHDOG_PERIODS * self.config.scenario.sample_time_s, self._on_watchdog)
-        self._guard_change_state_service()
+        refuse_impossible_transitions(self)
         self._settings_pub = self.create_publisher(ControllerSettings, topics.MPC_SETTINGS, topics.SETTINGS_QOS)
         self._publish_settings()
 
@@ -133,27 +133,6 @@ class MpcNode(LifecycleNode):
         self._settings_pub.publish(msg)
 
     # -- lifecycle -----------------------------------------------------------------------------------
-    def _guard_change_state_service(self) -> None:
-        """Refuse, with a reason, a transition the current state does not offer: rclpy 7.1.6 raises
-        from the service callback and the process dies (ros2/rclpy#1209, fixed upstream by #1319)."""
-        service = self._service_change_state
-        unguarded = service.callback
-
-        def change_state(request: ChangeState.Request, response: ChangeState.Response) -> ChangeState.Response:
-            transition = request.transition
-            offered = {(t[0], t[1]) for t in self._state_machine.available_transitions}
-            if not any(transition.id == t_id if not transition.label else transition.label == label
-                       for t_id, label in offered):
-                state = self._state_machine.current_state[1]
-                asked = transition.label or str(transition.id)
-                self.get_logger().warning(f"transition {asked!r} refused: not possible from state {state!r} "
-                                          f"(possible: {', '.join(sorted(label for _, label in offered))})")
-                response.success = False
-                return response
-            return unguarded(request, response)
-
-        service.callback = change_state
-
     def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
         try:
             self.controller = MpcController(self.config)
