@@ -53,6 +53,14 @@ def bring_up(context, names):
                 future = client.call_async(ChangeState.Request(transition=Transition(id=transition)))
                 executor.spin_until_future_complete(future, timeout_sec=TIMEOUT_S)
                 assert future.result() is not None and future.result().success, f"{name}: transition {transition}"
+        # The two nodes discovered on the graph before the beam starts: a loaded machine can take
+        # seconds to match the MPC's subscriptions with the bridge's publishers.
+        deadline = time.monotonic() + TIMEOUT_S
+        while time.monotonic() < deadline and not (
+                node.count_subscribers("/tip_deflection") >= 1 and node.count_publishers("/tip_deflection") >= 1
+                and node.count_subscribers("/voltage_command") >= 1 and node.count_publishers("/voltage_command") >= 1):
+            executor.spin_once(timeout_sec=0.05)
+        executor.spin_once(timeout_sec=1.0)  # and a moment for the matching itself
     finally:
         executor.shutdown()
         node.destroy_node()
@@ -129,7 +137,7 @@ def test_the_mpc_damps_the_virtual_rig_through_the_bridge_and_kill_9_of_it_gives
     iae = {name: float(np.abs(y).sum()) for name, y in
            (("rig", through_rig), ("open", open_loop), ("simulated", simulated))}
     last_second = slice(ticks - round(1.0 / period_s), ticks)
-    assert iae["rig"] < 0.97 * iae["open"], iae
+    assert iae["rig"] < 0.97 * iae["open"], (iae, np.count_nonzero(applied[:ticks]))
     assert np.abs(through_rig[last_second]).max() < 0.9 * np.abs(open_loop[last_second]).max()
     assert abs(iae["rig"] - iae["simulated"]) < 0.03 * iae["simulated"], iae
 
