@@ -71,8 +71,8 @@ def read_rig_log(path: Path):
         rows = list(csv.DictReader(stream))
     deflection = np.array([float(r["deflection_m"]) for r in rows])
     applied = np.array([float(r["applied_v"]) for r in rows])
-    command = np.array([int(r["command_sequence"]) for r in rows])
-    return deflection, applied, command
+    answers = np.array([int(r["command_answers"]) for r in rows])  # the sample the held command answers
+    return deflection, applied, answers
 
 
 def wait_for_file(path: Path) -> str:
@@ -124,7 +124,7 @@ def test_the_mpc_damps_the_virtual_rig_through_the_bridge_and_kill_9_of_it_gives
                 process.wait(timeout=TIMEOUT_S)
         rclpy.shutdown(context=context)
 
-    deflection, applied, command = read_rig_log(log)
+    deflection, applied, answers = read_rig_log(log)
     assert np.count_nonzero(applied) > 0.5 * DRIVE_S / period_s  # the MPC drove the wire
 
     # Damped: against the same plant left alone (0 V) over the same time from the same start; and
@@ -141,10 +141,9 @@ def test_the_mpc_damps_the_virtual_rig_through_the_bridge_and_kill_9_of_it_gives
     assert np.abs(through_rig[last_second]).max() < 0.9 * np.abs(open_loop[last_second]).max()
     assert abs(iae["rig"] - iae["simulated"]) < 0.03 * iae["simulated"], iae
 
-    # kill -9: the last command the MPC sent, then 0 V within the watchdog's periods, and 0 V after.
-    driven = np.flatnonzero(applied != 0.0)
-    last_driven = driven[-1]
-    zero_from = last_driven + 1
-    last_mpc_command = np.flatnonzero(np.diff(command[:zero_from]) != 0)[-1] + 1  # applied from this period
+    # kill -9: the last command the MPC sent, then 0 V within the watchdog's periods, and 0 V after
+    # (the bridge's own writes after it answer the same sample as the MPC's last command).
+    zero_from = np.flatnonzero(applied != 0.0)[-1] + 1
+    last_mpc_command = np.flatnonzero(answers == answers[zero_from - 1])[0]  # applied from this period
     assert np.all(applied[zero_from:] == 0.0) and len(applied) - zero_from > 50
     assert zero_from - last_mpc_command <= WATCHDOG_PERIODS + 2, (last_mpc_command, zero_from)

@@ -6,7 +6,9 @@ bridge publishes measurements and drives a non-zero voltage. The rig's samples p
 frame, publishes wire_temperature (when the rig has the channel), wire_power and tip_deflection
 stamped with the device's sample time, and gives the shield its chance to trip (watchdog, over
 temperature) on every sample. A voltage_command is checked by the shield and written to the
-device at once. 0 V is written on deactivate, cleanup, shutdown, SIGINT/SIGTERM and any exception
+device at once. The device gets at least one command per sample: when no command was written
+since the previous sample, the shield's output is written again, so a lost or corrupted command
+frame (a 0 V one above all) is repaired one period later. 0 V is written on deactivate, cleanup, shutdown, SIGINT/SIGTERM and any exception
 in the I/O path. Every trip is published on shield_status (and once a second), so it is recorded.
 """
 
@@ -77,6 +79,7 @@ class HardwareBridgeNode(LifecycleNode):
         self._commands_sent = 0
         self._answers = 0  # the sequence of the sample the latest command answers
         self._last_written_v: float | None = None
+        self._written_since_sample = False
         self._last_status_s = 0.0
 
     # -- lifecycle -----------------------------------------------------------------------------------
@@ -224,7 +227,6 @@ class HardwareBridgeNode(LifecycleNode):
             self.device_silent = False
             self.get_logger().info("device answering again")
         self._last_sequence = frame.sequence
-        self.samples += 1
         stamp_ns = self._device_clock.host_time_ns(frame.device_time_ns, now_ns)
         reading = self.calibration.reading(frame)
         with self._lock:
@@ -235,10 +237,14 @@ class HardwareBridgeNode(LifecycleNode):
             if len(self._sample_sequences) > ANSWERABLE_SAMPLES:
                 del self._sample_sequences[next(iter(self._sample_sequences))]
             voltage = self.shield.output(now_ns * 1e-9) if self._active else 0.0
-            if voltage != self._last_written_v:
+            if voltage != self._last_written_v or not self._written_since_sample:
                 self._write(voltage)
+            self._written_since_sample = False
             tripped = self.shield.total_trips() != trips_before
-        self._publish_sample(stamp_ns, reading)
+            published = self._active
+        if published:
+            self.samples += 1
+            self._publish_sample(stamp_ns, reading)
         if tripped or now_ns * 1e-9 - self._last_status_s >= STATUS_PERIOD_S:
             self._publish_status()
         return True
@@ -277,6 +283,7 @@ class HardwareBridgeNode(LifecycleNode):
         self.device.send(CommandFrame(self._commands_sent, self._answers,
                                       self.calibration.output_v(voltage_v)).encode())
         self._last_written_v = voltage_v
+        self._written_since_sample = True
 
     def _write_best_effort_zero(self) -> None:
         try:

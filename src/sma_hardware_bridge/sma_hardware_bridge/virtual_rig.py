@@ -9,8 +9,11 @@ voltage held; every sample period the plant's sensors are read first and sent as
 (the calibration inverted, then quantised like a 16-bit ADC over ±10 V). It keeps no
 watchdog of its own: whatever voltage the bridge last wrote stands, so the bridge's shield is what
 a test of it measures. `--log` writes, per period, the sample sent and the voltage applied
-(CSV: sequence, device_time_ns, deflection_m, applied_v, command_sequence), and, per command, the time from the
-sample it answers to its arrival (CSV beside it, `.commands.csv`), and the true tip deflection.
+(CSV: sequence, device_time_ns, deflection_m, applied_v, command_sequence, command_answers: the
+sample the held command answers), and, per sample answered, the time from the sample to the first
+command answering it (CSV beside it, `.commands.csv`). `--stats` writes the run's timing at the
+device as `plant_sim_node`'s stats_file does (JSON): sample-to-command latency, late commands,
+samples no command answered, and the jitter of the rig's own sample period.
 The plant's power sensor (eq. 5's P for the linear plant, u^2/R for the physical one) goes on the
 power channel when the calibration has one.
 """
@@ -19,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import json
 import os
 import signal
 import socket
@@ -27,9 +31,12 @@ import time
 import tty
 from pathlib import Path
 
+import numpy as np
+
 from sma_beam_model.catalog import load_scenario
 from sma_beam_model.errors import ConfigError
 from sma_beam_model.plant import make_plant
+from sma_common.timing import Timing
 
 from .calibration import Calibration, Linear, load_calibration
 from .protocol import COMMAND_BYTES, CommandFrame, FrameError, SampleFrame, SerialDecoder, encode_serial, sequence_after
@@ -113,10 +120,12 @@ class VirtualRig:
         self.output_v = 0.0  # the DAQ output held
         self.sequence = 0
         self.command_sequence: int | None = None
+        self.command_answers = 0
         self.bad_commands: dict[str, int] = {}
-        self.periods: list[tuple[int, int, float, float, int]] = []  # sequence, time, deflection, V, command
+        self.periods: list[tuple[int, int, float, float, int, int]] = []  # sequence, time, y, V, command, answers
         self.command_latencies: list[tuple[int, int, float]] = []  # command, sample answered, seconds
         self._sent_at: dict[int, float] = {}
+        self._sample_times_s: list[float] = []
 
     def _take_commands(self) -> None:
         for data in self._link.receive():
@@ -130,7 +139,8 @@ class VirtualRig:
                 self.bad_commands["sequence"] = self.bad_commands.get("sequence", 0) + 1
                 continue
             self.command_sequence, self.output_v = command.sequence, command.output_v
-            sent = self._sent_at.get(command.answers)
+            self.command_answers = command.answers
+            sent = self._sent_at.pop(command.answers, None)  # the first command answering it: its latency
             if sent is not None:
                 self.command_latencies.append((command.sequence, command.answers, arrived - sent))
 
@@ -146,10 +156,11 @@ class VirtualRig:
                                 _raw(c.voltage_monitor, out.voltage_v), _raw(c.current_monitor, out.current_a),
                                 temperature, power)
             self._link.send(frame.encode())
-            self._sent_at[self.sequence] = time.monotonic()
+            self._sent_at[self.sequence] = sent = time.monotonic()
+            self._sample_times_s.append(sent)
             self._sent_at.pop(self.sequence - 1000, None)
             self.periods.append((self.sequence, device_time_ns, out.deflection_m, c.amplifier_gain * self.output_v,
-                                 self.command_sequence or 0))
+                                 self.command_sequence or 0, self.command_answers))
             self.sequence += 1
         self._plant.advance(c.amplifier_gain * self.output_v, self._plant.step_s)
         self._steps += 1
@@ -167,9 +178,20 @@ class VirtualRig:
             self.step(round((deadline - start) * NANOSECONDS))
             deadline += step_s
 
+    def stats(self) -> dict[str, object]:
+        latencies = [latency for _command, _answers, latency in self.command_latencies]
+        periods = np.diff(self._sample_times_s)
+        return {"ticks_done": self.sequence, "mode": "realtime", "device": "virtual rig",
+                "command_latency_us": {**Timing.of_seconds(latencies).as_dict(), "count": len(latencies)},
+                "late_commands": sum(latency > self.period_s for latency in latencies),
+                "unanswered_samples": self.sequence - len(latencies),
+                "bad_commands": self.bad_commands,
+                "plant_period_us": Timing.of_seconds(periods).as_dict(),
+                "plant_period_jitter_us": Timing.of_seconds(np.abs(periods - self.period_s)).as_dict()}
+
     def write_log(self, path: Path) -> None:
-        lines = ["sequence,device_time_ns,deflection_m,applied_v,command_sequence"]
-        lines += [f"{s},{t},{float(y)!r},{float(v)!r},{c}" for s, t, y, v, c in self.periods]
+        lines = ["sequence,device_time_ns,deflection_m,applied_v,command_sequence,command_answers"]
+        lines += [f"{s},{t},{float(y)!r},{float(v)!r},{c},{a}" for s, t, y, v, c, a in self.periods]
         path.write_text("\n".join(lines) + "\n")
         lines = ["command_sequence,answers,latency_s"]
         lines += [f"{c},{a},{float(dt)!r}" for c, a, dt in self.command_latencies]
@@ -187,6 +209,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--start-file", type=Path, default=None,
                         help="the plant's clock starts once this file exists (the link is open before)")
     parser.add_argument("--log", type=Path, default=None, help="CSV of every period (and of every command)")
+    parser.add_argument("--stats", type=Path, default=None, help="the run's timing at the device (JSON)")
     parser.add_argument("--serial", action="store_true", help="a serial line (a pseudo-terminal) instead of UDP")
     parser.add_argument("--port-file", type=Path, default=None,
                         help="write the UDP port it listens on, or the serial device name, here")
@@ -210,6 +233,8 @@ def main(argv: list[str] | None = None) -> None:
     rig.run(options.seconds, stop)
     if options.log is not None:
         rig.write_log(options.log)
+    if options.stats is not None:
+        options.stats.write_text(json.dumps(rig.stats(), indent=2))
 
 
 def _address(text: str) -> tuple[str, int]:

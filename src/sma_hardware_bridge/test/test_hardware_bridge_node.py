@@ -40,6 +40,8 @@ class ScriptedDevice:
         self.written: list[CommandFrame] = []
         self.opened = False
         self.link_errors = 0
+        self.frames_to_lose = 0  # the next this many command frames never reach the device
+        self.lost: list[CommandFrame] = []
 
     def open(self):
         self.opened = True
@@ -54,6 +56,10 @@ class ScriptedDevice:
             return None
 
     def send(self, frame):
+        if self.frames_to_lose:
+            self.frames_to_lose -= 1
+            self.lost.append(CommandFrame.decode(frame))
+            return
         self.written.append(CommandFrame.decode(frame))
 
     @property
@@ -232,6 +238,24 @@ def test_the_watchdog_gives_zero_within_its_periods_when_commands_stop(graph):
     waited = time.monotonic() - last_command
     assert device.output_v == 0.0 and waited >= 3 * TS
     assert spin_until(executor, lambda: controller.status and controller.status[-1].last_trip == Trip.WATCHDOG)
+
+
+def test_a_lost_zero_frame_is_written_again_on_the_next_sample(graph):
+    """A datagram lost on the way, or a serial frame the line corrupted: the device gets a command
+    on every sample nobody answered, so it does not hold the voltage before the loss."""
+    executor, _bridge, controller, rig, device = driving(graph)
+    device.frames_to_lose = 1_000_000  # the link loses every command frame from now ...
+    while not (device.lost and device.lost[-1].output_v == 0.0):
+        sampled(executor, controller, rig)  # nothing answers: the watchdog trips
+        time.sleep(TS)
+    device.frames_to_lose = 0  # ... until the shield's 0 V is lost
+    assert device.output_v == 2.0  # the device still holds the voltage before the loss
+    sampled(executor, controller, rig)
+    assert device.output_v == 0.0 and device.written[-1].sequence > device.lost[-1].sequence
+    written = len(device.written)
+    for _ in range(3):
+        sampled(executor, controller, rig)
+    assert len(device.written) == written + 3  # one command a sample while nobody answers
 
 
 def test_over_temperature_latches_zero_until_below_the_reenable_level(graph):

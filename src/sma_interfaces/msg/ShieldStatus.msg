@@ -30,7 +30,7 @@ bool over_temperature_latched
 # The amplifier voltage the shield allows now [V].
 float64 output_voltage
 
-# Sample frames from the device [-]: received and published; dropped as malformed (any reason) or
+# Sample frames from the device [-]: published (while active); dropped as malformed (any reason) or
 # as not newer than the last (sequence); times the device fell silent (no sample within the timeout).
 uint64 samples
 uint32 malformed_frames
