@@ -1,15 +1,16 @@
 """`hardware_bridge_node`: a real rig on the graph, with the simulator's topics. Thin: frames
 (`protocol`), calibration, the shield and the device back end do the work.
 
-Lifecycle: configure opens the device (and starts reading it), cleanup releases it; only an active
-bridge publishes measurements and drives a non-zero voltage. The rig's samples pace everything: an I/O thread takes each
-frame, publishes wire_temperature (when the rig has the channel), wire_power and tip_deflection
-stamped with the device's sample time, and gives the shield its chance to trip (watchdog, over
-temperature) on every sample. A voltage_command is checked by the shield and written to the
-device at once. The device gets at least one command per sample: when no command was written
-since the previous sample, the shield's output is written again, so a lost or corrupted command
-frame (a 0 V one above all) is repaired one period later. 0 V is written on deactivate, cleanup, shutdown, SIGINT/SIGTERM and any exception
-in the I/O path. Every trip is published on shield_status (and once a second), so it is recorded.
+Lifecycle: configure opens the device (and starts reading it), cleanup releases it; only an
+active bridge publishes measurements and drives a non-zero voltage. The rig's samples pace
+everything: an I/O thread takes each frame, publishes wire_temperature (when the rig has the
+channel), wire_power and tip_deflection stamped with the device's sample time, and gives the
+shield its chance to trip (watchdog, over temperature) on every sample. A voltage_command is
+checked by the shield and written to the device at once. The device gets at least one command
+per sample: when none was written since the previous sample, the shield's output is written
+again, so a lost or corrupted command frame (a 0 V one above all) is repaired a period later.
+0 V is written on deactivate, cleanup, shutdown, SIGINT/SIGTERM and any exception in the I/O
+path. Every trip is published on shield_status (and once a second), so it is recorded.
 """
 
 from __future__ import annotations
