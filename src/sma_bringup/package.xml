@@ -12,6 +12,7 @@
   <exec_depend>sma_common</exec_depend>
   <exec_depend>sma_interfaces</exec_depend>
   <exec_depend>sma_plant_sim</exec_depend>
+  <exec_depend>sma_hardware_bridge</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>lifecycle_msgs</exec_depend>

@@ -66,6 +66,8 @@ FIELDS: dict[str, tuple[str, ...]] = {
                              "deadline_misses", "slack_temperature", "slack_power", "planned_voltage",
                              "status_name", "solver_name"),
     topics.MPC_SETTINGS: ("parameters_json",),
+    topics.SHIELD_STATUS: ("samples", "trips", "clamped_commands", "malformed_frames", "sequence_errors",
+                           "device_silences", "link_errors"),
 }
 
 

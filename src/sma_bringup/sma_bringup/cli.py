@@ -99,7 +99,8 @@ def _run(args: argparse.Namespace) -> int:
     from .run import RunOptions, run
 
     parameters = dict(_raw_assignment(text) for text in args.mpc_parameters)
-    run(RunOptions(args.scenario, _overrides(args.overrides), args.out, args.realtime, parameters, args.compression))
+    run(RunOptions(args.scenario, _overrides(args.overrides), args.out, args.realtime, parameters, args.compression,
+                   args.rig, args.calibration))
     return 0
 
 
@@ -215,6 +216,11 @@ def build_parser() -> argparse.ArgumentParser:
                             "recorded in the bag, so replay uses it")
     run_parser.add_argument("--compression", choices=("zstd", "lz4", "none"), default="zstd",
                             help="compression of the bags' MCAP chunks (default: %(default)s)")
+    run_parser.add_argument("--rig", metavar="RIG", help="through the hardware bridge and this rig instead of the "
+                            "simulator, in real time: virtual-udp, virtual-serial (the virtual rig, started "
+                            "with the scenario's plant), udp://HOST:PORT or serial:///dev/ttyX")
+    run_parser.add_argument("--calibration", type=Path, metavar="FILE",
+                            help="with --rig: the rig's calibration YAML (required for a real rig)")
     run_parser.set_defaults(handler=_run)
 
     report_parser = commands.add_parser("report", help="recompute report.json and report.png from a run's bags")

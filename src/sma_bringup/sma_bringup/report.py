@@ -13,11 +13,14 @@ import numpy as np
 from sma_beam_model.statespace import Matrix
 from sma_common import topics
 from sma_common.timing import Timing
+from sma_hardware_bridge.shield import Trip
 
 from .bag_format import CLOSED, OPEN
 from .bag_reader import RunBag, read_run, recorded_configs
 
 SIM_STATS = "plant_sim_stats.json"  # real-time runs: the simulator's command latencies
+RIG_STATS = "rig_stats.json"  # runs on the virtual rig: the timing at the device, alike
+RIG_FILE = "rig.json"  # runs through the hardware bridge: which rig, which calibration
 
 
 def settling_time_5pct_s(time_s: Matrix, deflection_m: Matrix) -> float:
@@ -106,9 +109,26 @@ def compute_report(closed: RunBag, opened: RunBag, run_dir: Path | None = None) 
         report["tick_time_us"] = Timing.of_seconds(diagnostics.fields["tick_time"]).as_dict()
         report["deadline_misses"] = int(diagnostics.fields["deadline_misses"].max())
         report["fallback_ticks"] = int(np.sum(diagnostics.fields["fallback_active"]))
-    if run_dir is not None and (run_dir / SIM_STATS).is_file():
-        report["realtime"] = json.loads((run_dir / SIM_STATS).read_text())
+    if run_dir is not None:
+        for stats in (SIM_STATS, RIG_STATS):
+            if (run_dir / stats).is_file():
+                report["realtime"] = json.loads((run_dir / stats).read_text())
+        if (run_dir / RIG_FILE).is_file():
+            report["rig"] = {**json.loads((run_dir / RIG_FILE).read_text()),
+                             **{phase: _shield(bag) for phase, bag in ((CLOSED, closed), (OPEN, opened))}}
     return report
+
+
+def _shield(bag: RunBag) -> dict[str, Any]:
+    """What the bridge's shield and device did in a phase, from its last status (sent as it stopped)."""
+    status = bag.get(topics.SHIELD_STATUS)
+    if status is None:
+        return {}
+    trips = status.fields["trips"][-1]
+    return {"samples": int(status.fields["samples"][-1]),
+            "trips": {reason.name: int(trips[reason]) for reason in Trip if reason < len(trips) and trips[reason]},
+            **{name: int(status.fields[name][-1]) for name in ("clamped_commands", "malformed_frames",
+                                                              "sequence_errors", "device_silences", "link_errors")}}
 
 
 # Topics with at least one message per tick of a completed run: the simulator's samples always;
@@ -120,7 +140,11 @@ LOCKSTEP_TOPICS = (topics.CLOCK, topics.MPC_DIAGNOSTICS, topics.VOLTAGE_COMMAND)
 
 def messages_lost_at_end(bag: RunBag, ticks: int) -> dict[str, int]:
     """Per recorded topic, how many of a completed run's messages the bag lacks. Sequence numbers
-    cannot show a missing tail (nothing after it arrives), the count of ticks can."""
+    cannot show a missing tail (nothing after it arrives), the count of ticks can. Through a rig
+    the ticks are the samples the bridge published (its last status says, sent as it stopped)."""
+    status = bag.get(topics.SHIELD_STATUS)
+    if status is not None:
+        ticks = int(status.fields["samples"][-1])
     recorded = {topic.rsplit("/", 1)[-1]: topic for topic in bag.recorder}
     expected = SAMPLE_TOPICS + (LOCKSTEP_TOPICS if topics.CLOCK.lstrip("/") in recorded else ())
     lost = {}
@@ -155,6 +179,7 @@ def summary(report: dict[str, Any]) -> str:
     """A few lines for the terminal."""
     lines = [
         f"scenario {report['scenario']} ({report['ticks']} ticks at Ts = {report['Ts']} s)",
+        *([_rig_line(report["rig"])] if "rig" in report else []),
         f"settling time (5 %): closed loop {report[CLOSED]['settling_time_5pct_s']:.2f} s, "
         f"open loop {report[OPEN]['settling_time_5pct_s']:.2f} s",
         f"IAE: closed/open = {report['iae_ratio']:.3f}; max |u| = {report['max_abs_voltage_v']:.2f} V",
@@ -170,10 +195,22 @@ def summary(report: dict[str, Any]) -> str:
     realtime = report.get("realtime", {})
     if "command_latency_us" in realtime:
         latency = realtime["command_latency_us"]
-        lines.append(f"command latency: median {latency['median']:.0f} us, p99 {latency['p99']:.0f} us, max "
-                     f"{latency['max']:.0f} us; late commands {realtime['late_commands']} of {latency['count']}")
-    if "plant_period_jitter_us" in realtime:
+        where = " at the device" if "rig" in report else ""
+        unanswered = (f"; samples unanswered {realtime['unanswered_samples']}" if "unanswered_samples" in realtime
+                      else "")
+        lines.append(f"command latency{where}: median {latency['median']:.0f} us, p99 {latency['p99']:.0f} us, max "
+                     f"{latency['max']:.0f} us; late commands {realtime['late_commands']} of {latency['count']}"
+                     + unanswered)
+    if "plant_period_jitter_us" in realtime:  # the simulator's timer, or the rig's sample clock
         jitter = realtime["plant_period_jitter_us"]
         lines.append(f"plant timer jitter: median {jitter['median']:.0f} us, p99 {jitter['p99']:.0f} us, max "
                      f"{jitter['max']:.0f} us")
     return "\n".join(lines)
+
+
+def _rig_line(rig: dict[str, Any]) -> str:
+    closed = rig.get(CLOSED, {})
+    trips = {name: n for name, n in closed.get("trips", {}).items() if name != "STOPPED"}
+    return (f"plant: rig {rig['rig']} through the hardware bridge; closed loop: {closed.get('samples', 0)} samples, "
+            f"shield trips {trips or 'none'} (besides the stop), {closed.get('clamped_commands', 0)} commands clamped, "
+            f"{closed.get('malformed_frames', 0)} malformed frames, {closed.get('link_errors', 0)} link errors")

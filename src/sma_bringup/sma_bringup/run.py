@@ -7,10 +7,18 @@ with its ~/start service once the recorder has every publisher, shows progress, 
 nodes, then the recorder (SIGINT: 0 V, bag finalised), when the simulator has finished. A node
 that dies stops the run: it says which node and why, and keeps what was recorded. Then it writes
 report.json and report.png from the bags.
+
+With a rig (`--rig`, see `rig.py`), the hardware bridge stands in for the simulator: a real-time
+run through hardware_bridge_node (configured and activated like the MPC) and the rig, the virtual
+rig started with the run's scenario and its clock started once the recorder has every publisher.
+The open-loop phase is the same rig with no controller (the bridge holds 0 V). The report says
+which rig, what its shield did, and the timing measured at the device (the virtual rig's).
 """
 
 from __future__ import annotations
 
+import dataclasses
+import json
 import os
 import shutil
 import signal
@@ -23,7 +31,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 import yaml
-from ament_index_python.packages import get_package_prefix
+from ament_index_python.packages import get_package_prefix, get_package_share_directory
 from lifecycle_msgs.msg import State, Transition
 from lifecycle_msgs.srv import ChangeState, GetState
 from rclpy.experimental import EventsExecutor
@@ -32,16 +40,23 @@ from std_srvs.srv import Trigger
 
 from sma_beam_model.catalog import LoadedScenario, load_scenario, model_path, shipped_models
 from sma_beam_model.config import to_mapping
-from sma_beam_model.scenario import Mode
+from sma_beam_model.scenario import Mode, Scenario
 from sma_common import topics
 from sma_common.process import ros_process
+from sma_hardware_bridge.calibration import load_calibration
 from sma_mpc_controller.parameters import config_from_parameters, parameter_specs, parameter_values
 
 from .bag_format import CLOSED, OPEN
 from .errors import RunError
-from .report import SIM_STATS, summary, write_report
+from .report import RIG_FILE, RIG_STATS, SIM_STATS, summary, write_report
+from .rig import Rig, bridge_device_parameters, check_calibration, free_udp_port, parse_rig
 
 STARTUP_TIMEOUT_S = 60.0  # processes up, services answered, topics matched
+# After the recorder has matched every publisher, a moment for the publishers to match the
+# recorder: the two directions are discovered separately (the MPC's first 3 commands, 30 ms, were
+# lost to the recorder in a run on the virtual rig without this moment).
+MATCH_SETTLE_S = 1.0
+RIG_POLL_S = 0.01  # how soon after the virtual rig's duration the nodes are stopped
 STOP_TIMEOUT_S = 30.0
 DISK_FULL_BYTES = 1 << 20  # a process that died with less free than this on the run's disk: the disk was full
 ANSWER_TIMEOUT_S = 2.0  # a service answer lost in discovery is asked for again after this
@@ -69,11 +84,23 @@ class RunOptions:
     realtime: bool = False
     mpc_parameters: dict[str, str] = field(default_factory=dict)  # mpc_node parameter -> its YAML text
     compression: str = "zstd"  # of the bags' MCAP chunks: zstd, lz4 or none
+    rig: str | None = None  # through the hardware bridge and this rig (rig.py), in real time
+    calibration: Path | None = None  # the rig's calibration YAML (a virtual rig has its own)
+
+
+def virtual_rig_calibration() -> Path:
+    return Path(get_package_share_directory("sma_hardware_bridge")) / "config" / "virtual_rig.yaml"
 
 
 def prepare(options: RunOptions) -> tuple[LoadedScenario, Path]:
     """Validate the scenario and make the output directory, before anything starts."""
     loaded = load_scenario(options.scenario, options.overrides)
+    if options.rig is not None:
+        rig = parse_rig(options.rig)
+        check_calibration(rig, options.calibration)
+        if loaded.scenario.mode is Mode.CHIRP:
+            raise RunError(f"--rig with {loaded.scenario.name}: an identification chirp needs the simulator "
+                           "(the bridge drives only what a controller commands)")
     if loaded.scenario.mode is not Mode.CHIRP:
         given = {name: yaml.safe_load(text) for name, text in options.mpc_parameters.items()}
         config_from_parameters(parameter_values(parameter_specs(loaded, options.scenario, ""), given))
@@ -88,6 +115,9 @@ def prepare(options: RunOptions) -> tuple[LoadedScenario, Path]:
     if loaded.scenario.model not in shipped_models():
         mapping["model"] = str(model_path(loaded.scenario.model, loaded.path.parent).resolve())
     (out / "scenario.yaml").write_text(yaml.safe_dump(mapping, sort_keys=False))
+    if options.rig is not None:
+        calibration = (options.calibration or virtual_rig_calibration()).resolve()
+        (out / RIG_FILE).write_text(json.dumps({"rig": options.rig, "calibration": str(calibration)}, indent=2))
     return loaded, out
 
 
@@ -99,9 +129,11 @@ class Orchestrator:
     """The run's lifecycle manager and progress monitor (an rclpy node of its own)."""
 
     def __init__(self, out: Path, realtime: bool, progress: Callable[[str], None],
-                 mpc_parameters: dict[str, str], compression: str) -> None:
-        self.out, self.realtime, self.progress = out, realtime, progress
+                 mpc_parameters: dict[str, str], compression: str, rig: Rig | None = None,
+                 calibration: Path | None = None) -> None:
+        self.out, self.realtime, self.progress = out, realtime or rig is not None, progress
         self.mpc_parameters, self.compression = mpc_parameters, compression
+        self.rig, self.calibration = rig, calibration
         self.scenario_file = str((out / "scenario.yaml").resolve())
         self.node = Node("sma_run")
         self.executor = EventsExecutor()
@@ -151,11 +183,14 @@ class Orchestrator:
         self.processes.clear()
 
     # -- one phase -----------------------------------------------------------------------------------
-    def run_phase(self, phase: str, ticks: int) -> None:
+    def run_phase(self, phase: str, scenario: Scenario) -> None:
         closed = phase == CLOSED
         ros_args = ["--ros-args", "-p", f"scenario:={self.scenario_file}"]
-        sim_time = ["-p", f"use_sim_time:={'false' if self.realtime else 'true'}"]
-        measured = [topics.TIP_DEFLECTION, topics.WIRE_TEMPERATURE, topics.WIRE_POWER]
+        measured = [topics.TIP_DEFLECTION, topics.WIRE_POWER]
+        if self.rig is None or load_calibration(str(self.calibration)).temperature is not None:
+            measured.insert(1, topics.WIRE_TEMPERATURE)
+        if self.rig is not None:
+            measured.append(topics.SHIELD_STATUS)
         controlled = [topics.VOLTAGE_COMMAND, topics.MPC_DIAGNOSTICS, topics.MPC_SETTINGS] if closed else []
         recorder_topics = measured + controlled
         if not self.realtime:
@@ -167,19 +202,66 @@ class Orchestrator:
             *[a for t in recorder_topics for a in ("--topic", t)]])
         if closed:
             parameters = [a for name, text in self.mpc_parameters.items() for a in ("-p", f"{name}:={text}")]
-            self.start(f"{phase}-mpc_node", [executable("sma_mpc_controller", "mpc_node"), *ros_args, *sim_time,
+            self.start(f"{phase}-mpc_node", [executable("sma_mpc_controller", "mpc_node"), *ros_args,
+                                            "-p", f"use_sim_time:={'false' if self.realtime else 'true'}",
                                             *parameters])
-        stats = ["-p", f"stats_file:={self.out / SIM_STATS}"] if self.realtime and closed else []
-        sim = self.start(f"{phase}-plant_sim", [
-            executable("sma_plant_sim", "plant_sim_node"), *ros_args, "-p", f"lockstep:={not self.realtime}",
-            "-p", f"open_loop:={not closed}", "-p", f"expected_subscribers:={2 if closed else 1}", *stats])
+        if self.rig is None:
+            stats = ["-p", f"stats_file:={self.out / SIM_STATS}"] if self.realtime and closed else []
+            sim = self.start(f"{phase}-plant_sim", [
+                executable("sma_plant_sim", "plant_sim_node"), *ros_args, "-p", f"lockstep:={not self.realtime}",
+                "-p", f"open_loop:={not closed}", "-p", f"expected_subscribers:={2 if closed else 1}", *stats])
+        else:
+            start_file, done_file = (self.out / "logs" / f"{phase}-rig.{event}" for event in ("start", "done"))
+            self._start_rig(phase, closed, start_file, done_file, scenario)
         if closed:
             self._lifecycle("mpc_node", Transition.TRANSITION_CONFIGURE, State.PRIMARY_STATE_INACTIVE, "configure")
             self._lifecycle("mpc_node", Transition.TRANSITION_ACTIVATE, State.PRIMARY_STATE_ACTIVE, "activate")
+        if self.rig is not None:
+            self._lifecycle("hardware_bridge", Transition.TRANSITION_CONFIGURE, State.PRIMARY_STATE_INACTIVE,
+                            "configure")
+            self._lifecycle("hardware_bridge", Transition.TRANSITION_ACTIVATE, State.PRIMARY_STATE_ACTIVE,
+                            "activate")
         self._wait_until(ready.exists, f"{recorder.name}: not every topic has a publisher")
-        self._start_sim(sim)
-        self._wait_for(sim, ticks, phase)
+        settled = time.monotonic() + MATCH_SETTLE_S
+        self._wait_until(lambda: time.monotonic() > settled, "settling")
+        if self.rig is None:
+            self._start_sim(sim)
+            self._wait_for(sim, scenario.ticks, phase)
+        else:
+            start_file.touch()  # the virtual rig's clock, and its beam, start now
+            started = time.monotonic()
+            self._wait_for_rig(done_file.exists if self.rig.virtual
+                               else lambda: time.monotonic() - started >= scenario.duration_s,
+                               scenario.duration_s, phase)
         self.stop_all()
+
+    def _start_rig(self, phase: str, closed: bool, start_file: Path, done_file: Path, scenario: Scenario) -> None:
+        """The virtual rig (if it is one), then the bridge pointed at the rig; the virtual rig's clock
+        waits for `start_file`, it writes `done_file` after the duration and runs on until it is
+        stopped with the others."""
+        assert self.rig is not None
+        rig, bridge_port = self.rig, None
+        if rig.virtual:
+            port_file = self.out / "logs" / f"{phase}-rig.port"
+            command = [executable("sma_hardware_bridge", "virtual_rig"), "--scenario", self.scenario_file,
+                       "--calibration", str(self.calibration), "--seconds", repr(scenario.duration_s),
+                       "--start-file", str(start_file), "--done-file", str(done_file),
+                       "--port-file", str(port_file),
+                       "--log", str(self.out / "logs" / f"{phase}-rig.csv")]
+            command += ["--stats", str(self.out / RIG_STATS)] if closed else []
+            if rig.link == "serial":
+                self.start(f"{phase}-virtual_rig", [*command, "--serial"])
+                self._wait_until(port_file.exists, f"{phase}-virtual_rig: no pseudo-terminal")
+                rig = dataclasses.replace(rig, serial_port=port_file.read_text())
+            else:
+                rig_port, bridge_port = free_udp_port(), free_udp_port()
+                self.start(f"{phase}-virtual_rig", [
+                    *command, "--listen", f"127.0.0.1:{rig_port}", "--bridge", f"127.0.0.1:{bridge_port}"])
+                rig = dataclasses.replace(rig, host="127.0.0.1", port=rig_port)
+        self.start(f"{phase}-hardware_bridge", [
+            executable("sma_hardware_bridge", "hardware_bridge_node"), "--ros-args",
+            "-p", f"calibration_file:={self.calibration}", "-p", f"sample_time_s:={scenario.sample_time_s!r}",
+            *bridge_device_parameters(rig, bridge_port)])
 
     def _wait_until(self, condition: Callable[[], bool], failure: str) -> None:
         deadline = time.monotonic() + STARTUP_TIMEOUT_S
@@ -232,6 +314,18 @@ class Orchestrator:
             self.executor.spin_once(timeout_sec=0.1)  # subscribers still being matched
         self.node.destroy_client(client)
 
+    def _wait_for_rig(self, done: Callable[[], bool], duration_s: float, phase: str) -> None:
+        """Until the rig has run its duration; a progress line a second."""
+        assert self.rig is not None
+        start = last_progress = time.monotonic()
+        while not done():
+            time.sleep(RIG_POLL_S)
+            self.check_alive()
+            if time.monotonic() - last_progress >= 1.0:
+                last_progress = time.monotonic()
+                elapsed = last_progress - start
+                self.progress(f"{phase}: {min(elapsed / duration_s, 1.0):6.1%} of {duration_s:g} s on {self.rig.text}")
+
     def _wait_for(self, sim: Process, ticks: int, phase: str) -> None:
         """Until the simulator has finished (it exits), with a progress line a second."""
         client = self.node.create_client(Trigger, "/plant_sim/progress")
@@ -264,10 +358,13 @@ def run(options: RunOptions, progress: Callable[[str], None] | None = None) -> d
     identification = scenario.mode is Mode.CHIRP
     # SIGINT and SIGTERM interrupt the run: the nodes are stopped (0 V, bags finalised), then it leaves.
     with ros_process(interrupt=True):
-        orchestrator = Orchestrator(out, options.realtime, show, options.mpc_parameters, options.compression)
+        rig = None if options.rig is None else parse_rig(options.rig)
+        calibration = None if rig is None else (options.calibration or virtual_rig_calibration()).resolve()
+        orchestrator = Orchestrator(out, options.realtime, show, options.mpc_parameters, options.compression,
+                                    rig, calibration)
         try:
             for phase in (OPEN,) if identification else (CLOSED, OPEN):
-                orchestrator.run_phase(phase, scenario.ticks)
+                orchestrator.run_phase(phase, scenario)
         except KeyboardInterrupt:
             raise RunError(f"interrupted: the nodes were stopped, the bags so far are in {out}") from None
         finally:

@@ -76,6 +76,7 @@ class HardwareBridgeNode(LifecycleNode):
         self.samples = self.malformed_frames = self.sequence_errors = self.device_silences = 0
         self.device_silent = False
         self._last_sequence: int | None = None
+        self._waiting_reported = False
         self._sample_sequences: dict[int, int] = {}  # stamp [ns] -> the sample's sequence
         self._commands_sent = 0
         self._answers = 0  # the sequence of the sample the latest command answers
@@ -251,6 +252,11 @@ class HardwareBridgeNode(LifecycleNode):
         return True
 
     def _on_silence(self) -> None:
+        if self._last_sequence is None:  # no sample since configure (a rig not started yet): nothing went stale
+            if not self._waiting_reported:
+                self._waiting_reported = True
+                self.get_logger().info("waiting for the device's first sample")
+            return
         if not self.device_silent:
             self.device_silent = True
             self.device_silences += 1

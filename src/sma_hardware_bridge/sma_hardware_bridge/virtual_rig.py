@@ -165,11 +165,19 @@ class VirtualRig:
         self._plant.advance(c.amplifier_gain * self.output_v, self._plant.step_s)
         self._steps += 1
 
-    def run(self, seconds: float, stop: list[bool]) -> None:
+    def run(self, seconds: float, stop: list[bool], done_file: Path | None = None) -> None:
+        """For `seconds` (0: until `stop`); with a `done_file`, that is written after `seconds` and
+        the rig runs on until `stop` (so that whoever stops it stops the bridge first)."""
         start = time.monotonic()
         deadline = start
         step_s = self._plant.step_s
-        while not stop[0] and (seconds <= 0 or deadline - start < seconds):
+        done = False
+        while not stop[0]:
+            if seconds > 0 and not done and deadline - start >= seconds:
+                if done_file is None:
+                    break
+                done_file.touch()
+                done = True
             now = time.monotonic()
             if now < deadline:
                 time.sleep(deadline - now)
@@ -209,6 +217,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--start-file", type=Path, default=None,
                         help="the plant's clock starts once this file exists (the link is open before)")
     parser.add_argument("--log", type=Path, default=None, help="CSV of every period (and of every command)")
+    parser.add_argument("--done-file", type=Path, default=None,
+                        help="written once --seconds have passed; the rig then runs on until SIGINT/SIGTERM")
     parser.add_argument("--stats", type=Path, default=None, help="the run's timing at the device (JSON)")
     parser.add_argument("--serial", action="store_true", help="a serial line (a pseudo-terminal) instead of UDP")
     parser.add_argument("--port-file", type=Path, default=None,
@@ -230,7 +240,7 @@ def main(argv: list[str] | None = None) -> None:
         options.port_file.write_text(link.name)
     while options.start_file is not None and not options.start_file.exists() and not stop[0]:
         time.sleep(START_POLL_S)
-    rig.run(options.seconds, stop)
+    rig.run(options.seconds, stop, options.done_file)
     if options.log is not None:
         rig.write_log(options.log)
     if options.stats is not None:

@@ -290,6 +290,14 @@ def test_malformed_or_repeated_sample_frames_are_counted_dropped_and_the_bridge_
     assert bridge.malformed_frames == len(garbage) and bridge.sequence_errors == 2
 
 
+def test_a_device_that_has_not_started_is_not_silent(graph):
+    """A rig whose clock starts after the bridge is configured (a run starts it last) trips nothing."""
+    executor, bridge, _controller, _rig, device = bridge_on(graph, device_timeout_periods=1)
+    assert not spin_until(executor, lambda: bridge.device_silent, timeout=10 * TS)  # 10 timeouts long
+    assert not bridge.device_silent and bridge.device_silences == 0 and bridge.shield.total_trips() == 0
+    assert device.output_v == 0.0
+
+
 def test_a_silent_device_is_reported_nothing_stale_is_published_and_the_wire_gets_zero(graph):
     executor, bridge, controller, rig, device = driving(graph, device_timeout_periods=3)
     count = len(controller.samples)
