@@ -1,10 +1,11 @@
 """The MPC driving the virtual rig through the hardware bridge over a real UDP socket and over a
-pseudo-terminal: the beam is damped as in simulation, and `kill -9` of the MPC leaves the device at
-0 V within the shield's periods."""
+pseudo-terminal: `sma run --rig` damps the beam as the simulator's closed loop does and reports it;
+`kill -9` of the MPC leaves the device at 0 V within the shield's periods; a rig paused or gone is
+reported and nothing stale is published."""
 
 import csv
+import json
 import signal
-import socket
 import subprocess
 import time
 from pathlib import Path
@@ -12,19 +13,25 @@ from pathlib import Path
 import numpy as np
 import pytest
 import rclpy
+from conftest import sma
 from lifecycle_msgs.msg import Transition
 from lifecycle_msgs.srv import ChangeState
 from rclpy.executors import SingleThreadedExecutor
 
 from sma_beam_model.catalog import load_scenario
 from sma_beam_model.plant import make_plant
+from sma_bringup.report import settling_time_5pct_s
+from sma_bringup.rig import free_udp_port
 from sma_bringup.run import executable
-from sma_mpc_controller.closed_loop import run_closed_loop, run_open_loop
+from sma_common import topics
+from sma_interfaces.msg import ShieldStatus, TipDeflection
+from sma_mpc_controller.closed_loop import run_closed_loop
 from sma_mpc_controller.config import MpcConfig
 from sma_mpc_controller.controller import MpcController
 
 SCENARIO = "paper-simulation"  # Ts = 10 ms: the shield's 3 periods leave a loaded machine room
-DRIVE_S = 12.0
+RUN_S = 20.0  # the closed loop settles (5 %) in about 16 s, the open loop in about 22 s
+DRIVE_S = 3.0
 WATCHDOG_PERIODS = 3
 TIMEOUT_S = 60.0
 
@@ -33,12 +40,6 @@ def calibration_file() -> Path:
     from ament_index_python.packages import get_package_share_directory
 
     return Path(get_package_share_directory("sma_hardware_bridge")) / "config" / "virtual_rig.yaml"
-
-
-def free_udp_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
-        probe.bind(("127.0.0.1", 0))
-        return int(probe.getsockname()[1])
 
 
 def bring_up(context, names):
@@ -82,8 +83,58 @@ def wait_for_file(path: Path) -> str:
     return path.read_text()
 
 
+@pytest.mark.parametrize("rig", ["virtual-udp", "virtual-serial"])
+def test_sma_run_through_the_virtual_rig_damps_the_beam_as_the_simulated_loop_does(ros_env, tmp_path, rig):
+    out = tmp_path / rig
+    result = sma("run", SCENARIO, "--rig", rig, "--set", f"duration_s={RUN_S}", "--out", str(out), env=ros_env)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert f"plant: rig {rig} through the hardware bridge" in result.stdout
+    report = json.loads((out / "report.json").read_text())
+    assert (out / "report.png").stat().st_size > 10_000
+    assert report["rig"]["rig"] == rig and report["dropped_messages"] == 0
+    assert report["closed_loop"]["settling_time_5pct_s"] < report["open_loop"]["settling_time_5pct_s"] - 2.0
+    assert report["iae_ratio"] < 0.9 and report["realtime"]["unanswered_samples"] == 0
+
+    # Within noise of the same controller on the same plant, simulated in lockstep (no network,
+    # no delays, no ADC): settling time and IAE.
+    loaded = load_scenario(SCENARIO, {"duration_s": RUN_S})
+    period_s = loaded.scenario.sample_time_s
+    simulated = run_closed_loop(MpcController(MpcConfig(loaded.scenario, loaded.models)),
+                                make_plant(loaded.scenario, loaded.models), loaded.scenario.ticks).deflection_m
+    time_s = np.arange(simulated.size) * period_s
+    assert abs(report["closed_loop"]["settling_time_5pct_s"] - settling_time_5pct_s(time_s, simulated)) < 0.5
+    simulated_iae = float(np.abs(simulated).sum() * period_s)
+    assert abs(report["closed_loop"]["iae"] - simulated_iae) < 0.03 * simulated_iae, (report, simulated_iae)
+
+
+class Listener:
+    """Hears the bridge: its samples and its shield status."""
+
+    def __init__(self, context):
+        self.node = rclpy.create_node("test_listener", context=context)
+        self.executor = SingleThreadedExecutor(context=context)
+        self.executor.add_node(self.node)
+        self.samples: list[tuple[float, float]] = []  # when each sample came (wall clock), its stamp [s]
+        self.status: list[ShieldStatus] = []
+        self.node.create_subscription(TipDeflection, topics.TIP_DEFLECTION, self._on_sample, topics.SUBSCRIBER_QOS)
+        self.node.create_subscription(ShieldStatus, topics.SHIELD_STATUS, self.status.append, topics.SUBSCRIBER_QOS)
+
+    def _on_sample(self, msg):
+        self.samples.append((time.time(), msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9))
+
+    def spin_until(self, condition, what):
+        deadline = time.monotonic() + TIMEOUT_S
+        while not condition():
+            assert time.monotonic() < deadline, what
+            self.executor.spin_once(timeout_sec=0.05)
+
+    def close(self):
+        self.executor.shutdown()
+        self.node.destroy_node()
+
+
 @pytest.mark.parametrize("link", ["udp", "serial"])
-def test_the_mpc_damps_the_virtual_rig_through_the_bridge_and_kill_9_of_it_gives_zero(ros_env, tmp_path, link):
+def test_kill_9_of_the_mpc_gives_zero_at_the_device_and_a_paused_or_gone_rig_is_reported(ros_env, tmp_path, link):
     """Over a real UDP socket, or a real pseudo-terminal as the serial line."""
     loaded = load_scenario(SCENARIO)
     period_s = loaded.scenario.sample_time_s
@@ -91,7 +142,7 @@ def test_the_mpc_damps_the_virtual_rig_through_the_bridge_and_kill_9_of_it_gives
     log, port_file, start_file = tmp_path / "rig.csv", tmp_path / "rig.port", tmp_path / "rig.start"
     rig_command = [executable("sma_hardware_bridge", "virtual_rig"), "--scenario", SCENARIO,
                    "--calibration", calibration, "--log", str(log), "--port-file", str(port_file),
-                   "--start-file", str(start_file)]
+                   "--start-file", str(start_file), "--stats", str(tmp_path / "rig.json")]
     if link == "udp":
         rig_port, bridge_port = free_udp_port(), free_udp_port()
         rig_command += ["--listen", f"127.0.0.1:{rig_port}", "--bridge", f"127.0.0.1:{bridge_port}"]
@@ -102,48 +153,54 @@ def test_the_mpc_damps_the_virtual_rig_through_the_bridge_and_kill_9_of_it_gives
         device = ["-p", "device:=serial", "-p", f"serial_port:={wait_for_file(port_file)}"]
     processes["bridge"] = subprocess.Popen([
         executable("sma_hardware_bridge", "hardware_bridge_node"), "--ros-args",
-        "-p", f"calibration_file:={calibration}", "-p", f"sample_time_s:={period_s}",
-        "-p", "device_timeout_periods:=100000", *device], env=ros_env)
+        "-p", f"calibration_file:={calibration}", "-p", f"sample_time_s:={period_s}", *device], env=ros_env)
     processes["mpc"] = subprocess.Popen([executable("sma_mpc_controller", "mpc_node"), "--ros-args",
                                          "-p", f"scenario:={SCENARIO}"], env=ros_env)
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=int(ros_env["ROS_DOMAIN_ID"]))
+    listener = Listener(context)
     try:
         bring_up(context, ["hardware_bridge", "mpc_node"])
         start_file.touch()  # the rig's clock, and the beam, start now
-        time.sleep(DRIVE_S)  # the rig runs on its own clock; nothing here to wait on but time
+        listener.spin_until(lambda: len(listener.samples) >= DRIVE_S / period_s, "the rig's samples")
         processes["mpc"].send_signal(signal.SIGKILL)
         processes["mpc"].wait(timeout=TIMEOUT_S)
-        time.sleep(1.0)  # ≥ 100 periods: the shield's watchdog must have acted long before
+        listener.spin_until(lambda: listener.status and listener.status[-1].last_trip_name == "WATCHDOG",
+                            "the watchdog's trip on shield_status")
+
+        # Paused: the bridge says the device is silent and publishes nothing; resumed: samples again.
+        processes["rig"].send_signal(signal.SIGSTOP)
+        listener.spin_until(lambda: listener.status[-1].device_silent, "device_silent while the rig is paused")
+        silent_at = time.time()
+        silenced = listener.status[-1].device_silences
+        listener.spin_until(lambda: time.time() > silent_at + 0.5, "half a second of silence")  # 50 periods
+        resumed_at = time.time()
+        processes["rig"].send_signal(signal.SIGCONT)
+        listener.spin_until(lambda: listener.samples[-1][0] > resumed_at and not listener.status[-1].device_silent,
+                            "samples again once the rig resumes")
+        assert not [arrived for arrived, _stamp in listener.samples if silent_at < arrived < resumed_at]
+        first_stamp = next(stamp for arrived, stamp in listener.samples if arrived > resumed_at)
+        assert first_stamp > resumed_at - 2 * period_s  # fresh, not a sample from before the pause
+
+        # Gone (the rig process ends): silent again.
         processes["rig"].send_signal(signal.SIGINT)
         assert processes["rig"].wait(timeout=TIMEOUT_S) == 0
+        listener.spin_until(lambda: listener.status[-1].device_silent and listener.status[-1].device_silences
+                            == silenced + 1, "device_silent once the rig is gone")
     finally:
+        listener.close()
         for process in processes.values():
             if process.poll() is None:
                 process.send_signal(signal.SIGINT)
                 process.wait(timeout=TIMEOUT_S)
         rclpy.shutdown(context=context)
 
-    deflection, applied, answers = read_rig_log(log)
+    _deflection, applied, answers = read_rig_log(log)
     assert np.count_nonzero(applied) > 0.5 * DRIVE_S / period_s  # the MPC drove the wire
-
-    # Damped: against the same plant left alone (0 V) over the same time from the same start; and
-    # as much as the MPC damps it in a simulated closed loop (lockstep, no network, no delays).
-    ticks = round(DRIVE_S / period_s)
-    open_loop = run_open_loop(make_plant(loaded.scenario, loaded.models), ticks, period_s).deflection_m
-    simulated = run_closed_loop(MpcController(MpcConfig(loaded.scenario, loaded.models)),
-                                make_plant(loaded.scenario, loaded.models), ticks).deflection_m
-    through_rig = deflection[:ticks]
-    iae = {name: float(np.abs(y).sum()) for name, y in
-           (("rig", through_rig), ("open", open_loop), ("simulated", simulated))}
-    last_second = slice(ticks - round(1.0 / period_s), ticks)
-    assert iae["rig"] < 0.97 * iae["open"], (iae, np.count_nonzero(applied[:ticks]))
-    assert np.abs(through_rig[last_second]).max() < 0.9 * np.abs(open_loop[last_second]).max()
-    assert abs(iae["rig"] - iae["simulated"]) < 0.03 * iae["simulated"], iae
-
     # kill -9: the last command the MPC sent, then 0 V within the watchdog's periods, and 0 V after
     # (the bridge's own writes after it answer the same sample as the MPC's last command).
     zero_from = np.flatnonzero(applied != 0.0)[-1] + 1
     last_mpc_command = np.flatnonzero(answers == answers[zero_from - 1])[0]  # applied from this period
-    assert np.all(applied[zero_from:] == 0.0) and len(applied) - zero_from > 50
-    assert zero_from - last_mpc_command <= WATCHDOG_PERIODS + 2, (last_mpc_command, zero_from)
+    assert np.all(applied[zero_from:] == 0.0) and len(applied) - zero_from >= 20
+    assert zero_from - last_mpc_command <= WATCHDOG_PERIODS + 2, (last_mpc_command, zero_from,
+                                                                  (tmp_path / "rig.json").read_text())

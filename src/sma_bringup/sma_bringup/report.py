@@ -128,7 +128,8 @@ def _shield(bag: RunBag) -> dict[str, Any]:
     return {"samples": int(status.fields["samples"][-1]),
             "trips": {reason.name: int(trips[reason]) for reason in Trip if reason < len(trips) and trips[reason]},
             **{name: int(status.fields[name][-1]) for name in ("clamped_commands", "malformed_frames",
-                                                              "sequence_errors", "device_silences", "link_errors")}}
+                                                              "sequence_errors", "stale_samples", "device_silences",
+                                                              "link_errors")}}
 
 
 # Topics with at least one message per tick of a completed run: the simulator's samples always;

@@ -73,7 +73,7 @@ class HardwareBridgeNode(LifecycleNode):
         refuse_impossible_transitions(self)
 
     def _reset_counts(self) -> None:
-        self.samples = self.malformed_frames = self.sequence_errors = self.device_silences = 0
+        self.samples = self.malformed_frames = self.sequence_errors = self.stale_samples = self.device_silences = 0
         self.device_silent = False
         self._last_sequence: int | None = None
         self._waiting_reported = False
@@ -225,11 +225,16 @@ class HardwareBridgeNode(LifecycleNode):
         if self._last_sequence is not None and not sequence_after(frame.sequence, self._last_sequence):
             self.sequence_errors += 1
             return False
+        stamp_ns = self._device_clock.host_time_ns(frame.device_time_ns, now_ns)
+        if now_ns - stamp_ns > self.options.device_timeout_periods * self.options.sample_time_s * 1e9:
+            self.stale_samples += 1  # taken before the device stalled, sent after: not published as news
+            self.get_logger().warning(f"stale sample dropped: taken {(now_ns - stamp_ns) * 1e-6:.1f} ms ago",
+                                      throttle_duration_sec=1.0)
+            return False
         if self.device_silent:
             self.device_silent = False
             self.get_logger().info("device answering again")
         self._last_sequence = frame.sequence
-        stamp_ns = self._device_clock.host_time_ns(frame.device_time_ns, now_ns)
         reading = self.calibration.reading(frame)
         with self._lock:
             trips_before = self.shield.total_trips()
@@ -308,7 +313,8 @@ class HardwareBridgeNode(LifecycleNode):
                                over_temperature_latched=shield.latched,
                                output_voltage=0.0 if self._last_written_v is None else self._last_written_v,
                                samples=self.samples, malformed_frames=self.malformed_frames,
-                               sequence_errors=self.sequence_errors, device_silences=self.device_silences,
+                               sequence_errors=self.sequence_errors, stale_samples=self.stale_samples,
+                               device_silences=self.device_silences,
                                device_silent=self.device_silent,
                                link_errors=0 if self.device is None else self.device.link_errors)
         now_ns = self._now_ns()

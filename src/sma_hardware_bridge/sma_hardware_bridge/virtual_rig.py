@@ -194,6 +194,7 @@ class VirtualRig:
                 "late_commands": sum(latency > self.period_s for latency in latencies),
                 "unanswered_samples": self.sequence - len(latencies),
                 "bad_commands": self.bad_commands,
+                "link_errors": getattr(self._link, "errors", {}),
                 "plant_period_us": Timing.of_seconds(periods).as_dict(),
                 "plant_period_jitter_us": Timing.of_seconds(np.abs(periods - self.period_s)).as_dict()}
 

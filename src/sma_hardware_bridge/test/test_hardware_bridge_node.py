@@ -123,10 +123,11 @@ class Rig:
     def __init__(self, device):
         self.device, self.sequence = device, 0
 
-    def sample(self, temperature_v=5.0, laser_v=1.0, sequence=None):
+    def sample(self, temperature_v=5.0, laser_v=1.0, sequence=None, age_s=0.0):
+        """A frame taken `age_s` ago (a device that stalled between sampling and sending)."""
         self.sequence += 1
-        frame = SampleFrame(self.sequence if sequence is None else sequence, time.monotonic_ns(), laser_v, 1.0, 0.5,
-                            temperature_v, None)
+        frame = SampleFrame(self.sequence if sequence is None else sequence, time.monotonic_ns() - int(age_s * 1e9),
+                            laser_v, 1.0, 0.5, temperature_v, None)
         self.device.incoming.put(frame.encode())
 
 
@@ -296,6 +297,16 @@ def test_a_device_that_has_not_started_is_not_silent(graph):
     assert not spin_until(executor, lambda: bridge.device_silent, timeout=10 * TS)  # 10 timeouts long
     assert not bridge.device_silent and bridge.device_silences == 0 and bridge.shield.total_trips() == 0
     assert device.output_v == 0.0
+
+
+def test_a_sample_that_comes_long_after_it_was_taken_is_counted_and_not_published(graph):
+    executor, bridge, controller, rig, _device = driving(graph)
+    count = len(controller.samples)
+    rig.sample(age_s=10 * TS)  # 10 periods late: within device_timeout_periods (100 here), published
+    rig.sample(age_s=200 * TS)  # taken 200 periods ago, sent now: dropped
+    rig.sample()
+    assert spin_until(executor, lambda: len(controller.samples) == count + 2)
+    assert spin_until(executor, lambda: bridge.stale_samples == 1) and bridge.samples == count + 2
 
 
 def test_a_silent_device_is_reported_nothing_stale_is_published_and_the_wire_gets_zero(graph):

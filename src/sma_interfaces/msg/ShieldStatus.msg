@@ -30,11 +30,14 @@ bool over_temperature_latched
 # The amplifier voltage the shield allows now [V].
 float64 output_voltage
 
-# Sample frames from the device [-]: published (while active); dropped as malformed (any reason) or
-# as not newer than the last (sequence); times the device fell silent (no sample within the timeout).
+# Sample frames from the device [-]: published (while active); dropped as malformed (any reason),
+# as not newer than the last (sequence), or as stale (taken more than device_timeout_periods before
+# they came: a device that stalled between sampling and sending); times the device fell silent (no
+# sample within the timeout).
 uint64 samples
 uint32 malformed_frames
 uint32 sequence_errors
+uint32 stale_samples
 uint32 device_silences
 # True while the device is silent: no measurement is published then [-].
 bool device_silent
