@@ -11,6 +11,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Protocol
 
 if TYPE_CHECKING:
+    from .calibration import Calibration
     from .options import BridgeOptions
 
 
@@ -34,8 +35,16 @@ class DeviceError(OSError):
     """The device cannot be opened or used: the message says which and why."""
 
 
-def make_device(options: BridgeOptions) -> Device:
-    """The back end `options.device` names (validated by BridgeOptions)."""
+def make_device(options: BridgeOptions, calibration: Calibration) -> Device:
+    """The back end `options.device` names (validated by BridgeOptions, and against the
+    calibration by `check_against`)."""
+    if options.device == "nidaqmx":
+        from .daq import DaqChannels, DaqDevice
+
+        return DaqDevice(DaqChannels(options.daq_laser_channel, options.daq_voltage_channel,
+                                     options.daq_current_channel, options.daq_temperature_channel,
+                                     options.daq_power_channel, options.daq_output_channel,
+                                     calibration.output_range_v), options.sample_time_s)
     if options.device == "serial":
         from .serial_line import SerialDevice
 

@@ -46,7 +46,8 @@ ANSWERABLE_SAMPLES = 256  # stamps of recent samples, to tell the rig which samp
 
 
 class HardwareBridgeNode(LifecycleNode):
-    def __init__(self, device_factory: Callable[[BridgeOptions], Device] = make_device, **kwargs: Any) -> None:
+    def __init__(self, device_factory: Callable[[BridgeOptions, Calibration], Device] = make_device,
+                 **kwargs: Any) -> None:
         """`device_factory` makes the device on configure (tests give a scripted one)."""
         super().__init__("hardware_bridge", **kwargs)
         self._device_factory = device_factory
@@ -59,6 +60,7 @@ class HardwareBridgeNode(LifecycleNode):
             if not self.options.calibration_file:
                 raise ConfigError("calibration_file", "required: the rig's calibration YAML")
             self.calibration: Calibration = load_calibration(self.options.calibration_file)
+            self.options.check_against(self.calibration)
         except ConfigError as error:
             raise SystemExit(f"hardware_bridge: {error}") from None
         self._lock = threading.Lock()  # the I/O thread and the executor both use shield and device
@@ -87,7 +89,7 @@ class HardwareBridgeNode(LifecycleNode):
     # -- lifecycle -----------------------------------------------------------------------------------
     def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
         options = self.options
-        self.device = self._device_factory(options)
+        self.device = self._device_factory(options, self.calibration)
         try:
             self.device.open()
         except DeviceError as error:

@@ -11,7 +11,9 @@ from dataclasses import dataclass
 from sma_beam_model.errors import ConfigError
 from sma_beam_model.settings import check_ranges, setting
 
-DEVICES = ("udp", "serial")
+from .calibration import Calibration
+
+DEVICES = ("udp", "serial", "nidaqmx")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -29,8 +31,28 @@ class BridgeOptions:
     serial_port: str = setting("/dev/ttyUSB0", "serial: the rig's serial device", read_only=True)
     serial_baudrate: int = setting(921600, "serial: line speed (a 1 kHz rig needs about 67 kB/s of samples)",
                                    low=50, high=20_000_000, read_only=True)
+    daq_laser_channel: str = setting("Dev1/ai0", "nidaqmx: the laser sensor's analog input", read_only=True)
+    daq_voltage_channel: str = setting("Dev1/ai1", "nidaqmx: the amplifier's voltage monitor input", read_only=True)
+    daq_current_channel: str = setting("Dev1/ai2", "nidaqmx: the amplifier's current monitor input", read_only=True)
+    daq_temperature_channel: str = setting("", "nidaqmx: the wire temperature input, if the rig has one (then the "
+                                           "calibration has a temperature entry); empty: none", read_only=True)
+    daq_power_channel: str = setting("", "nidaqmx: a power transducer's input (calibration: power); empty: none",
+                                     read_only=True)
+    daq_output_channel: str = setting("Dev1/ao0", "nidaqmx: the analog output driving the amplifier", read_only=True)
 
     def __post_init__(self) -> None:
         check_ranges(self)
         if self.device not in DEVICES:
             raise ConfigError("device", f"{self.device!r} is not a device back end (known: {', '.join(DEVICES)})")
+
+    def check_against(self, calibration: Calibration) -> None:
+        """A DAQ's optional channels are those its calibration has."""
+        if self.device != "nidaqmx":
+            return
+        for field, channel, entry in (("daq_temperature_channel", self.daq_temperature_channel, "temperature"),
+                                      ("daq_power_channel", self.daq_power_channel, "power")):
+            calibrated = getattr(calibration, entry) is not None
+            if bool(channel) != calibrated:
+                has = "has a" if calibrated else "has no"
+                raise ConfigError(field, f"{channel or 'empty'}, but the calibration {has} {entry} entry: "
+                                  "name the channel exactly when the calibration has it")

@@ -138,7 +138,7 @@ def bridge_on(graph, calibration=CALIBRATION, activate=True, **parameters):
     device = ScriptedDevice()
     parameters = {"calibration_file": str(path), "sample_time_s": TS, "device_timeout_periods": 100, **parameters}
     overrides = [Parameter(name, value=value) for name, value in parameters.items()]
-    bridge = add(HardwareBridgeNode(device_factory=lambda _options: device, context=context,
+    bridge = add(HardwareBridgeNode(device_factory=lambda _options, _calibration: device, context=context,
                                     parameter_overrides=overrides))
     controller = Controller(context)
     add(controller.node)
@@ -356,7 +356,7 @@ def test_an_impossible_transition_is_refused_and_the_bridge_stays_in_its_state(g
     context, executor, add, tmp_path = graph
     path = tmp_path / "rig.yaml"
     path.write_text(yaml.safe_dump(CALIBRATION))
-    bridge = add(HardwareBridgeNode(device_factory=lambda _options: ScriptedDevice(), context=context,
+    bridge = add(HardwareBridgeNode(device_factory=lambda _options, _calibration: ScriptedDevice(), context=context,
                                     parameter_overrides=[Parameter("calibration_file", value=str(path))]))
     caller = add(rclpy.create_node("caller", context=context))
     client = caller.create_client(ChangeState, "/hardware_bridge/change_state")
