@@ -24,7 +24,7 @@ from sma_bringup.report import settling_time_5pct_s
 from sma_bringup.rig import free_udp_port
 from sma_bringup.run import executable
 from sma_common import topics
-from sma_interfaces.msg import ShieldStatus, TipDeflection
+from sma_interfaces.msg import ShieldStatus, TipDeflection, VoltageCommand
 from sma_mpc_controller.closed_loop import run_closed_loop
 from sma_mpc_controller.config import MpcConfig
 from sma_mpc_controller.controller import MpcController
@@ -108,7 +108,7 @@ def test_sma_run_through_the_virtual_rig_damps_the_beam_as_the_simulated_loop_do
 
 
 class Listener:
-    """Hears the bridge: its samples and its shield status."""
+    """Hears the bridge (its samples and its shield status) and the MPC (its commands)."""
 
     def __init__(self, context):
         self.node = rclpy.create_node("test_listener", context=context)
@@ -116,6 +116,9 @@ class Listener:
         self.executor.add_node(self.node)
         self.samples: list[tuple[float, float]] = []  # when each sample came (wall clock), its stamp [s]
         self.status: list[ShieldStatus] = []
+        self.commands: list[VoltageCommand] = []
+        self.node.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND, self.commands.append,
+                                      topics.SUBSCRIBER_QOS)
         self.node.create_subscription(TipDeflection, topics.TIP_DEFLECTION, self._on_sample, topics.SUBSCRIBER_QOS)
         self.node.create_subscription(ShieldStatus, topics.SHIELD_STATUS, self.status.append, topics.SUBSCRIBER_QOS)
 
@@ -162,7 +165,8 @@ def test_kill_9_of_the_mpc_gives_zero_at_the_device_and_a_paused_or_gone_rig_is_
     try:
         bring_up(context, ["hardware_bridge", "mpc_node"])
         start_file.touch()  # the rig's clock, and the beam, start now
-        listener.spin_until(lambda: len(listener.samples) >= DRIVE_S / period_s, "the rig's samples")
+        # DRIVE_S of the MPC's commands (a loaded machine may take seconds more to match its endpoints).
+        listener.spin_until(lambda: len(listener.commands) >= DRIVE_S / period_s, "the MPC's commands")
         processes["mpc"].send_signal(signal.SIGKILL)
         processes["mpc"].wait(timeout=TIMEOUT_S)
         listener.spin_until(lambda: listener.status and listener.status[-1].last_trip_name == "WATCHDOG",

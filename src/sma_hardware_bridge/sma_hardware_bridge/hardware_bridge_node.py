@@ -11,13 +11,19 @@ per sample: when none was written since the previous sample, the shield's output
 again, so a lost or corrupted command frame (a 0 V one above all) is repaired a period later.
 0 V is written on deactivate, cleanup, shutdown, SIGINT/SIGTERM and any exception in the I/O
 path. Every trip is published on shield_status (and once a second), so it is recorded.
+The I/O thread never publishes itself: a publisher thread takes its messages from an outbox, so a
+publish that blocks in the middleware (seen for seconds after a subscriber was killed -9) cannot
+hold back the shield's writes to the device.
 """
 
 from __future__ import annotations
 
+import contextlib
+import queue
 import threading
 import time
 from collections.abc import Callable
+from functools import partial
 from typing import Any
 
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
@@ -43,6 +49,7 @@ from .shield import Shield, ShieldLimits, Trip
 STATUS_PERIOD_S = 1.0
 POLL_S = 0.05  # the I/O thread's longest wait for a frame (so that it stops promptly)
 ANSWERABLE_SAMPLES = 256  # stamps of recent samples, to tell the rig which sample a command answers
+OUTBOX_MESSAGES = 1000  # what the I/O thread may queue for publishing; when full, the oldest goes
 
 
 class HardwareBridgeNode(LifecycleNode):
@@ -68,6 +75,8 @@ class HardwareBridgeNode(LifecycleNode):
         self.device: Device | None = None
         self._active = False
         self._io_thread: threading.Thread | None = None
+        self._publisher_thread: threading.Thread | None = None
+        self._outbox: queue.Queue[Callable[[], None]] = queue.Queue(maxsize=OUTBOX_MESSAGES)
         self._stop_io = threading.Event()
         self._device_clock = DeviceClock()
         self._status: Any = None  # the shield_status publisher, once configured
@@ -76,6 +85,7 @@ class HardwareBridgeNode(LifecycleNode):
 
     def _reset_counts(self) -> None:
         self.samples = self.malformed_frames = self.sequence_errors = self.stale_samples = self.device_silences = 0
+        self.unpublished = 0  # messages the outbox dropped (the graph took longer than OUTBOX_MESSAGES)
         self.device_silent = False
         self._last_sequence: int | None = None
         self._waiting_reported = False
@@ -110,7 +120,9 @@ class HardwareBridgeNode(LifecycleNode):
         self._write(0.0)
         self._stop_io.clear()
         self._io_thread = threading.Thread(target=self._io_loop, name="bridge-io", daemon=True)
+        self._publisher_thread = threading.Thread(target=self._publish_loop, name="bridge-publish", daemon=True)
         self._io_thread.start()
+        self._publisher_thread.start()
         link = (options.serial_port if options.device == "serial"
                 else f"{options.udp_rig_host}:{options.udp_rig_port}")
         self.get_logger().info(f"configured: {options.device} rig {link}, "
@@ -152,9 +164,13 @@ class HardwareBridgeNode(LifecycleNode):
     def _release(self) -> None:
         self._to_zero(Trip.STOPPED)
         self._stop_io.set()
-        if self._io_thread is not None:
-            self._io_thread.join(timeout=5.0)
-            self._io_thread = None
+        for thread in (self._io_thread, self._publisher_thread):
+            if thread is not None:
+                thread.join(timeout=5.0)
+        self._io_thread = self._publisher_thread = None
+        with contextlib.suppress(queue.Empty):
+            while True:
+                self._outbox.get_nowait()  # nothing from before is published after a restart
         with self._lock:
             if self.device is not None:
                 self.device.close()
@@ -252,10 +268,9 @@ class HardwareBridgeNode(LifecycleNode):
             tripped = self.shield.total_trips() != trips_before
             published = self._active
         if published:
-            self.samples += 1
-            self._publish_sample(stamp_ns, reading)
+            self._publish_later(partial(self._publish_sample, stamp_ns, reading))
         if tripped or now_ns * 1e-9 - self._last_status_s >= STATUS_PERIOD_S:
-            self._publish_status()
+            self._publish_later(partial(self._send_status, self._status_message()))
         return True
 
     def _on_silence(self) -> None:
@@ -273,9 +288,31 @@ class HardwareBridgeNode(LifecycleNode):
                 self._write(0.0)
             self.get_logger().error(f"device silent: no sample for {self.options.device_timeout_periods} periods; "
                                     "publishing nothing, 0 V written")
-            self._publish_status()
+            self._publish_later(partial(self._send_status, self._status_message()))
+
+    # -- publishing (the publisher thread) -----------------------------------------------------------
+    def _publish_later(self, publish: Callable[[], None]) -> None:
+        """From the I/O thread (the only producer): published by the publisher thread."""
+        try:
+            self._outbox.put_nowait(publish)
+        except queue.Full:
+            with contextlib.suppress(queue.Empty):
+                self._outbox.get_nowait()
+            self.unpublished += 1
+            self.get_logger().warning(f"the graph is not taking the bridge's messages: {self.unpublished} "
+                                      "dropped, the oldest first", throttle_duration_sec=1.0)
+            self._outbox.put_nowait(publish)
+
+    def _publish_loop(self) -> None:
+        while not self._stop_io.is_set():
+            try:
+                publish = self._outbox.get(timeout=POLL_S)
+            except queue.Empty:
+                continue
+            publish()
 
     def _publish_sample(self, stamp_ns: int, reading: Reading) -> None:
+        self.samples += 1
         stamp = from_nanoseconds(stamp_ns)
         power = WirePower(power=reading.power_w, voltage=reading.voltage_v, current=reading.current_a)
         deflection = TipDeflection(deflection=reading.deflection_m)
@@ -307,6 +344,13 @@ class HardwareBridgeNode(LifecycleNode):
 
     # -- status --------------------------------------------------------------------------------------
     def _publish_status(self) -> None:
+        self._send_status(self._status_message())
+
+    def _send_status(self, msg: ShieldStatus) -> None:
+        if self._status is not None:
+            self._status.publish(msg)
+
+    def _status_message(self) -> ShieldStatus:
         with self._lock:
             shield = self.shield
             msg = ShieldStatus(last_trip=int(shield.last_trip), last_trip_name=shield.last_trip.name,
@@ -322,8 +366,7 @@ class HardwareBridgeNode(LifecycleNode):
         now_ns = self._now_ns()
         msg.header.stamp = from_nanoseconds(now_ns)
         self._last_status_s = now_ns * 1e-9
-        if self._status is not None:
-            self._status.publish(msg)
+        return msg
 
     def _now_ns(self) -> int:
         return int(self.get_clock().now().nanoseconds)
