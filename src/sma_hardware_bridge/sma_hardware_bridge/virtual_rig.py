@@ -3,9 +3,10 @@ over UDP (`--listen`, `--bridge`), or over a serial line (`--serial`: a pseudo-t
 device name is written to `--port-file` for the bridge's serial_port).
 
 Every plant step (the scenario's plant.step_s, finer than or equal to its period), on its own
-clock: the commands that came are taken (malformed or not newer ones counted and dropped; the last
-good one is held, as a DAC holds its output) and the plant advances one step under the amplifier
-voltage held; every sample period the plant's sensors are read first and sent as raw DAQ volts
+clock, the plant advances one step under the amplifier voltage held. Between steps the rig waits
+on its link and takes each command as it comes (malformed or not newer ones counted and dropped;
+the last good one is held, as a DAC holds its output), so its arrival time is measured, not
+rounded up to the next step; every sample period the plant's sensors are read first and sent as raw DAQ volts
 (the calibration inverted, then quantised like a 16-bit ADC over ±10 V). It keeps no
 watchdog of its own: whatever voltage the bridge last wrote stands, so the bridge's shield is what
 a test of it measures. `--log` writes, per period, the sample sent and the voltage applied
@@ -24,6 +25,7 @@ import argparse
 import contextlib
 import json
 import os
+import select
 import signal
 import socket
 import sys
@@ -65,6 +67,9 @@ class UdpLink:
     def send(self, frame: bytes) -> None:
         self._socket.sendto(frame, self._bridge)
 
+    def fileno(self) -> int:
+        return self._socket.fileno()
+
     def receive(self) -> list[bytes]:
         """Every datagram that came (without waiting)."""
         datagrams = []
@@ -89,6 +94,9 @@ class PtyLink:
     @property
     def errors(self) -> dict[str, int]:
         return self._decoder.errors
+
+    def fileno(self) -> int:
+        return self._master
 
     def send(self, frame: bytes) -> None:
         with contextlib.suppress(BlockingIOError):  # nobody reads the line: lost, as on a real wire
@@ -179,9 +187,11 @@ class VirtualRig:
                 done_file.touch()
                 done = True
             now = time.monotonic()
-            if now < deadline:
-                time.sleep(deadline - now)
-            elif now - deadline > MAX_LAG_STEPS * step_s:
+            while now < deadline:  # commands as they come, until the step is due
+                if select.select([self._link], [], [], deadline - now)[0]:
+                    self._take_commands()
+                now = time.monotonic()
+            if now - deadline > MAX_LAG_STEPS * step_s:
                 deadline = now
             self.step(round((deadline - start) * NANOSECONDS))
             deadline += step_s
