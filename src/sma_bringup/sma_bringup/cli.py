@@ -100,7 +100,7 @@ def _run(args: argparse.Namespace) -> int:
 
     parameters = dict(_raw_assignment(text) for text in args.mpc_parameters)
     run(RunOptions(args.scenario, _overrides(args.overrides), args.out, args.realtime, parameters, args.compression,
-                   args.rig, args.calibration))
+                   args.rig, args.calibration, args.rt_priority))
     return 0
 
 
@@ -221,6 +221,9 @@ def build_parser() -> argparse.ArgumentParser:
                             "with the scenario's plant), udp://HOST:PORT or serial:///dev/ttyX")
     run_parser.add_argument("--calibration", type=Path, metavar="FILE",
                             help="with --rig: the rig's calibration YAML (required for a real rig)")
+    run_parser.add_argument("--rt-priority", type=int, metavar="N",
+                            help="real time: run the simulator or rig, the bridge and the MPC under SCHED_FIFO at "
+                            "priority N (1-99), where the system allows it (the recorder is niced in real time)")
     run_parser.set_defaults(handler=_run)
 
     report_parser = commands.add_parser("report", help="recompute report.json and report.png from a run's bags")

@@ -50,6 +50,7 @@ from .bag_format import CLOSED, OPEN
 from .errors import RunError
 from .report import RIG_FILE, RIG_STATS, SIM_STATS, summary, write_report
 from .rig import Rig, bridge_device_parameters, check_calibration, free_udp_port, parse_rig
+from .scheduling import Scheduling, check_rt_priority
 
 STARTUP_TIMEOUT_S = 60.0  # processes up, services answered, topics matched
 # After the recorder has matched every publisher, a moment for the publishers to match the
@@ -86,6 +87,7 @@ class RunOptions:
     compression: str = "zstd"  # of the bags' MCAP chunks: zstd, lz4 or none
     rig: str | None = None  # through the hardware bridge and this rig (rig.py), in real time
     calibration: Path | None = None  # the rig's calibration YAML (a virtual rig has its own)
+    rt_priority: int | None = None  # SCHED_FIFO priority of the control path in real time (scheduling.py)
 
 
 def virtual_rig_calibration() -> Path:
@@ -95,6 +97,10 @@ def virtual_rig_calibration() -> Path:
 def prepare(options: RunOptions) -> tuple[LoadedScenario, Path]:
     """Validate the scenario and make the output directory, before anything starts."""
     loaded = load_scenario(options.scenario, options.overrides)
+    if options.rt_priority is not None:
+        if not (options.realtime or options.rig):
+            raise RunError("--rt-priority schedules a real-time run: add --realtime or --rig")
+        check_rt_priority(options.rt_priority)
     if options.rig is not None:
         rig = parse_rig(options.rig)
         check_calibration(rig, options.calibration)
@@ -130,8 +136,9 @@ class Orchestrator:
 
     def __init__(self, out: Path, realtime: bool, progress: Callable[[str], None],
                  mpc_parameters: dict[str, str], compression: str, rig: Rig | None = None,
-                 calibration: Path | None = None) -> None:
+                 calibration: Path | None = None, rt_priority: int | None = None) -> None:
         self.out, self.realtime, self.progress = out, realtime or rig is not None, progress
+        self.scheduling = Scheduling(self.realtime, rt_priority)
         self.mpc_parameters, self.compression = mpc_parameters, compression
         self.rig, self.calibration = rig, calibration
         self.scenario_file = str((out / "scenario.yaml").resolve())
@@ -149,7 +156,8 @@ class Orchestrator:
         log_path = self.out / "logs" / f"{name}.log"
         log_path.parent.mkdir(exist_ok=True)
         log = log_path.open("w")
-        popen = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, env=os.environ.copy())
+        popen = subprocess.Popen(self.scheduling.command(name, command), stdout=log, stderr=subprocess.STDOUT,
+                                 env=os.environ.copy())
         process = Process(name, popen, log_path, log)
         self.processes.append(process)
         return process
@@ -361,7 +369,7 @@ def run(options: RunOptions, progress: Callable[[str], None] | None = None) -> d
         rig = None if options.rig is None else parse_rig(options.rig)
         calibration = None if rig is None else (options.calibration or virtual_rig_calibration()).resolve()
         orchestrator = Orchestrator(out, options.realtime, show, options.mpc_parameters, options.compression,
-                                    rig, calibration)
+                                    rig, calibration, options.rt_priority)
         try:
             for phase in (OPEN,) if identification else (CLOSED, OPEN):
                 orchestrator.run_phase(phase, scenario)

@@ -121,3 +121,17 @@ def test_a_flipped_bit_is_caught_by_the_crcs(capsys, tmp_path):
         check_integrity(bag)
     code, err = run_cli(capsys, "report", str(tmp_path / "run"))
     assert code == 2 and err.count("\n") == 0 and "corrupt" in err
+
+
+@pytest.mark.parametrize(("arguments", "message"), [
+    (["--rig", "tcp://rig:5006"], "not a rig; give virtual-udp, virtual-serial, udp://HOST:PORT or serial:///dev/ttyX"),
+    (["--rig", "udp://rig"], "a UDP rig is udp://HOST:PORT"),
+    (["--rig", "serial://dev/ttyUSB0"], "a serial rig is serial:///dev/ttyX"),
+    (["--rig", "udp://10.0.0.2:5006"], "a real rig needs --calibration FILE"),
+    (["--rig", "virtual-udp", "--calibration", "/nonexistent.yaml"], "--calibration /nonexistent.yaml: no such file"),
+    (["--rt-priority", "20"], "--rt-priority schedules a real-time run: add --realtime or --rig"),
+])
+def test_a_bad_rig_or_scheduling_is_a_one_line_error_before_anything_starts(capsys, tmp_path, arguments, message):
+    code, err = run_cli(capsys, "run", "paper-simulation", "--out", str(tmp_path / "run"), *arguments)
+    assert code != 0 and err.count("\n") == 0 and message in err, err
+    assert not (tmp_path / "run").exists()
