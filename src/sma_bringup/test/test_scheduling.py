@@ -34,7 +34,7 @@ def test_a_priority_out_of_the_fifo_range_is_refused():
 def test_a_system_that_does_not_allow_real_time_scheduling_is_said_so(monkeypatch):
     refused = subprocess.CompletedProcess([], 1, "", "chrt: failed to set pid 0's policy: Operation not permitted")
     monkeypatch.setattr(scheduling.subprocess, "run", lambda *args, **kwargs: refused)
-    with pytest.raises(RunError, match="does not allow real-time scheduling .*Operation not permitted.*CAP_SYS_NICE"):
+    with pytest.raises(RunError, match=r"does not allow real-time scheduling .*Operation not permitted.*CAP_SYS_NICE"):
         check_rt_priority(20)
 
 
