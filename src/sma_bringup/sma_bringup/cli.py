@@ -80,6 +80,16 @@ def _bench_flood(args: argparse.Namespace) -> int:
     return 0
 
 
+def _bench_shield(args: argparse.Namespace) -> int:
+    from .shield_bench import as_table, bench_shield
+
+    results = bench_shield(args.scenario)
+    period_s = catalog.load_scenario(args.scenario).scenario.sample_time_s
+    print(json.dumps([{**dataclasses.asdict(r), "periods": r.delay_s / period_s} for r in results], indent=2)
+          if args.json else as_table(results, period_s))
+    return 0
+
+
 def _bench_graph(args: argparse.Namespace) -> int:
     from .graph_bench import as_table, bench_graph
 
@@ -194,6 +204,13 @@ def build_parser() -> argparse.ArgumentParser:
                               help="flood messages per second (default: 20000)")
     flood_parser.add_argument("--seconds", type=float, default=10.0, help="seconds per phase (default: 10)")
     flood_parser.set_defaults(handler=_bench_flood)
+
+    shield_parser = commands.add_parser("bench-shield", help="from each shield trip's cause to 0 V at the "
+                                        "device (hardware bridge and virtual rig over UDP)")
+    shield_parser.add_argument("--scenario", default="paper-experiment",
+                               help="the virtual rig's scenario, and its period (default: %(default)s)")
+    shield_parser.add_argument("--json", action="store_true", help="machine-readable output")
+    shield_parser.set_defaults(handler=_bench_shield)
 
     graph_parser = commands.add_parser("bench-graph", help="the loop through the graph beside the floor of two "
                                        "bare rclpy processes, measured together")

@@ -11,8 +11,9 @@ rounded up to the next step; every sample period the plant's sensors are read fi
 watchdog of its own: whatever voltage the bridge last wrote stands, so the bridge's shield is what
 a test of it measures. `--log` writes, per period, the sample sent and the voltage applied
 (CSV: sequence, device_time_ns, deflection_m, applied_v, command_sequence, command_answers: the
-sample the held command answers), and, per sample answered, the time from the sample to the first
-command answering it (CSV beside it, `.commands.csv`). `--stats` writes the run's timing at the
+sample the held command answers), and every command applied (CSV beside it, `.commands.csv`:
+command_sequence, answers, output_v, arrived_ns on the host's monotonic clock, and latency_s from
+the sample it answers for the first command answering that sample, else empty). `--stats` writes the run's timing at the
 device as `plant_sim_node`'s stats_file does (JSON): sample-to-command latency, late commands,
 samples no command answered, and the jitter of the rig's own sample period.
 The plant's power sensor (eq. 5's P for the linear plant, u^2/R for the physical one) goes on the
@@ -131,7 +132,7 @@ class VirtualRig:
         self.command_answers = 0
         self.bad_commands: dict[str, int] = {}
         self.periods: list[tuple[int, int, float, float, int, int]] = []  # sequence, time, y, V, command, answers
-        self.command_latencies: list[tuple[int, int, float]] = []  # command, sample answered, seconds
+        self.applied: list[tuple[int, int, float, int, float | None]] = []  # sequence, answers, V, ns, latency
         self._sent_at: dict[int, float] = {}
         self._sample_times_s: list[float] = []
 
@@ -149,8 +150,8 @@ class VirtualRig:
             self.command_sequence, self.output_v = command.sequence, command.output_v
             self.command_answers = command.answers
             sent = self._sent_at.pop(command.answers, None)  # the first command answering it: its latency
-            if sent is not None:
-                self.command_latencies.append((command.sequence, command.answers, arrived - sent))
+            self.applied.append((command.sequence, command.answers, command.output_v, round(arrived * NANOSECONDS),
+                                 None if sent is None else arrived - sent))
 
     def step(self, device_time_ns: int) -> None:
         """One plant step: the commands that came applied at once, a sample sent at each period."""
@@ -197,7 +198,7 @@ class VirtualRig:
             deadline += step_s
 
     def stats(self) -> dict[str, object]:
-        latencies = [latency for _command, _answers, latency in self.command_latencies]
+        latencies = [latency for *_command, latency in self.applied if latency is not None]
         periods = np.diff(self._sample_times_s)
         return {"ticks_done": self.sequence, "mode": "realtime", "device": "virtual rig",
                 "command_latency_us": {**Timing.of_seconds(latencies).as_dict(), "count": len(latencies)},
@@ -212,8 +213,9 @@ class VirtualRig:
         lines = ["sequence,device_time_ns,deflection_m,applied_v,command_sequence,command_answers"]
         lines += [f"{s},{t},{float(y)!r},{float(v)!r},{c},{a}" for s, t, y, v, c, a in self.periods]
         path.write_text("\n".join(lines) + "\n")
-        lines = ["command_sequence,answers,latency_s"]
-        lines += [f"{c},{a},{float(dt)!r}" for c, a, dt in self.command_latencies]
+        lines = ["command_sequence,answers,output_v,arrived_ns,latency_s"]
+        lines += [f"{c},{a},{float(v)!r},{t},{'' if dt is None else repr(float(dt))}"
+                  for c, a, v, t, dt in self.applied]
         path.with_suffix(".commands.csv").write_text("\n".join(lines) + "\n")
 
 

@@ -1,0 +1,214 @@
+"""`sma bench-shield`: from each shield trip's cause to 0 V at the device, measured in the virtual
+rig's own log (the hardware bridge and the virtual rig as processes, over UDP).
+
+A stand-in controller in this process answers every sample with a good command (±GOOD_VOLTAGE_V
+in turn: a steady voltage would heat the wire of eq. 5's plant into the over-temperature latch),
+then misbehaves once per phase: a non-finite voltage, bytes that are no VoltageCommand, a command
+older than the last, a sample answered STALE_AFTER_PERIODS late, a command stamped
+STAMP_OFFSET_PERIODS ahead, or no command at all (the watchdog; the bench's bridge has
+watchdog_periods BENCH_WATCHDOG_PERIODS, so that a stale answer can come before it trips). It
+then stays quiet, so that nothing valid re-enables the wire. The cause is the moment the bad
+command was published (for the watchdog: when its periods without a valid command ran out); the
+effect is the arrival at the rig of the first 0 V command after it (the rig logs every command it
+applies with its arrival on the host's monotonic clock). The trips the bridge counted during the
+phase (shield_status) are printed beside the one caused: another one (IO_ERROR: the rig starved of
+CPU for device_timeout_periods) makes that row's figure doubtful.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import signal
+import subprocess
+import tempfile
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from lifecycle_msgs.msg import Transition
+from lifecycle_msgs.srv import ChangeState
+from rclpy.experimental import EventsExecutor
+from rclpy.node import Node
+
+from sma_beam_model.catalog import load_scenario
+from sma_common import topics
+from sma_common.process import ros_process
+from sma_common.stamps import from_nanoseconds, to_nanoseconds
+from sma_hardware_bridge.shield import Trip
+from sma_interfaces.msg import ShieldStatus, TipDeflection, VoltageCommand
+
+from .errors import RunError
+from .rig import free_udp_port
+from .run import executable, virtual_rig_calibration
+
+TRIPS = ("NON_FINITE", "MALFORMED", "OUT_OF_ORDER", "STALE_STAMP", "FUTURE_STAMP", "WATCHDOG")
+GOOD_VOLTAGE_V = 2.0
+GOOD_S = 0.5  # answered well before each misbehaviour
+QUIET_S = 0.3  # nothing sent after it
+STAMP_OFFSET_PERIODS = 10  # a future stamp: this far ahead of the sample's
+STALE_AFTER_PERIODS = 6  # a stale answer: this late (the bridge's max_command_age_periods is 3)
+BENCH_WATCHDOG_PERIODS = 10
+STARTUP_TIMEOUT_S = 60.0
+
+
+@dataclass(frozen=True)
+class TripResult:
+    trip: str
+    counted: tuple[str, ...]  # the trips shield_status counted during the phase
+    delay_s: float  # cause -> 0 V at the device (inf: never)
+
+
+class Controller:
+    """Answers each of the bridge's samples; `misbehave` replaces the next answer by `trip`'s."""
+
+    def __init__(self, node: Node, period_s: float) -> None:
+        self.node, self.period_s = node, period_s
+        self._commands = node.create_publisher(VoltageCommand, topics.VOLTAGE_COMMAND, topics.STREAM_QOS)
+        node.create_subscription(TipDeflection, topics.TIP_DEFLECTION, self._on_sample, topics.SUBSCRIBER_QOS)
+        node.create_subscription(ShieldStatus, topics.SHIELD_STATUS, self._on_status, topics.SUBSCRIBER_QOS)
+        self.answering = False
+        self.pending: str | None = None
+        self.cause_ns: int | None = None
+        self.last_good_ns = 0
+        self.trips: list[int] = []  # shield_status's counts, by reason
+        self.samples = 0
+        self._last_stamp_ns = 0
+        self._stale: tuple[int, int] | None = None  # (stamp to answer, when) of a late answer
+
+    def _on_status(self, msg: ShieldStatus) -> None:
+        self.trips = list(msg.trips)
+
+    def _on_sample(self, msg: TipDeflection) -> None:
+        self.samples += 1
+        stamp_ns = to_nanoseconds(msg.header.stamp)
+        if self._stale is not None and time.monotonic_ns() >= self._stale[1]:
+            self._send(GOOD_VOLTAGE_V, self._stale[0])
+            self.cause_ns, self._stale = time.monotonic_ns(), None
+        if self.pending is not None:
+            trip, self.pending = self.pending, None
+            self._misbehave(trip, stamp_ns)
+        elif self.answering:
+            self._send(GOOD_VOLTAGE_V if self.samples % 2 else -GOOD_VOLTAGE_V, stamp_ns)
+            self.last_good_ns = time.monotonic_ns()
+        self._last_stamp_ns = stamp_ns
+
+    def _send(self, voltage: float, stamp_ns: int) -> None:
+        command = VoltageCommand(voltage=voltage)
+        command.header.stamp = from_nanoseconds(stamp_ns)
+        self._commands.publish(command)
+
+    def _misbehave(self, trip: str, stamp_ns: int) -> None:
+        self.answering = False
+        period_ns = round(self.period_s * 1e9)
+        if trip == "NON_FINITE":
+            self._send(math.nan, stamp_ns)
+        elif trip == "MALFORMED":
+            self._commands.publish(b"\x00\x01\x00\x00garbage, no VoltageCommand")
+        elif trip == "OUT_OF_ORDER":
+            self._send(GOOD_VOLTAGE_V, self._last_stamp_ns - period_ns)  # older than the last accepted
+        elif trip == "FUTURE_STAMP":
+            self._send(GOOD_VOLTAGE_V, stamp_ns + STAMP_OFFSET_PERIODS * period_ns)
+        if trip == "WATCHDOG":  # nothing sent: the trip is due once its periods have passed
+            self.cause_ns = self.last_good_ns + BENCH_WATCHDOG_PERIODS * period_ns
+        elif trip == "STALE_STAMP":  # answered later, from _on_sample
+            self._stale = (stamp_ns, time.monotonic_ns() + STALE_AFTER_PERIODS * period_ns)
+        else:
+            self.cause_ns = time.monotonic_ns()
+
+
+def bench_shield(scenario: str) -> list[TripResult]:
+    period_s = load_scenario(scenario).scenario.sample_time_s
+    with tempfile.TemporaryDirectory() as tmp, ros_process(interrupt=True):
+        log = Path(tmp) / "rig.csv"
+        rig_port, bridge_port = free_udp_port(), free_udp_port()
+        calibration = str(virtual_rig_calibration())
+        rig = subprocess.Popen([executable("sma_hardware_bridge", "virtual_rig"), "--scenario", scenario,
+                                "--calibration", calibration, "--log", str(log),
+                                "--listen", f"127.0.0.1:{rig_port}", "--bridge", f"127.0.0.1:{bridge_port}"],
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=os.environ.copy())
+        bridge = subprocess.Popen([executable("sma_hardware_bridge", "hardware_bridge_node"), "--ros-args",
+                                   "-p", f"calibration_file:={calibration}", "-p", f"sample_time_s:={period_s!r}",
+                                   "-p", f"watchdog_periods:={BENCH_WATCHDOG_PERIODS}",
+                                   "-p", "udp_local_host:=127.0.0.1", "-p", f"udp_local_port:={bridge_port}",
+                                   "-p", f"udp_rig_port:={rig_port}"],
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=os.environ.copy())
+        node = Node("shield_bench")
+        executor = EventsExecutor()
+        executor.add_node(node)
+        try:
+            controller = Controller(node, period_s)
+            _activate(node, executor)
+            _spin_until(executor, lambda: controller.samples > 0, "no sample from the bridge")
+            phases = []
+            for trip in TRIPS:
+                controller.answering = True
+                _spin_for(executor, GOOD_S)
+                before = controller.trips
+                controller.pending = trip
+                _spin_until(executor, lambda: controller.pending is None, "no sample to misbehave on")
+                _spin_for(executor, QUIET_S)  # (a stale answer goes out meanwhile)
+                assert controller.cause_ns is not None
+                counted = tuple(Trip(reason).name for reason, (old, new) in
+                                enumerate(zip(before, controller.trips, strict=True)) if new > old)
+                phases.append((trip, controller.cause_ns, counted))
+        finally:
+            for process in (bridge, rig):
+                process.send_signal(signal.SIGINT)
+                process.wait(timeout=30)
+            executor.shutdown()
+            node.destroy_node()
+        zeros = _zero_arrivals(log.with_suffix(".commands.csv"))
+        return [TripResult(trip, counted, _first_after(zeros, cause_ns)) for trip, cause_ns, counted in phases]
+
+
+def _zero_arrivals(path: Path) -> list[int]:
+    """When each 0 V command came to the rig [monotonic ns]."""
+    with path.open() as stream:
+        return [int(row["arrived_ns"]) for row in csv.DictReader(stream) if float(row["output_v"]) == 0.0]
+
+
+def _first_after(arrivals: list[int], cause_ns: int) -> float:
+    later = [t for t in arrivals if t >= cause_ns]
+    return (later[0] - cause_ns) * 1e-9 if later else math.inf
+
+
+def _spin_for(executor: EventsExecutor, seconds: float) -> None:
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        executor.spin_once(timeout_sec=0.01)
+
+
+def _spin_until(executor: EventsExecutor, condition: Callable[[], bool], failure: str) -> None:
+    deadline = time.monotonic() + STARTUP_TIMEOUT_S
+    while not condition():
+        if time.monotonic() > deadline:
+            raise RunError(f"bench-shield: {failure} in {STARTUP_TIMEOUT_S:.0f} s")
+        executor.spin_once(timeout_sec=0.01)
+
+
+def _activate(node: Node, executor: EventsExecutor) -> None:
+    client = node.create_client(ChangeState, "/hardware_bridge/change_state")
+    if not client.wait_for_service(timeout_sec=STARTUP_TIMEOUT_S):
+        raise RunError("bench-shield: hardware_bridge did not come up")
+    for transition in (Transition.TRANSITION_CONFIGURE, Transition.TRANSITION_ACTIVATE):
+        future = client.call_async(ChangeState.Request(transition=Transition(id=transition)))
+        _spin_until(executor, future.done, f"no answer to transition {transition}")
+        result: Any = future.result()
+        if result is None or not result.success:
+            raise RunError(f"bench-shield: hardware_bridge transition {transition} failed")
+
+
+def as_table(results: list[TripResult], period_s: float) -> str:
+    header = f"{'trip caused':14} {'trips counted':28} | {'cause -> 0 V at the device':>26} {'periods':>8}"
+    lines = [header, "-" * len(header)]
+    for r in results:
+        lines.append(f"{r.trip:14} {' '.join(r.counted) or '-':28} | {r.delay_s * 1e3:>23.2f} ms "
+                     f"{r.delay_s / period_s:>8.2f}")
+    lines.append(f"Ts = {period_s * 1e3:g} ms. cause: the bad command published (WATCHDOG: its "
+                 f"{BENCH_WATCHDOG_PERIODS} periods without a valid command over); 0 V: the first 0 V command to "
+                 "reach the virtual rig after it")
+    return "\n".join(lines)
