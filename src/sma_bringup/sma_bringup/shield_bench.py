@@ -7,12 +7,14 @@ then misbehaves once per phase: a non-finite voltage, bytes that are no VoltageC
 older than the last, a sample answered STALE_AFTER_PERIODS late, a command stamped
 STAMP_OFFSET_PERIODS ahead, or no command at all (the watchdog; the bench's bridge has
 watchdog_periods BENCH_WATCHDOG_PERIODS, so that a stale answer can come before it trips). It
-then stays quiet, so that nothing valid re-enables the wire. The cause is the moment the bad
-command was published (for the watchdog: when its periods without a valid command ran out); the
-effect is the arrival at the rig of the first 0 V command after it (the rig logs every command it
-applies with its arrival on the host's monotonic clock). The trips the bridge counted during the
-phase (shield_status) are printed beside the one caused: another one (IO_ERROR: the rig starved of
-CPU for device_timeout_periods) makes that row's figure doubtful.
+then stays quiet, so that nothing valid re-enables the wire. Last, it heats the wire with a steady
+HEATING_VOLTAGE_V until the over-temperature latch trips. The cause is the moment the bad command
+was published (for the watchdog: when its periods without a valid command ran out; for the latch:
+the stamp of the first sample measured above the cutoff); the effect is the arrival at the rig of
+the first 0 V command after it (the rig logs every command it applies with its arrival on the
+host's monotonic clock). The trips the bridge counted during the phase (shield_status) are printed
+beside the one caused: another one (IO_ERROR: the rig starved of CPU for device_timeout_periods)
+makes that row's figure doubtful.
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ from lifecycle_msgs.msg import Transition
 from lifecycle_msgs.srv import ChangeState
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
+from sensor_msgs.msg import Temperature
 
 from sma_beam_model.catalog import load_scenario
 from sma_common import topics
@@ -45,13 +48,16 @@ from .errors import RunError
 from .rig import free_udp_port
 from .run import executable, virtual_rig_calibration
 
-TRIPS = ("NON_FINITE", "MALFORMED", "OUT_OF_ORDER", "STALE_STAMP", "FUTURE_STAMP", "WATCHDOG")
+TRIPS = ("NON_FINITE", "MALFORMED", "OUT_OF_ORDER", "STALE_STAMP", "FUTURE_STAMP", "WATCHDOG", "OVER_TEMPERATURE")
 GOOD_VOLTAGE_V = 2.0
 GOOD_S = 0.5  # answered well before each misbehaviour
 QUIET_S = 0.3  # nothing sent after it
 STAMP_OFFSET_PERIODS = 10  # a future stamp: this far ahead of the sample's
 STALE_AFTER_PERIODS = 6  # a stale answer: this late (the bridge's max_command_age_periods is 3)
 BENCH_WATCHDOG_PERIODS = 10
+HEATING_VOLTAGE_V = 8.0
+CUTOFF_C = 60.0  # the bridge's default cutoff_c
+HEATING_TIMEOUT_S = 120.0
 STARTUP_TIMEOUT_S = 60.0
 
 
@@ -70,6 +76,8 @@ class Controller:
         self._commands = node.create_publisher(VoltageCommand, topics.VOLTAGE_COMMAND, topics.STREAM_QOS)
         node.create_subscription(TipDeflection, topics.TIP_DEFLECTION, self._on_sample, topics.SUBSCRIBER_QOS)
         node.create_subscription(ShieldStatus, topics.SHIELD_STATUS, self._on_status, topics.SUBSCRIBER_QOS)
+        node.create_subscription(Temperature, topics.WIRE_TEMPERATURE, self._on_temperature, topics.SUBSCRIBER_QOS)
+        self.heating = False
         self.answering = False
         self.pending: str | None = None
         self.cause_ns: int | None = None
@@ -82,6 +90,11 @@ class Controller:
     def _on_status(self, msg: ShieldStatus) -> None:
         self.trips = list(msg.trips)
 
+    def _on_temperature(self, msg: Temperature) -> None:
+        if self.heating and self.cause_ns is None and msg.temperature > CUTOFF_C:
+            # its stamp (ROS time, the system clock) on the monotonic clock of the rig's log
+            self.cause_ns = to_nanoseconds(msg.header.stamp) - (time.time_ns() - time.monotonic_ns())
+
     def _on_sample(self, msg: TipDeflection) -> None:
         self.samples += 1
         stamp_ns = to_nanoseconds(msg.header.stamp)
@@ -91,6 +104,8 @@ class Controller:
         if self.pending is not None:
             trip, self.pending = self.pending, None
             self._misbehave(trip, stamp_ns)
+        elif self.heating:
+            self._send(HEATING_VOLTAGE_V, stamp_ns)
         elif self.answering:
             self._send(GOOD_VOLTAGE_V if self.samples % 2 else -GOOD_VOLTAGE_V, stamp_ns)
             self.last_good_ns = time.monotonic_ns()
@@ -148,8 +163,15 @@ def bench_shield(scenario: str) -> list[TripResult]:
                 controller.answering = True
                 _spin_for(executor, GOOD_S)
                 before = controller.trips
-                controller.pending = trip
-                _spin_until(executor, lambda: controller.pending is None, "no sample to misbehave on")
+                if trip == "OVER_TEMPERATURE":
+                    controller.cause_ns, controller.heating = None, True
+                    latched = before[Trip.OVER_TEMPERATURE] + 1
+                    _spin_until(executor, lambda: controller.trips[Trip.OVER_TEMPERATURE] >= latched,  # noqa: B023
+                                f"no over-temperature trip at {HEATING_VOLTAGE_V} V", HEATING_TIMEOUT_S)
+                    controller.heating = False
+                else:
+                    controller.pending = trip
+                    _spin_until(executor, lambda: controller.pending is None, "no sample to misbehave on")
                 _spin_for(executor, QUIET_S)  # (a stale answer goes out meanwhile)
                 assert controller.cause_ns is not None
                 counted = tuple(Trip(reason).name for reason, (old, new) in
@@ -182,11 +204,12 @@ def _spin_for(executor: EventsExecutor, seconds: float) -> None:
         executor.spin_once(timeout_sec=0.01)
 
 
-def _spin_until(executor: EventsExecutor, condition: Callable[[], bool], failure: str) -> None:
-    deadline = time.monotonic() + STARTUP_TIMEOUT_S
+def _spin_until(executor: EventsExecutor, condition: Callable[[], bool], failure: str,
+                timeout_s: float = STARTUP_TIMEOUT_S) -> None:
+    deadline = time.monotonic() + timeout_s
     while not condition():
         if time.monotonic() > deadline:
-            raise RunError(f"bench-shield: {failure} in {STARTUP_TIMEOUT_S:.0f} s")
+            raise RunError(f"bench-shield: {failure} in {timeout_s:.0f} s")
         executor.spin_once(timeout_sec=0.01)
 
 
@@ -203,10 +226,10 @@ def _activate(node: Node, executor: EventsExecutor) -> None:
 
 
 def as_table(results: list[TripResult], period_s: float) -> str:
-    header = f"{'trip caused':14} {'trips counted':28} | {'cause -> 0 V at the device':>26} {'periods':>8}"
+    header = f"{'trip caused':16} {'trips counted':28} | {'cause -> 0 V at the device':>26} {'periods':>8}"
     lines = [header, "-" * len(header)]
     for r in results:
-        lines.append(f"{r.trip:14} {' '.join(r.counted) or '-':28} | {r.delay_s * 1e3:>23.2f} ms "
+        lines.append(f"{r.trip:16} {' '.join(r.counted) or '-':28} | {r.delay_s * 1e3:>23.2f} ms "
                      f"{r.delay_s / period_s:>8.2f}")
     lines.append(f"Ts = {period_s * 1e3:g} ms. cause: the bad command published (WATCHDOG: its "
                  f"{BENCH_WATCHDOG_PERIODS} periods without a valid command over); 0 V: the first 0 V command to "
