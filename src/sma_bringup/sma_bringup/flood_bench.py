@@ -19,11 +19,8 @@ import subprocess
 import sys
 import time
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
-from lifecycle_msgs.msg import Transition
-from lifecycle_msgs.srv import ChangeState
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from sensor_msgs.msg import Temperature
@@ -35,11 +32,10 @@ from sma_common.stamps import to_nanoseconds
 from sma_common.timing import Timing
 from sma_interfaces.msg import TipDeflection, VoltageCommand, WirePower
 
-from .errors import RunError
+from .bench_graph_driver import activate, spin_for
 from .run import executable
 
 FLOODS = ("none", "repeated-stamp", "valid-stamp")
-STARTUP_TIMEOUT_S = 60.0
 FLOOD_BATCH = 20  # messages published between clock checks
 
 
@@ -130,34 +126,14 @@ def bench_flood(scenario: str, rate_hz: float, seconds: float) -> list[FloodResu
                                 f"scenario:={scenario}", "--log-level", "error"], env=os.environ.copy())
         try:
             rig = Rig(node, period_s)
-            _activate(node, executor)
+            activate(node, executor, "mpc_node")
+            spin_for(executor, 1.0)  # matched and ticking
             return [_phase(executor, rig, kind, rate_hz, seconds, period_s) for kind in FLOODS]
         finally:
             mpc.terminate()
             mpc.wait(timeout=30)
             executor.shutdown()
             node.destroy_node()
-
-
-def _spin_for(executor: EventsExecutor, seconds: float) -> None:
-    end = time.monotonic() + seconds
-    while time.monotonic() < end:
-        executor.spin_once(timeout_sec=0.01)
-
-
-def _activate(node: Node, executor: EventsExecutor) -> None:
-    client = node.create_client(ChangeState, "/mpc_node/change_state")
-    if not client.wait_for_service(timeout_sec=STARTUP_TIMEOUT_S):
-        raise RunError("mpc_node did not come up")
-    for transition in (Transition.TRANSITION_CONFIGURE, Transition.TRANSITION_ACTIVATE):
-        future = client.call_async(ChangeState.Request(transition=Transition(id=transition)))
-        deadline = time.monotonic() + STARTUP_TIMEOUT_S
-        while not future.done() and time.monotonic() < deadline:
-            executor.spin_once(timeout_sec=0.05)
-        result: Any = future.result()
-        if result is None or not result.success:
-            raise RunError(f"mpc_node transition {transition} failed")
-    _spin_for(executor, 1.0)  # matched and ticking
 
 
 def _phase(executor: EventsExecutor, rig: Rig, kind: str, rate_hz: float, seconds: float,
@@ -170,11 +146,11 @@ def _phase(executor: EventsExecutor, rig: Rig, kind: str, rate_hz: float, second
     if kind != "none":
         flooder = subprocess.Popen([sys.executable, "-m", "sma_bringup.flood_bench", kind, str(rate_hz),
                                     str(seconds + 1.0)], stdout=subprocess.PIPE, text=True, env=os.environ.copy())
-        _spin_for(executor, 1.0)  # the flood is running
+        spin_for(executor, 1.0)  # the flood is running
     rig.recording = True
-    _spin_for(executor, seconds)
+    spin_for(executor, seconds)
     rig.recording = False
-    _spin_for(executor, 5 * period_s)  # the last answers
+    spin_for(executor, 5 * period_s)  # the last answers
     reached = 0.0
     if flooder is not None:
         out, _ = flooder.communicate(timeout=60)

@@ -30,6 +30,7 @@ from sma_common.stamps import to_nanoseconds
 from sma_common.timing import Timing
 from sma_interfaces.msg import TipDeflection, VoltageCommand
 
+from .bench_graph_driver import spin_for
 from .errors import RunError
 
 SCENARIO = "paper-experiment"
@@ -94,14 +95,14 @@ def floor(seconds: float) -> GraphFigures:
                     raise RunError("the echo process did not come up")
                 executor.spin_once(timeout_sec=0.05)
             timer = node.create_timer(PERIOD_S, send)
-            _spin_for(executor, seconds)
+            spin_for(executor, seconds)
             node.destroy_timer(timer)
-            _spin_for(executor, 0.2)  # the last answers
+            spin_for(executor, 0.2)  # the last answers
             answered = len(latencies)
             state["ping_pong"] = True
             send()
             started = time.monotonic()
-            _spin_for(executor, seconds)
+            spin_for(executor, seconds)
             rate = state["round_trips"] / (time.monotonic() - started)
         finally:
             echo.terminate()
@@ -110,12 +111,6 @@ def floor(seconds: float) -> GraphFigures:
             node.destroy_node()
     timing = Timing.of_seconds(latencies).as_dict()
     return GraphFigures(timing, sum(latency > PERIOD_S for latency in latencies), answered, rate)
-
-
-def _spin_for(executor: EventsExecutor, seconds: float) -> None:
-    end = time.monotonic() + seconds
-    while time.monotonic() < end:
-        executor.spin_once(timeout_sec=0.01)
 
 
 def project(seconds: float) -> GraphFigures:

@@ -26,13 +26,9 @@ import signal
 import subprocess
 import tempfile
 import time
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
-from lifecycle_msgs.msg import Transition
-from lifecycle_msgs.srv import ChangeState
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from sensor_msgs.msg import Temperature
@@ -44,7 +40,7 @@ from sma_common.stamps import from_nanoseconds, to_nanoseconds
 from sma_hardware_bridge.shield import Trip
 from sma_interfaces.msg import ShieldStatus, TipDeflection, VoltageCommand
 
-from .errors import RunError
+from .bench_graph_driver import activate, spin_for, spin_until
 from .rig import free_udp_port
 from .run import executable, virtual_rig_calibration
 
@@ -58,7 +54,6 @@ BENCH_WATCHDOG_PERIODS = 10
 HEATING_VOLTAGE_V = 8.0
 CUTOFF_C = 60.0  # the bridge's default cutoff_c
 HEATING_TIMEOUT_S = 120.0
-STARTUP_TIMEOUT_S = 60.0
 
 
 @dataclass(frozen=True)
@@ -156,23 +151,23 @@ def bench_shield(scenario: str) -> list[TripResult]:
         executor.add_node(node)
         try:
             controller = Controller(node, period_s)
-            _activate(node, executor)
-            _spin_until(executor, lambda: controller.samples > 0, "no sample from the bridge")
+            activate(node, executor, "hardware_bridge")
+            spin_until(executor, lambda: controller.samples > 0, "bench-shield: no sample from the bridge")
             phases = []
             for trip in TRIPS:
                 controller.answering = True
-                _spin_for(executor, GOOD_S)
+                spin_for(executor, GOOD_S)
                 before = controller.trips
                 if trip == "OVER_TEMPERATURE":
                     controller.cause_ns, controller.heating = None, True
                     latched = before[Trip.OVER_TEMPERATURE] + 1
-                    _spin_until(executor, lambda: controller.trips[Trip.OVER_TEMPERATURE] >= latched,  # noqa: B023
-                                f"no over-temperature trip at {HEATING_VOLTAGE_V} V", HEATING_TIMEOUT_S)
+                    spin_until(executor, lambda: controller.trips[Trip.OVER_TEMPERATURE] >= latched,  # noqa: B023
+                                f"bench-shield: no over-temperature trip at {HEATING_VOLTAGE_V} V", HEATING_TIMEOUT_S)
                     controller.heating = False
                 else:
                     controller.pending = trip
-                    _spin_until(executor, lambda: controller.pending is None, "no sample to misbehave on")
-                _spin_for(executor, QUIET_S)  # (a stale answer goes out meanwhile)
+                    spin_until(executor, lambda: controller.pending is None, "bench-shield: no sample to misbehave on")
+                spin_for(executor, QUIET_S)  # (a stale answer goes out meanwhile)
                 assert controller.cause_ns is not None
                 counted = tuple(Trip(reason).name for reason, (old, new) in
                                 enumerate(zip(before, controller.trips, strict=True)) if new > old)
@@ -196,33 +191,6 @@ def _zero_arrivals(path: Path) -> list[int]:
 def _first_after(arrivals: list[int], cause_ns: int) -> float:
     later = [t for t in arrivals if t >= cause_ns]
     return (later[0] - cause_ns) * 1e-9 if later else math.inf
-
-
-def _spin_for(executor: EventsExecutor, seconds: float) -> None:
-    end = time.monotonic() + seconds
-    while time.monotonic() < end:
-        executor.spin_once(timeout_sec=0.01)
-
-
-def _spin_until(executor: EventsExecutor, condition: Callable[[], bool], failure: str,
-                timeout_s: float = STARTUP_TIMEOUT_S) -> None:
-    deadline = time.monotonic() + timeout_s
-    while not condition():
-        if time.monotonic() > deadline:
-            raise RunError(f"bench-shield: {failure} in {timeout_s:.0f} s")
-        executor.spin_once(timeout_sec=0.01)
-
-
-def _activate(node: Node, executor: EventsExecutor) -> None:
-    client = node.create_client(ChangeState, "/hardware_bridge/change_state")
-    if not client.wait_for_service(timeout_sec=STARTUP_TIMEOUT_S):
-        raise RunError("bench-shield: hardware_bridge did not come up")
-    for transition in (Transition.TRANSITION_CONFIGURE, Transition.TRANSITION_ACTIVATE):
-        future = client.call_async(ChangeState.Request(transition=Transition(id=transition)))
-        _spin_until(executor, future.done, f"no answer to transition {transition}")
-        result: Any = future.result()
-        if result is None or not result.success:
-            raise RunError(f"bench-shield: hardware_bridge transition {transition} failed")
 
 
 def as_table(results: list[TripResult], period_s: float) -> str:
