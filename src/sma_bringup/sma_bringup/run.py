@@ -94,19 +94,27 @@ def virtual_rig_calibration() -> Path:
     return Path(get_package_share_directory("sma_hardware_bridge")) / "config" / "virtual_rig.yaml"
 
 
-def prepare(options: RunOptions) -> tuple[LoadedScenario, Path]:
-    """Validate the scenario and make the output directory, before anything starts."""
+def rig_of(options: RunOptions) -> tuple[Rig, Path] | None:
+    """The rig a run drives and its calibration file (a virtual rig's own unless given); None
+    for the simulator. RunError where either is wrong."""
+    if options.rig is None:
+        return None
+    rig = parse_rig(options.rig)
+    check_calibration(rig, options.calibration)
+    return rig, (options.calibration or virtual_rig_calibration()).resolve()
+
+
+def prepare(options: RunOptions) -> tuple[LoadedScenario, Path, tuple[Rig, Path] | None]:
+    """Validate the scenario (and the rig) and make the output directory, before anything starts."""
     loaded = load_scenario(options.scenario, options.overrides)
     if options.rt_priority is not None:
         if not (options.realtime or options.rig):
             raise RunError("--rt-priority schedules a real-time run: add --realtime or --rig")
         check_rt_priority(options.rt_priority)
-    if options.rig is not None:
-        rig = parse_rig(options.rig)
-        check_calibration(rig, options.calibration)
-        if loaded.scenario.mode is Mode.CHIRP:
-            raise RunError(f"--rig with {loaded.scenario.name}: an identification chirp needs the simulator "
-                           "(the bridge drives only what a controller commands)")
+    rig = rig_of(options)
+    if rig is not None and loaded.scenario.mode is Mode.CHIRP:
+        raise RunError(f"--rig with {loaded.scenario.name}: an identification chirp needs the simulator "
+                       "(the bridge drives only what a controller commands)")
     if loaded.scenario.mode is not Mode.CHIRP:
         given = {name: yaml.safe_load(text) for name, text in options.mpc_parameters.items()}
         config_from_parameters(parameter_values(parameter_specs(loaded, options.scenario, ""), given))
@@ -121,10 +129,9 @@ def prepare(options: RunOptions) -> tuple[LoadedScenario, Path]:
     if loaded.scenario.model not in shipped_models():
         mapping["model"] = str(model_path(loaded.scenario.model, loaded.path.parent).resolve())
     (out / "scenario.yaml").write_text(yaml.safe_dump(mapping, sort_keys=False))
-    if options.rig is not None:
-        calibration = (options.calibration or virtual_rig_calibration()).resolve()
-        (out / RIG_FILE).write_text(json.dumps({"rig": options.rig, "calibration": str(calibration)}, indent=2))
-    return loaded, out
+    if rig is not None:
+        (out / RIG_FILE).write_text(json.dumps({"rig": options.rig, "calibration": str(rig[1])}, indent=2))
+    return loaded, out, rig
 
 
 def executable(package: str, name: str) -> str:
@@ -135,12 +142,15 @@ class Orchestrator:
     """The run's lifecycle manager and progress monitor (an rclpy node of its own)."""
 
     def __init__(self, out: Path, realtime: bool, progress: Callable[[str], None],
-                 mpc_parameters: dict[str, str], compression: str, rig: Rig | None = None,
-                 calibration: Path | None = None, rt_priority: int | None = None) -> None:
+                 mpc_parameters: dict[str, str], compression: str, rig: tuple[Rig, Path] | None = None,
+                 rt_priority: int | None = None) -> None:
         self.out, self.realtime, self.progress = out, realtime or rig is not None, progress
         self.scheduling = Scheduling(self.realtime, rt_priority)
         self.mpc_parameters, self.compression = mpc_parameters, compression
-        self.rig, self.calibration = rig, calibration
+        self.rig: Rig | None = None if rig is None else rig[0]
+        self.calibration: Path | None = None if rig is None else rig[1]
+        # Through a rig, wire_temperature exists only where the calibration has the channel.
+        self.measures_temperature = rig is None or load_calibration(str(rig[1])).temperature is not None
         self.scenario_file = str((out / "scenario.yaml").resolve())
         self.node = Node("sma_run")
         self.executor = EventsExecutor()
@@ -195,7 +205,7 @@ class Orchestrator:
         closed = phase == CLOSED
         ros_args = ["--ros-args", "-p", f"scenario:={self.scenario_file}"]
         measured = [topics.TIP_DEFLECTION, topics.WIRE_POWER]
-        if self.rig is None or load_calibration(str(self.calibration)).temperature is not None:
+        if self.measures_temperature:
             measured.insert(1, topics.WIRE_TEMPERATURE)
         if self.rig is not None:
             measured.append(topics.SHIELD_STATUS)
@@ -360,16 +370,14 @@ class Orchestrator:
 
 def run(options: RunOptions, progress: Callable[[str], None] | None = None) -> dict[str, Any]:
     """The whole run; returns the report. RunError says what went wrong (bags kept)."""
-    loaded, out = prepare(options)
+    loaded, out, rig = prepare(options)
     scenario = loaded.scenario
     show = progress or (lambda text: print(text, file=sys.stderr, flush=True))
     identification = scenario.mode is Mode.CHIRP
     # SIGINT and SIGTERM interrupt the run: the nodes are stopped (0 V, bags finalised), then it leaves.
     with ros_process(interrupt=True):
-        rig = None if options.rig is None else parse_rig(options.rig)
-        calibration = None if rig is None else (options.calibration or virtual_rig_calibration()).resolve()
         orchestrator = Orchestrator(out, options.realtime, show, options.mpc_parameters, options.compression,
-                                    rig, calibration, options.rt_priority)
+                                    rig, options.rt_priority)
         try:
             for phase in (OPEN,) if identification else (CLOSED, OPEN):
                 orchestrator.run_phase(phase, scenario)
