@@ -1,4 +1,5 @@
-"""Input and thermal-state constraints over the horizon (eq. 17-19), as rows A u <= b + E x0.
+"""Input and thermal-state constraints over the horizon (eq. 17-19), as rows A u <= b + E x0
+(with the Joule model, + A_aux p: see `sma_beam_model.joule`).
 
 Input limits are hard. State limits on the thermal model's predictions may be soft: the QP may
 relax a soft row by a slack that it pays for (see sma_mpc_controller.qp).
@@ -13,13 +14,16 @@ import numpy as np
 from .config import require
 from .statespace import Matrix
 
+HARD_ROW = -1  # the group of a row that is never relaxed, even among soft limits
+
 
 @dataclass(frozen=True)
 class LinearConstraints:
-    """Rows A u <= b + E x0; shapes A (m, np), b (m,), E (m, n).
+    """Rows A u + A_aux p <= b + E x0; shapes A (m, np), b (m,), E (m, n), A_aux (m, n_aux).
 
+    p are auxiliary variables of the QP beside the voltages (none but with the Joule model).
     `group[i]` says which limit row i belongs to, as an index into `group_names` (for example
-    "T upper"), so that a soft limit can take one slack for its whole horizon.
+    "T upper"), so that a soft limit can take one slack for its whole horizon; HARD_ROW: none.
     """
 
     A: Matrix
@@ -28,6 +32,7 @@ class LinearConstraints:
     soft: bool
     group: np.ndarray
     group_names: tuple[str, ...]
+    A_aux: Matrix
 
     @property
     def n_rows(self) -> int:
@@ -41,7 +46,7 @@ def input_constraints(horizon: int, u_min: float, u_max: float) -> LinearConstra
     a = np.vstack([eye, -eye])
     b = np.concatenate([np.full(horizon, u_max), np.full(horizon, -u_min)])
     group = np.repeat([0, 1], horizon)
-    return _frozen(a, b, np.zeros((2 * horizon, 0)), False, group, ("u upper", "u lower"))
+    return frozen_constraints(a, b, np.zeros((2 * horizon, 0)), False, group, ("u upper", "u lower"))
 
 
 def state_constraints(
@@ -79,13 +84,14 @@ def state_constraints(
             group_names.append(f"{names[j]} {side}")
     if not rows_a:
         cols = big_n.shape[1]
-        return _frozen(np.zeros((0, cols)), np.zeros(0), np.zeros((0, n)), soft, np.zeros(0, int), ())
-    return _frozen(np.vstack(rows_a), np.concatenate(rows_b), np.vstack(rows_e), soft,
+        return frozen_constraints(np.zeros((0, cols)), np.zeros(0), np.zeros((0, n)), soft, np.zeros(0, int), ())
+    return frozen_constraints(np.vstack(rows_a), np.concatenate(rows_b), np.vstack(rows_e), soft,
                    np.array(group), tuple(group_names))
 
 
-def _frozen(a: Matrix, b: Matrix, e: Matrix, soft: bool, group: np.ndarray,
-            names: tuple[str, ...]) -> LinearConstraints:
-    for array in (a, b, e, group):
+def frozen_constraints(a: Matrix, b: Matrix, e: Matrix, soft: bool, group: np.ndarray,
+                       names: tuple[str, ...], aux: Matrix | None = None) -> LinearConstraints:
+    aux = np.zeros((a.shape[0], 0)) if aux is None else aux
+    for array in (a, b, e, group, aux):
         array.setflags(write=False)
-    return LinearConstraints(a, b, e, soft, group, names)
+    return LinearConstraints(a, b, e, soft, group, names, aux)

@@ -7,9 +7,10 @@ from dataclasses import dataclass
 from .constraints import LinearConstraints, input_constraints, state_constraints
 from .cost import DualModeCost, dual_mode_cost
 from .discretize import at_sample_time
+from .joule import JouleLimits, JouleWires
 from .model_file import BeamModels
 from .prediction import prediction_matrices
-from .scenario import Scenario
+from .scenario import Scenario, ThermalKind
 from .statespace import Matrix, StateSpace
 from .thermal import above_ambient_k
 
@@ -28,6 +29,7 @@ class MpcDesign:
     voltage_limits: tuple[float, float]  # u_min, u_max [V]
     input_limits: LinearConstraints  # hard, eq. 18 left: the same box as rows
     thermal_limits: LinearConstraints  # soft or hard, eq. 18 right; no rows without limits
+    joule: JouleLimits | None  # thermal.kind joule: `thermal_limits` are its rows
 
 
 def mpc_design(scenario: Scenario, models: BeamModels) -> MpcDesign:
@@ -43,15 +45,22 @@ def mpc_design(scenario: Scenario, models: BeamModels) -> MpcDesign:
     def relative(limit: float | None) -> float | None:
         return None if limit is None else above_ambient_k(limit, ambient)
 
-    thermal_limits = state_constraints(
-        m_t, n_t,
-        lower=[c.power_min_w, relative(c.temperature_min_c)],
-        upper=[c.power_max_w, relative(c.temperature_max_c)],
-        names=THERMAL_STATE_NAMES,
-        soft=c.soft_state_limits,
-    )
+    joule = None
+    if scenario.thermal.kind is ThermalKind.JOULE:
+        joule = JouleLimits(JouleWires.from_eq5(models.thermal, ts), c.horizon, relative(c.temperature_min_c),
+                            relative(c.temperature_max_c), (c.voltage_min_v, c.voltage_max_v))
+        thermal_limits = joule.rows(c.soft_state_limits)
+    else:
+        thermal_limits = state_constraints(
+            m_t, n_t,
+            lower=[c.power_min_w, relative(c.temperature_min_c)],
+            upper=[c.power_max_w, relative(c.temperature_max_c)],
+            names=THERMAL_STATE_NAMES,
+            soft=c.soft_state_limits,
+        )
     inputs = input_constraints(c.horizon, c.voltage_min_v, c.voltage_max_v)
     return MpcDesign(deformation=deformation, thermal=thermal, cost=cost,
                      deformation_prediction=prediction_matrices(deformation, c.horizon),
                      thermal_prediction=(m_t, n_t), voltage_limits=(c.voltage_min_v, c.voltage_max_v),
-                     input_limits=inputs, thermal_limits=thermal_limits)
+                     input_limits=inputs, thermal_limits=thermal_limits, joule=joule)
+

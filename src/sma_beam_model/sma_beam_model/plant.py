@@ -9,6 +9,7 @@ finer than the controller's period), and their sensors add seeded Gaussian noise
   dynamics (eq. 4 with eq. 29's heat capacity and cooling). The beam is pulled by the heated wire
   with the same force per volt as eq. 29 (so only the thermal physics differ from the model). The
   temperature sensor reads the hotter wire; the power sensor the electrical power U I = u^2 / R.
+  (`sma_beam_model.joule` is that thermal model, for the plant and the MPC alike.)
 
 Wire resistance R = 2 / B_t[0] (from P' = (2/R) u); the amplifier current is u / R.
 """
@@ -22,9 +23,9 @@ from typing import Protocol
 import numpy as np
 
 from .discretize import at_sample_time
+from .joule import JouleWires
 from .model_file import BeamModels
 from .scenario import PlantKind, Scenario
-from .statespace import StateSpace
 from .thermal import POWER, TEMPERATURE, above_ambient_k, temperature_c
 
 
@@ -126,17 +127,13 @@ class LinearPlant:
 
 
 class PhysicalPlant:
-    """Joule-heated wires behind the rectifier; the beam as in eq. 2."""
+    """Joule-heated wires behind the rectifier (`joule.JouleWires`); the beam as in eq. 2."""
 
     def __init__(self, scenario: Scenario, models: BeamModels) -> None:
         self._beam = _Beam(scenario, models)
         self.step_s = self._beam.step_s
-        a_t = models.thermal.A
-        # One wire: T' = (1 / (m_w c_p)) P - (h_c A_c / (m_w c_p)) T, from eq. 5's second row.
-        wire = StateSpace(np.array([[a_t[TEMPERATURE, TEMPERATURE]]]), np.array([[a_t[TEMPERATURE, POWER]]]),
-                          np.eye(1))
-        self._wire = at_sample_time(wire, self.step_s, "thermal")
-        self._resistance_ohm = 2.0 / float(models.thermal.B[POWER, 0])
+        self._wires = JouleWires.from_eq5(models.thermal, self.step_s)
+        self._resistance_ohm = self._wires.resistance_ohm
         self._ambient_c = scenario.ambient_temperature_c
         self._sensors = _Sensors(scenario)
         start = above_ambient_k(scenario.initial_temperature_c, self._ambient_c)
@@ -148,11 +145,7 @@ class PhysicalPlant:
         _check_voltage(voltage_v)
         steps = _steps(self.step_s, duration_s)
         self._beam.advance(voltage_v, steps)
-        power = voltage_v**2 / self._resistance_ohm
-        heating = np.array([power if voltage_v > 0 else 0.0, power if voltage_v < 0 else 0.0])
-        a, b = float(self._wire.A[0, 0]), float(self._wire.B[0, 0])
-        for _ in range(steps):
-            self.wire_temperatures_k = a * self.wire_temperatures_k + b * heating
+        self.wire_temperatures_k = self._wires.step(self.wire_temperatures_k, voltage_v, steps)
         self.voltage_v = voltage_v
         self.time_s += steps * self.step_s
 

@@ -10,6 +10,7 @@
     mode: closed_loop          # or chirp: open-loop identification run
     controller: {horizon, output_weight, input_weight, voltage_min_v, voltage_max_v,
                  temperature_min_c, temperature_max_c, power_min_w, power_max_w, soft_state_limits}
+    thermal: {kind}            # the MPC's thermal model: linear-eq5 (the paper's) or joule
     initial: {deflection_m, velocity_m_s, temperature_c, power_w}
     chirp: {amplitude_v, start_hz, end_hz}     # mode chirp only
     plant: {kind, step_s, deflection_noise_m, temperature_noise_c, power_noise_w, seed}
@@ -73,6 +74,18 @@ class ControllerSettings:
     def has_thermal_limits(self) -> bool:
         limits = (self.temperature_min_c, self.temperature_max_c, self.power_min_w, self.power_max_w)
         return any(limit is not None for limit in limits)
+
+
+class ThermalKind(enum.Enum):
+    LINEAR_EQ5 = "linear-eq5"  # the paper's eq. 5: P' = (2/R) u, one thermal state [P, T]
+    JOULE = "joule"  # P_i = max(+-u, 0)^2 / R per wire through the rectifier (sma_beam_model.joule)
+
+
+@dataclass(frozen=True, kw_only=True)
+class ThermalSettings:
+    """The thermal model the MPC predicts its temperature limits with."""
+
+    kind: ThermalKind = ThermalKind.LINEAR_EQ5
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -146,6 +159,7 @@ class Scenario:
                                            read_only=True)
     mode: Mode = Mode.CLOSED_LOOP
     controller: ControllerSettings = ControllerSettings()
+    thermal: ThermalSettings = ThermalSettings()
     initial: InitialState = InitialState()
     chirp: Chirp | None = None
     plant: PlantSettings = PlantSettings()
@@ -158,6 +172,11 @@ class Scenario:
         step = self.plant_step_s
         require(step <= self.sample_time_s and abs(self.sample_time_s / step - round(self.sample_time_s / step))
                 < 1e-6, "plant.step_s", f"must divide the sample time {self.sample_time_s} s, got {step}")
+        if self.thermal.kind is ThermalKind.JOULE:
+            c = self.controller
+            require(c.power_min_w is None and c.power_max_w is None, "controller.power_max_w",
+                    "power limits are limits on eq. 5's power state; with thermal.kind joule each wire's power "
+                    "is u^2/R, bounded by the voltage limits: set power_min_w and power_max_w to null")
         if self.mode is Mode.CHIRP:
             require(self.chirp is not None, "chirp", "mode chirp needs a chirp section")
             assert self.chirp is not None
