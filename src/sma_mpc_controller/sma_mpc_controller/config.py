@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 from sma_beam_model.config import require
 from sma_beam_model.model_file import BeamModels
-from sma_beam_model.scenario import Scenario
+from sma_beam_model.scenario import Scenario, ThermalKind
 from sma_beam_model.settings import check_ranges, setting
 
 from .estimator import EstimatorSettings
@@ -69,6 +69,9 @@ class MpcConfig:
 
     def __post_init__(self) -> None:
         require(self.solver in SOLVERS, "solver", f"must be one of {', '.join(SOLVERS)}, got {self.solver!r}")
+        require(not (self.solver == "osqp" and self.scenario.thermal.kind is ThermalKind.JOULE), "solver",
+                "osqp does not solve the Joule model's QPs reliably (2,222 of 3,000 ticks of physical-simulation "
+                "solved); use daqp or reference with thermal.kind joule")
         if self.ceilings is not None:
             self._check_against(self.ceilings)
         self.safety_limits()  # validates the cutoff against the limits

@@ -19,7 +19,8 @@ from sma_beam_model.statespace import Matrix
 from sma_beam_model.thermal import POWER, TEMPERATURE, above_ambient_k
 
 from .config import MpcConfig
-from .estimator import DeformationEstimator, ThermalEstimator
+from .estimator import DeformationEstimator, ThermalEstimator, WireTemperatureEstimator
+from .joule_rows import JouleRows
 from .measurements import Measurements
 from .qp import MpcQp
 from .safety import SafetyAction, SafetyLayer, all_finite
@@ -83,7 +84,10 @@ class MpcController:
         self._temperature_slacks = [i for i, g in enumerate(groups) if g.startswith("T")]
         self._power_slacks = [i for i, g in enumerate(groups) if g.startswith("P")]
         self._deformation = DeformationEstimator(self.design.deformation, config.estimator)
-        self._thermal = ThermalEstimator(self.design.thermal)
+        joule = self.design.joule
+        self._joule_rows = None if joule is None else JouleRows(self.qp, joule)
+        self._thermal: ThermalEstimator | WireTemperatureEstimator = (
+            ThermalEstimator(self.design.thermal) if joule is None else WireTemperatureEstimator(joule.wires))
         self.reset()
         self._renew_solver = False  # the solver was just set up
 
@@ -129,6 +133,8 @@ class MpcController:
         self._last_stamps = {}
         self.deadline_misses = 0
         self._renew_solver = True  # activation starts from a clean solver, without a warm start
+        if self._joule_rows is not None:
+            self._joule_rows.forget()
 
     @property
     def estimates(self) -> tuple[Matrix | None, Matrix | None]:
@@ -158,7 +164,11 @@ class MpcController:
         if self._renew_solver:
             self.solver, self._renew_solver = self._solver_factory(self.qp), False
         solve_start = time.perf_counter()
-        result = self.solver.solve()
+        if self._joule_rows is None:
+            result = self.solver.solve()
+            iterations = result.iterations
+        else:
+            result, iterations = self._joule_rows.solve(self.solver, x_t)
         solve_time = time.perf_counter() - solve_start
         z, status = result.z, result.status
         if status is SolverStatus.SOLVED and not all_finite(z):
@@ -171,16 +181,20 @@ class MpcController:
         self._applied_voltage = voltage
         if status is not SolverStatus.SOLVED:
             self._renew_solver = True  # a failed solve may leave the warm start corrupted
+            if self._joule_rows is not None:
+                self._joule_rows.forget()
             if action is SafetyAction.ZERO_SOLVER_FAILURE:
                 # Failures beyond the shifted plan: perhaps the estimate itself; start it again.
                 self._deformation.state = self._thermal.state = None
-            return self._result(start, voltage, action, status, result.iterations, solve_time)
+            return self._result(start, voltage, action, status, iterations, solve_time)
 
+        if self._joule_rows is not None:
+            self._joule_rows.remember(plan)
         slacks = self.qp.slacks(z).tolist()
         slack_t = max([slacks[i] for i in self._temperature_slacks], default=0.0)
         slack_p = max([slacks[i] for i in self._power_slacks], default=0.0)
         states = np.concatenate([x_d, x_t, plan])
-        return self._result(start, voltage, action, status, result.iterations, solve_time, float(plan[0]),
+        return self._result(start, voltage, action, status, iterations, solve_time, float(plan[0]),
                             result.objective, slack_t, slack_p, states)
 
     def predict(self, result: TickResult) -> Prediction | None:
@@ -190,7 +204,13 @@ class MpcController:
             return None
         horizon = self.qp.horizon
         predicted = self._predictor @ result.states + self._prediction_offset
-        return Prediction(predicted[:horizon], predicted[horizon:2 * horizon], predicted[2 * horizon:])
+        joule = self.design.joule
+        if joule is None:
+            return Prediction(predicted[:horizon], predicted[horizon:2 * horizon], predicted[2 * horizon:])
+        # The hotter wire (what the sensor reads), and the electrical power of the step before each.
+        thermal, plan = result.states[2:4], result.states[4:]
+        hotter = joule.predict_k(thermal, plan).max(axis=0) + self._ambient_c
+        return Prediction(predicted[:horizon], hotter, joule.wires.heating_w(plan).sum(axis=0))
 
     def _estimate(self, measurements: Measurements) -> tuple[Matrix | None, Matrix | None]:
         fresh = self._fresh(measurements)

@@ -1,4 +1,5 @@
-"""State estimation: the deformation state from the deflection alone, the thermal state from P and T.
+"""State estimation: the deformation state from the deflection alone, the thermal state from P and T
+(eq. 5) or both wires' temperatures from the hotter one (the Joule model).
 
 Each `update` is one controller tick: a time update with the voltage applied over the last period,
 then a measurement update if a new measurement arrived since the last tick. A late or missing
@@ -13,6 +14,7 @@ import numpy as np
 from scipy.linalg import solve_discrete_are
 
 from sma_beam_model.config import require
+from sma_beam_model.joule import JouleWires
 from sma_beam_model.settings import check_ranges, setting
 from sma_beam_model.statespace import Matrix, StateSpace
 from sma_beam_model.thermal import POWER, TEMPERATURE
@@ -94,4 +96,44 @@ class ThermalEstimator:
             self.state[POWER] = power_w
         if temperature_above_ambient_k is not None:
             self.state[TEMPERATURE] = temperature_above_ambient_k
+        return self.state
+
+
+# How far a reading moves the wires' estimate towards it. Taken whole (1.0), the sensor's noise
+# goes to whichever wire is predicted hotter and the two estimates drift apart: on
+# physical-simulation a wire rose 0.055 K over its limit, against 0.022 K with 0.3.
+WIRE_READING_GAIN = 0.3
+
+
+class WireTemperatureEstimator:
+    """Both wires' temperatures above ambient [positive wire, negative wire] on the Joule model.
+
+    The model predicts both from the voltage applied; the sensor reads the hotter wire only, so a
+    reading pulls the estimate towards the nearest state whose hotter wire reads it. The colder
+    wire is thus mostly the model's prediction.
+    """
+
+    def __init__(self, wires: JouleWires, gain: float = WIRE_READING_GAIN) -> None:
+        self._wires = wires
+        self._gain = gain
+        self.state: Matrix | None = None
+
+    def update(self, applied_voltage: float, _power_w: float | None,
+               temperature_above_ambient_k: float | None) -> Matrix | None:
+        """The state now; None until the temperature has been measured once (the power is u^2/R,
+        known from the voltage, and not needed)."""
+        if self.state is None:
+            if temperature_above_ambient_k is None:
+                return None
+            self.state = np.full(2, temperature_above_ambient_k)
+            return self.state
+        self.state = self._wires.step(self.state, applied_voltage)
+        if temperature_above_ambient_k is not None:
+            # Towards the nearest state whose hotter wire reads the measurement: raise the hotter
+            # wire, or lower every wire above it.
+            hotter = int(np.argmax(self.state))
+            target = self.state.copy()
+            target[hotter] = temperature_above_ambient_k
+            target[1 - hotter] = min(target[1 - hotter], temperature_above_ambient_k)
+            self.state += self._gain * (target - self.state)
         return self.state

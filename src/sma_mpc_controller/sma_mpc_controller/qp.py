@@ -1,8 +1,9 @@
 """The QP of the paper's algorithm (Sect. 3.5), built once per design; each tick only vectors change.
 
-Decision variables z = [u(k) .. u(k+np-1), kappa s_1 .. kappa s_g]: the np future voltages and one
-slack per soft thermal limit (P upper, P lower, T upper, T lower: an L-infinity slack over the
-horizon, in K or W), scaled by kappa.
+Decision variables z = [u(k) .. u(k+np-1), kappa s_1 .. kappa s_g, p]: the np future voltages,
+one slack per soft thermal limit (P upper, P lower, T upper, T lower: an L-infinity slack over
+the horizon, in K or W), scaled by kappa, and with the Joule model its auxiliary variables p >= 0
+(each wire's heating per step, see sma_beam_model.joule; their rows are never relaxed).
 
     minimise    J(u) / sigma + rho 1's + w s's
     subject to  u_min <= u <= u_max                         hard voltage limits (eq. 18, left)
@@ -28,11 +29,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sma_beam_model.constraints import HARD_ROW
 from sma_beam_model.design import MpcDesign
 from sma_beam_model.settings import check_ranges, setting
 from sma_beam_model.statespace import Matrix
 
 INFINITY = 1e30  # "no bound", as OSQP and DAQP both read it
+# The Joule model's auxiliary variables (each wire's heating per step, W) need a little weight
+# of their own to keep P positive definite; tiny against the deformation cost, whose diagonal
+# is normalised to one per V^2.
+AUX_QUADRATIC_WEIGHT = 1e-6
 
 
 @dataclass(frozen=True)
@@ -54,51 +60,73 @@ class MpcQp:
 
     def __init__(self, design: MpcDesign, settings: QpSettings) -> None:
         cost, limits = design.cost, design.thermal_limits
-        self.horizon = cost.horizon
+        self.horizon = h = cost.horizon
         soft = limits.soft and limits.n_rows > 0
         self.n_slacks = len(limits.group_names) if soft else 0
-        n = self.horizon + self.n_slacks
+        self.n_aux = int(limits.A_aux.shape[1])
+        n = h + self.n_slacks + self.n_aux
         self.objective_scale = float(np.max(np.diag(2 * cost.H)))
+        slacks = slice(h, h + self.n_slacks)
+        self._aux = slice(h + self.n_slacks, n)
 
         self.P = np.zeros((n, n))
-        self.P[: self.horizon, : self.horizon] = 2 * cost.H / self.objective_scale
+        self.P[:h, :h] = 2 * cost.H / self.objective_scale
         self.slack_scale = settings.slack_scale
-        self.P[self.horizon:, self.horizon:] = (settings.slack_quadratic_weight / self.slack_scale**2
-                                                * np.eye(self.n_slacks))
+        self.P[slacks, slacks] = settings.slack_quadratic_weight / self.slack_scale**2 * np.eye(self.n_slacks)
+        self.P[self._aux, self._aux] = AUX_QUADRATIC_WEIGHT * np.eye(self.n_aux)
         self._state_to_q = 2 * cost.G / self.objective_scale
         self.q = np.zeros(n)
-        self.q[self.horizon:] = settings.slack_linear_weight / self.slack_scale
+        self.q[slacks] = settings.slack_linear_weight / self.slack_scale
 
         u_min, u_max = design.voltage_limits
-        self.lower_bounds = np.concatenate([np.full(self.horizon, u_min), np.zeros(self.n_slacks)])
-        self.upper_bounds = np.concatenate([np.full(self.horizon, u_max), np.full(self.n_slacks, INFINITY)])
+        self.lower_bounds = np.concatenate([np.full(h, u_min), np.zeros(self.n_slacks + self.n_aux)])
+        self.upper_bounds = np.concatenate([np.full(h, u_max), np.full(self.n_slacks + self.n_aux, INFINITY)])
+        self.row_scale = np.ones(limits.n_rows)
 
-        # Each thermal row scaled to a unit-norm voltage part, so that a solver's primal tolerance
-        # means about the same in every row (a T row's entries are ~1e-4 K/V).
-        norms = np.linalg.norm(limits.A, axis=1)
-        self.row_scale = row_scale = 1.0 / np.where(norms > 0, norms, 1.0)
-        self.A = np.zeros((limits.n_rows, n))
-        self.A[:, : self.horizon] = limits.A * row_scale[:, None]
-        if soft:
-            self.A[np.arange(limits.n_rows), self.horizon + limits.group] = -row_scale / self.slack_scale
-        self._row_constant = limits.b * row_scale
-        self._row_from_state = limits.E * row_scale[:, None]
-
-        # For checking an answer: every bound and row as one system G z <= h; the rows' part of h
-        # is row_upper itself (a view), so `update` keeps it current.
+        # For checking an answer: every bound and row as one system G z <= h. A is a view of G's
+        # last rows and row_upper of h's, so that `update` and `write_rows` keep the check current.
         n_rows = limits.n_rows
         eye = np.eye(n)
-        self._check_matrix = np.vstack([eye[: self.horizon], -eye, self.A])
-        self._check_bounds = np.concatenate([self.upper_bounds[: self.horizon], -self.lower_bounds,
-                                             self._row_constant])
+        self._check_matrix = np.vstack([eye[:h], -eye, np.zeros((n_rows, n))])
+        self.A = self._check_matrix[self._check_matrix.shape[0] - n_rows:]
+        self._check_bounds = np.concatenate([self.upper_bounds[:h], -self.lower_bounds, np.zeros(n_rows)])
         self._check_values = np.zeros(self._check_bounds.size)
         self.row_upper = self._check_bounds[self._check_bounds.size - n_rows:]
         self.row_lower = np.full(limits.n_rows, -INFINITY)
         self.slack_groups = limits.group_names if soft else ()
+        self._slack_of_row = np.where(limits.group == HARD_ROW, -1, limits.group) if soft else np.full(n_rows, -1)
+        # With the Joule model the lower limit's rows depend on the plan they are linearised
+        # around: the controller writes them each tick (`write_rows`) and the solvers read A again.
+        self.varying_rows = design.joule is not None
+        self._aux_rows = limits.A_aux
+        self.write_rows(0, limits.A, limits.b)
+        self._row_constant = self.row_upper.copy()
+        self._row_from_state = limits.E * self.row_scale[:, None]
+
+    def write_rows(self, first: int, a_u: Matrix, b: Matrix) -> None:
+        """Set the voltage part and bound of the thermal rows first .. first + len(b) - 1 to
+        a_u u <= b (plus their slack), each row scaled to a unit norm so that a solver's primal
+        tolerance means about the same in every row (a T row's entries are ~1e-4 K/V)."""
+        rows = slice(first, first + len(b))
+        self.A[rows, : self.horizon] = a_u
+        self.A[rows, self.horizon:] = 0.0
+        self.A[rows, self._aux] = self._aux_rows[rows]
+        norms = np.linalg.norm(self.A[rows], axis=1)
+        scale = self.row_scale[rows] = 1.0 / np.where(norms > 0, norms, 1.0)
+        self.A[rows] *= scale[:, None]
+        slack = self._slack_of_row[rows]
+        relaxed = np.nonzero(slack >= 0)[0]
+        self.A[rows.start + relaxed, self.horizon + slack[relaxed]] = -scale[relaxed] / self.slack_scale
+        np.multiply(b, scale, out=self.row_upper[rows])
+
+    def bound_first_voltage(self, low_v: float, high_v: float) -> None:
+        """Bounds on u(k) alone for this tick, within the voltage limits (the Joule model's)."""
+        self.lower_bounds[0], self.upper_bounds[0] = low_v, high_v
+        self._check_bounds[0], self._check_bounds[self.horizon] = high_v, -low_v
 
     @property
     def n_variables(self) -> int:
-        return self.horizon + self.n_slacks
+        return self.horizon + self.n_slacks + self.n_aux
 
     def update(self, deformation_state: Matrix, thermal_state: Matrix) -> None:
         """Write q and the thermal rows' upper bounds for the states now (no allocation)."""
@@ -119,4 +147,4 @@ class MpcQp:
 
     def slacks(self, z: Matrix) -> Matrix:
         """The slacks s in K or W, one per entry of `slack_groups`."""
-        return z[self.horizon:] / self.slack_scale
+        return z[self.horizon: self.horizon + self.n_slacks] / self.slack_scale
