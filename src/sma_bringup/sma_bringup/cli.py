@@ -67,7 +67,12 @@ def _bench(args: argparse.Namespace) -> int:
             loaded = catalog.load_scenario(name, _overrides(args.overrides))
             for solver in args.solvers:
                 print(f"running {name} with {solver} ...", file=sys.stderr, flush=True)
-                results.append(bench(loaded, solver, args.ticks))
+                try:
+                    results.append(bench(loaded, solver, args.ticks))
+                except ConfigError as error:  # a back end this scenario's model refuses
+                    print(f"skipped {name} with {solver}: {error}", file=sys.stderr, flush=True)
+    if not results:
+        return 2
     print(json.dumps([dataclasses.asdict(r) for r in results], indent=2) if args.json else as_table(results))
     return 0
 

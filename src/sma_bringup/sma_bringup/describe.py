@@ -53,9 +53,13 @@ def _model(model: StateSpace) -> dict[str, Any]:
 
 
 def _constraints(limits: LinearConstraints) -> dict[str, Any]:
-    return {"form": "A u <= b + E x0", "soft": limits.soft, "groups": list(limits.group_names),
-            "row_group": limits.group.tolist(), "A": limits.A.tolist(), "b": limits.b.tolist(),
-            "E": limits.E.tolist()}
+    """Rows and their groups (-1: a hard row among soft ones); A_aux with the Joule model only."""
+    described = {"form": "A u <= b + E x0", "soft": limits.soft, "groups": list(limits.group_names),
+                 "row_group": limits.group.tolist(), "A": limits.A.tolist(), "b": limits.b.tolist(),
+                 "E": limits.E.tolist()}
+    if limits.A_aux.shape[1]:
+        described.update(form="A u + A_aux p <= b + E x0", A_aux=limits.A_aux.tolist())
+    return described
 
 
 def render_text(description: dict[str, Any]) -> str:
@@ -107,6 +111,7 @@ def render_text(description: dict[str, Any]) -> str:
     for kind, limits in description["constraints"].items():
         section(f"{kind.capitalize()} constraints ({limits['form']}, "
                 f"{'soft' if limits['soft'] else 'hard'}; groups: {', '.join(limits['groups']) or 'none'})")
-        for key in ("A", "b", "E"):
-            matrix(key, limits[key])
+        for key in ("A", "A_aux", "b", "E"):
+            if key in limits:
+                matrix(key, limits[key])
     return "\n".join(lines).lstrip("\n")

@@ -1,5 +1,5 @@
 """report.png: deflection (open vs closed loop), voltage, power and temperature with their limits,
-as in the paper's Fig. 5 and 6."""
+as in the paper's Fig. 5 and 6; on the physical plant each wire's temperature too."""
 
 from __future__ import annotations
 
@@ -12,9 +12,11 @@ import numpy as np
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
+from sma_beam_model.joule import WIRE_NAMES
 from sma_common import topics
 
 from .bag_reader import RunBag, Series
+from .wires import wire_temperatures_c
 
 
 def plot_run(closed: RunBag, opened: RunBag, path: Path) -> None:
@@ -52,6 +54,13 @@ def plot_run(closed: RunBag, opened: RunBag, path: Path) -> None:
             if state_limit is not None:
                 ax.axhline(state_limit, color="k", linestyle="--", linewidth=0.8)
         ax.set_ylabel(label)
+    power = closed.get(topics.WIRE_POWER)
+    wires = wire_temperatures_c(closed)
+    if power is not None and wires is not None:
+        for i, name in enumerate(WIRE_NAMES):
+            axes[3].plot(seconds(power), wires[:, i], linewidth=0.6, color=f"C{3 + i}", label=f"{name} wire")
+        axes[3].plot([], [], linewidth=0.6, color="C2", label="measured (the hotter)")
+        axes[3].legend(loc="upper right")
     axes[3].set_xlabel("time [s]")
     for ax in axes:
         ax.grid(alpha=0.3)

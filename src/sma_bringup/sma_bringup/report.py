@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 
+from sma_beam_model.joule import WIRE_NAMES
 from sma_beam_model.statespace import Matrix
 from sma_common import topics
 from sma_common.timing import Timing
@@ -17,6 +18,7 @@ from sma_hardware_bridge.shield import Trip
 
 from .bag_format import CLOSED, OPEN
 from .bag_reader import RunBag, read_run, recorded_configs
+from .wires import wire_temperatures_c
 
 SIM_STATS = "plant_sim_stats.json"  # real-time runs: the simulator's command latencies
 RIG_STATS = "rig_stats.json"  # runs on the virtual rig: the timing at the device, alike
@@ -101,6 +103,13 @@ def compute_report(closed: RunBag, opened: RunBag, run_dir: Path | None = None) 
     report["messages_lost_at_end"] = lost_at_end
     report["dropped_messages"] = (sum(t["dropped"] for bag in (closed, opened) for t in bag.recorder.values())
                                   + sum(n for missing in lost_at_end.values() for n in missing.values()))
+    wires = wire_temperatures_c(closed)
+    if wires is not None:
+        report["wire_temperatures_c"] = {
+            name: {**_extent(wires[:, i]),
+                   "upper_excess_k_s": excess_integral(wires[:, i], c.temperature_max_c, True, ts),
+                   "lower_excess_k_s": excess_integral(wires[:, i], c.temperature_min_c, False, ts)}
+            for i, name in enumerate(WIRE_NAMES)}
     if diagnostics is not None:
         statuses = Counter(diagnostics.fields["status_name"].tolist())
         solved = diagnostics.fields["status"] == 0
@@ -185,6 +194,8 @@ def summary(report: dict[str, Any]) -> str:
         f"open loop {report[OPEN]['settling_time_5pct_s']:.2f} s",
         f"IAE: closed/open = {report['iae_ratio']:.3f}; max |u| = {report['max_abs_voltage_v']:.2f} V",
         f"temperature {_range(report['temperature_c'], 2)} degC, power {_range(report['power_w'], 3)} W",
+        *[f"{name} wire (from the voltage applied): {_range(extent, 2)} degC"
+          for name, extent in report.get("wire_temperatures_c", {}).items()],
     ]
     if "solver" in report:
         solve = report["solver"]["solve_time_us"]
