@@ -34,7 +34,7 @@ def test_the_reference_bags_are_reproduced_by_the_controller_and_give_their_repo
     from pathlib import Path
 
     bags = Path(__file__).resolve().parent.parent / "bags"
-    for name in ("paper-simulation", "paper-experiment"):
+    for name in ("paper-simulation", "paper-experiment", "physical-simulation"):
         # Self-contained: the bags carry their scenario and model, no path of the machine that made them.
         assert "model: paper-eq29" in (bags / name / "scenario.yaml").read_text()
         result = sma("replay-controller", str(bags / name / "closed_loop"), env=ros_env)

@@ -1,12 +1,16 @@
-"""Against physics its linear thermal model does not know (Joule heating u^2/R, 58 W at 8 V where
-the model's power is bounded by 1 W), the controller's safety layer keeps the wire near its cutoff."""
+"""The physical plant (Joule heating u^2/R through the rectifier, 58 W at 8 V): the eq. 5 controller,
+whose model bounds the power by 1 W, is held near its cutoff by its safety layer; the controller on
+the Joule model (physical-simulation) keeps both wires in the band itself."""
 
 import json
 
+import numpy as np
 from conftest import sma
 from rosbags.rosbag2 import Reader
 
 from sma_bringup.bag_format import typestore
+from sma_bringup.bag_reader import read_run
+from sma_bringup.wires import wire_temperatures_c
 
 CUTOFF_C = 60.0  # paper-simulation: upper limit 55 degC + 5 K
 RELEASE_C = 55.0
@@ -30,3 +34,20 @@ def test_over_temperature_cutoff_holds_the_physical_wire(ros_env, tmp_path):
     assert zero_for_heat, "the cutoff never acted"
     assert all(voltage == 0.0 for _, voltage in zero_for_heat)
     assert all(t >= RELEASE_C for t, _ in zero_for_heat)  # latched only until back below the limit
+
+
+def test_the_joule_model_in_the_mpc_keeps_both_wires_in_the_band_and_the_report_shows_each(ros_env, tmp_path):
+    out = tmp_path / "joule"
+    result = sma("run", "physical-simulation", "--set", "duration_s=5.0", "--out", str(out), env=ros_env)
+    assert result.returncode == 0, result.stderr
+    assert "positive wire (from the voltage applied)" in result.stdout
+    report = json.loads((out / "report.json").read_text())
+    assert report["fallback_ticks"] == 0 and report["solver"]["status_counts"] == {"SOLVED": 500}
+    for wire in ("positive", "negative"):
+        extent = report["wire_temperatures_c"][wire]
+        assert extent["min"] >= 49.5 and extent["max"] <= 55.5
+    # The rebuilt wires agree with what the sensor read (the hotter wire, 0.02 degC noise).
+    closed = read_run(out / "closed_loop")
+    measured = closed.get("wire_temperature").fields["temperature"]
+    assert np.max(np.abs(wire_temperatures_c(closed).max(axis=1) - measured)) < 0.1
+    assert (out / "report.png").stat().st_size > 0

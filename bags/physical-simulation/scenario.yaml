@@ -1,0 +1,35 @@
+format: sma-scenario/1
+name: physical-simulation
+description: paper-simulation on Joule-heated wires, with the Joule thermal model
+  in the MPC
+model: paper-eq29
+sample_time_s: 0.01
+duration_s: 30.0
+ambient_temperature_c: 22.0
+mode: closed_loop
+controller:
+  horizon: 10
+  output_weight: 1.0
+  input_weight: 1.0e-09
+  voltage_min_v: -8.0
+  voltage_max_v: 8.0
+  temperature_min_c: 50.0
+  temperature_max_c: 55.0
+  power_min_w: null
+  power_max_w: null
+  soft_state_limits: true
+thermal:
+  kind: joule
+initial:
+  deflection_m: 0.005
+  velocity_m_s: 0.0
+  temperature_c: 50.0
+  power_w: 0.0
+chirp: null
+plant:
+  kind: physical
+  step_s: 0.001
+  deflection_noise_m: 2.0e-06
+  temperature_noise_c: 0.02
+  power_noise_w: 0.002
+  seed: 29
