@@ -23,3 +23,12 @@ def test_bench_table_has_a_row_per_run(capsys):
     table = capsys.readouterr().out.splitlines()
     assert table[0].startswith("scenario") and "p99" in table[0]
     assert table[2].split()[:3] == ["paper-experiment", "daqp", "200"]
+
+
+def test_a_back_end_the_scenario_refuses_is_skipped_saying_why(capsys):
+    assert main(["bench", "--scenario", "physical-simulation", "--solver", "osqp", "--solver", "daqp",
+                 "--ticks", "50", "--json"]) == 0
+    captured = capsys.readouterr()
+    assert "skipped physical-simulation with osqp: solver: osqp does not solve the Joule model" in captured.err
+    assert [row["solver"] for row in json.loads(captured.out)] == ["daqp"]
+    assert main(["bench", "--scenario", "physical-simulation", "--solver", "osqp"]) == 2
