@@ -29,6 +29,6 @@ def test_a_back_end_the_scenario_refuses_is_skipped_saying_why(capsys):
     assert main(["bench", "--scenario", "physical-simulation", "--solver", "osqp", "--solver", "daqp",
                  "--ticks", "50", "--json"]) == 0
     captured = capsys.readouterr()
-    assert "skipped physical-simulation with osqp: solver: osqp does not solve the Joule model" in captured.err
+    assert "skipped physical-simulation with osqp: solver: osqp is set up for rows that never change" in captured.err
     assert [row["solver"] for row in json.loads(captured.out)] == ["daqp"]
     assert main(["bench", "--scenario", "physical-simulation", "--solver", "osqp"]) == 2

@@ -13,7 +13,7 @@ from .estimator import EstimatorSettings
 from .plausibility import plausible_ranges
 from .qp import QpSettings
 from .safety import SafetyLimits
-from .solvers import DEFAULT_SOLVER, SOLVERS
+from .solvers import DEFAULT_SOLVER, SOLVERS, VARYING_ROWS_SOLVERS
 
 
 @dataclass(frozen=True)
@@ -69,9 +69,9 @@ class MpcConfig:
 
     def __post_init__(self) -> None:
         require(self.solver in SOLVERS, "solver", f"must be one of {', '.join(SOLVERS)}, got {self.solver!r}")
-        require(not (self.solver == "osqp" and self.scenario.thermal.kind is ThermalKind.JOULE), "solver",
-                "osqp does not solve the Joule model's QPs reliably (2,222 of 3,000 ticks of physical-simulation "
-                "solved); use daqp or reference with thermal.kind joule")
+        require(self.scenario.thermal.kind is not ThermalKind.JOULE or self.solver in VARYING_ROWS_SOLVERS, "solver",
+                f"{self.solver} is set up for rows that never change, and the Joule model's lower-limit rows change "
+                f"every tick; use {' or '.join(sorted(VARYING_ROWS_SOLVERS))} with thermal.kind joule")
         if self.ceilings is not None:
             self._check_against(self.ceilings)
         self.safety_limits()  # validates the cutoff against the limits

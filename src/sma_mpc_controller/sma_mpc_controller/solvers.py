@@ -32,3 +32,6 @@ SOLVERS: dict[str, SolverFactory] = {
     "reference": _lazy("solver_reference", "ReferenceSolver"),
 }
 DEFAULT_SOLVER = "daqp"
+# The back ends that read the QP's rows again at each solve, as the Joule model needs
+# (`MpcQp.varying_rows`); the others are set up once for fixed rows.
+VARYING_ROWS_SOLVERS = frozenset({"daqp", "reference"})
