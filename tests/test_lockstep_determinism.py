@@ -22,6 +22,15 @@ def test_two_lockstep_runs_with_the_same_seed_send_identical_commands(paper_simu
     assert len(first) == 3001 and first == second  # a command a tick, and the 0 V on stopping
 
 
+def test_the_simulator_and_mpc_in_one_process_send_what_they_send_in_two(paper_simulation_run, ros_env, tmp_path):
+    composed = tmp_path / "composed"
+    result = sma("run", "paper-simulation", "--compose", "--out", str(composed), env=ros_env)
+    assert result.returncode == 0, result.stderr
+    assert (composed / "logs" / "closed_loop-sim_mpc.log").is_file()  # one process for both
+    assert commands(composed / "closed_loop") == commands(paper_simulation_run / "closed_loop")
+    assert "messages dropped: 0" in result.stdout
+
+
 def test_replay_controller_reproduces_the_recorded_commands_exactly(paper_simulation_run, ros_env):
     result = sma("replay-controller", str(paper_simulation_run / "closed_loop"), env=ros_env)
     assert result.returncode == 0, result.stdout + result.stderr

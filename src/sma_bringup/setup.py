@@ -23,5 +23,6 @@ setup(
     description="Scenarios, launch files, the sma command line and the recorder.",
     license="Apache-2.0",
     extras_require={"test": ["pytest"]},
-    entry_points={"console_scripts": ["sma = sma_bringup.cli:main", "recorder = sma_bringup.recorder:main"]},
+    entry_points={"console_scripts": ["sma = sma_bringup.cli:main", "recorder = sma_bringup.recorder:main",
+                                      "sim_mpc = sma_bringup.sim_mpc:main"]},
 )

@@ -115,7 +115,7 @@ def _run(args: argparse.Namespace) -> int:
 
     parameters = dict(_raw_assignment(text) for text in args.mpc_parameters)
     run(RunOptions(args.scenario, _overrides(args.overrides), args.out, args.realtime, parameters, args.compression,
-                   args.rig, args.calibration, args.rt_priority))
+                   args.rig, args.calibration, args.rt_priority, args.compose))
     return 0
 
 
@@ -246,6 +246,9 @@ def build_parser() -> argparse.ArgumentParser:
     run_parser.add_argument("--rt-priority", type=int, metavar="N",
                             help="real time: run the simulator or rig, the bridge and the MPC under SCHED_FIFO at "
                             "priority N (1-99), where the system allows it (the recorder is niced in real time)")
+    run_parser.add_argument("--compose", action="store_true",
+                            help="the closed loop's simulator and MPC in one process, on one executor (lockstep "
+                            "about twice as fast; the MPC is then not a process of its own)")
     run_parser.set_defaults(handler=_run)
 
     report_parser = commands.add_parser("report", help="recompute report.json and report.png from a run's bags")

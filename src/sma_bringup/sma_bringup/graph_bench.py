@@ -5,7 +5,8 @@ The floor is two bare rclpy processes on the EventsExecutor with this project's 
 a stamped sample every period on a wall timer and times the answers; the other answers each at
 once. In ping-pong (the next sample as soon as the answer is in) the same pair gives the round-trip
 rate that bounds a lockstep loop. The project's figures come from `sma run` itself: a real-time run
-(the simulator's command latencies, report.json) and a lockstep run (ticks per second).
+(the simulator's command latencies, report.json) and a lockstep run (ticks per second), each with
+the simulator and the MPC in their own processes ("project") and in one (`--compose`, "composed").
 """
 
 from __future__ import annotations
@@ -113,13 +114,14 @@ def floor(seconds: float) -> GraphFigures:
     return GraphFigures(timing, sum(latency > PERIOD_S for latency in latencies), answered, rate)
 
 
-def project(seconds: float) -> GraphFigures:
+def project(seconds: float, compose: bool = False) -> GraphFigures:
     """`sma run paper-experiment` for `seconds`: real time (latencies) and lockstep (ticks per second)."""
+    layout = ["--compose"] if compose else []
     with tempfile.TemporaryDirectory(prefix="sma-bench-graph-") as scratch:
         duration = f"duration_s={seconds}"
-        _sma_run(["--realtime", "--set", duration, "--out", str(Path(scratch) / "realtime")])
+        _sma_run(["--realtime", *layout, "--set", duration, "--out", str(Path(scratch) / "realtime")])
         timing = json.loads((Path(scratch) / "realtime" / "report.json").read_text())["realtime"]
-        lockstep = _sma_run(["--set", duration, "--out", str(Path(scratch) / "lockstep")])
+        lockstep = _sma_run([*layout, "--set", duration, "--out", str(Path(scratch) / "lockstep")])
     match = re.search(r"closed_loop: \d+ ticks in [\d.]+ s \((\d+) ticks/s\)", lockstep)
     if match is None:
         raise RunError(f"no tick rate in the lockstep run's output:\n{lockstep[-2000:]}")
@@ -136,36 +138,42 @@ def _sma_run(arguments: list[str]) -> str:
     return result.stdout + result.stderr
 
 
+LOOPS = ("project", "composed")  # the project's two process layouts
+
+
 def bench_graph(seconds: float) -> dict[str, Any]:
-    bare, ours = floor(seconds), project(seconds)
+    figures = {"floor": floor(seconds), "project": project(seconds), "composed": project(seconds, compose=True)}
+    bare = figures["floor"]
 
     def ratio(a: float, b: float) -> float:
         return a / b if b else float("nan")
 
-    late_fraction = {name: figures.late / max(figures.answered, 1) for name, figures in (("floor", bare),
-                                                                                       ("project", ours))}
-    return {"seconds": seconds, "period_s": PERIOD_S, "floor": asdict(bare), "project": asdict(ours),
+    late_fraction = {name: f.late / max(f.answered, 1) for name, f in figures.items()}
+    return {"seconds": seconds, "period_s": PERIOD_S, **{name: asdict(f) for name, f in figures.items()},
             "late_fraction": late_fraction,
-            "ratio": {"latency_median": ratio(ours.latency_us["median"], bare.latency_us["median"]),
-                      "latency_p99": ratio(ours.latency_us["p99"], bare.latency_us["p99"]),
-                      "late_fraction": ratio(late_fraction["project"], late_fraction["floor"]),
-                      "round_trips": ratio(ours.round_trips_per_s, bare.round_trips_per_s)}}
+            **{f"ratio{'' if name == 'project' else '_' + name}": {
+                "latency_median": ratio(figures[name].latency_us["median"], bare.latency_us["median"]),
+                "latency_p99": ratio(figures[name].latency_us["p99"], bare.latency_us["p99"]),
+                "late_fraction": ratio(late_fraction[name], late_fraction["floor"]),
+                "round_trips": ratio(figures[name].round_trips_per_s, bare.round_trips_per_s)} for name in LOOPS}}
 
 
 def as_table(result: dict[str, Any]) -> str:
     header = f"{'':8} {'latency med us':>14} {'p99':>8} {'max':>8} | {'late':>12} | {'round trips/s':>13}"
     lines = [header, "-" * len(header)]
-    for name in ("floor", "project"):
+    for name in ("floor", *LOOPS):
         f = result[name]
         late = f"{f['late']}/{f['answered']}"
         lines.append(f"{name:8} {f['latency_us']['median']:>14.0f} {f['latency_us']['p99']:>8.0f} "
                      f"{f['latency_us']['max']:>8.0f} | {late:>12} | {f['round_trips_per_s']:>13.0f}")
-    r = result["ratio"]
-    lines.append(f"{'ratio':8} {r['latency_median']:>14.2f} {r['latency_p99']:>8.2f} {'':>8} | "
-                 f"{r['late_fraction']:>12.2f} | {r['round_trips']:>13.2f}")
+    for name, key in (("project", "ratio"), ("composed", "ratio_composed")):
+        r = result[key]
+        lines.append(f"{name + '/fl':8} {r['latency_median']:>14.2f} {r['latency_p99']:>8.2f} {'':>8} | "
+                     f"{r['late_fraction']:>12.2f} | {r['round_trips']:>13.2f}")
     lines.append(f"floor: two bare rclpy processes (EventsExecutor, this project's QoS), a sample every "
                  f"{result['period_s'] * 1e3:.0f} ms, then ping-pong; project: sma run {SCENARIO} for "
-                 f"{result['seconds']:g} s in real time (latency) and in lockstep (ticks/s)")
+                 f"{result['seconds']:g} s in real time (latency) and in lockstep (ticks/s); composed: the "
+                 f"same with --compose (simulator and MPC in one process)")
     return "\n".join(lines)
 
 

@@ -88,6 +88,7 @@ class RunOptions:
     rig: str | None = None  # through the hardware bridge and this rig (rig.py), in real time
     calibration: Path | None = None  # the rig's calibration YAML (a virtual rig has its own)
     rt_priority: int | None = None  # SCHED_FIFO priority of the control path in real time (scheduling.py)
+    compose: bool = False  # the closed loop's simulator and MPC in one process (sim_mpc.py)
 
 
 def virtual_rig_calibration() -> Path:
@@ -112,6 +113,8 @@ def prepare(options: RunOptions) -> tuple[LoadedScenario, Path, tuple[Rig, Path]
             raise RunError("--rt-priority schedules a real-time run: add --realtime or --rig")
         check_rt_priority(options.rt_priority)
     rig = rig_of(options)
+    if options.compose and rig is not None:
+        raise RunError("--compose puts the simulator and the MPC in one process: there is no simulator with --rig")
     if rig is not None and loaded.scenario.mode is Mode.CHIRP:
         raise RunError(f"--rig with {loaded.scenario.name}: an identification chirp needs the simulator "
                        "(the bridge drives only what a controller commands)")
@@ -143,8 +146,9 @@ class Orchestrator:
 
     def __init__(self, out: Path, realtime: bool, progress: Callable[[str], None],
                  mpc_parameters: dict[str, str], compression: str, rig: tuple[Rig, Path] | None = None,
-                 rt_priority: int | None = None) -> None:
+                 rt_priority: int | None = None, compose: bool = False) -> None:
         self.out, self.realtime, self.progress = out, realtime or rig is not None, progress
+        self.compose = compose
         self.scheduling = Scheduling(self.realtime, rt_priority)
         self.mpc_parameters, self.compression = mpc_parameters, compression
         self.rig: Rig | None = None if rig is None else rig[0]
@@ -203,7 +207,6 @@ class Orchestrator:
     # -- one phase -----------------------------------------------------------------------------------
     def run_phase(self, phase: str, scenario: Scenario) -> None:
         closed = phase == CLOSED
-        ros_args = ["--ros-args", "-p", f"scenario:={self.scenario_file}"]
         measured = [topics.TIP_DEFLECTION, topics.WIRE_POWER]
         if self.measures_temperature:
             measured.insert(1, topics.WIRE_TEMPERATURE)
@@ -218,19 +221,24 @@ class Orchestrator:
             executable("sma_bringup", "recorder"), str(self.out / phase), "--scenario", self.scenario_file,
             "--run", phase, "--ready-file", str(ready), "--compression", self.compression,
             *[a for t in recorder_topics for a in ("--topic", t)]])
-        if closed:
-            parameters = [a for name, text in self.mpc_parameters.items() for a in ("-p", f"{name}:={text}")]
-            self.start(f"{phase}-mpc_node", [executable("sma_mpc_controller", "mpc_node"), *ros_args,
-                                            "-p", f"use_sim_time:={'false' if self.realtime else 'true'}",
-                                            *parameters])
-        if self.rig is None:
-            stats = ["-p", f"stats_file:={self.out / SIM_STATS}"] if self.realtime and closed else []
-            sim = self.start(f"{phase}-plant_sim", [
-                executable("sma_plant_sim", "plant_sim_node"), *ros_args, "-p", f"lockstep:={not self.realtime}",
-                "-p", f"open_loop:={not closed}", "-p", f"expected_subscribers:={2 if closed else 1}", *stats])
+        # Each node's parameters as NAME -> YAML text, as `-p NAME:=TEXT` gives them.
+        mpc = {"scenario": self.scenario_file, "use_sim_time": str(not self.realtime), **self.mpc_parameters}
+        plant = {"scenario": self.scenario_file, "lockstep": str(not self.realtime), "open_loop": str(not closed),
+                 "expected_subscribers": str(2 if closed else 1),
+                 **({"stats_file": str(self.out / SIM_STATS)} if self.realtime and closed else {})}
+        if closed and self.compose:
+            parameters = self._parameter_file(phase, {"mpc_node": mpc, "plant_sim": plant})
+            sim = self.start(f"{phase}-sim_mpc", [executable("sma_bringup", "sim_mpc"), "--ros-args",
+                                                 "--params-file", str(parameters)])
         else:
-            start_file, done_file = (self.out / "logs" / f"{phase}-rig.{event}" for event in ("start", "done"))
-            self._start_rig(phase, closed, start_file, done_file, scenario)
+            if closed:
+                self.start(f"{phase}-mpc_node", [executable("sma_mpc_controller", "mpc_node"), *_ros_args(mpc)])
+            if self.rig is None:
+                sim = self.start(f"{phase}-plant_sim", [executable("sma_plant_sim", "plant_sim_node"),
+                                                        *_ros_args(plant)])
+            else:
+                start_file, done_file = (self.out / "logs" / f"{phase}-rig.{event}" for event in ("start", "done"))
+                self._start_rig(phase, closed, start_file, done_file, scenario)
         if closed:
             self._lifecycle("mpc_node", Transition.TRANSITION_CONFIGURE, State.PRIMARY_STATE_INACTIVE, "configure")
             self._lifecycle("mpc_node", Transition.TRANSITION_ACTIVATE, State.PRIMARY_STATE_ACTIVE, "activate")
@@ -252,6 +260,15 @@ class Orchestrator:
                                else lambda: time.monotonic() - started >= scenario.duration_s,
                                scenario.duration_s, phase)
         self.stop_all()
+
+    def _parameter_file(self, phase: str, nodes: dict[str, dict[str, str]]) -> Path:
+        """A ROS parameter file with a section per node of one process (texts read as YAML, as
+        `-p` reads them)."""
+        path = self.out / "logs" / f"{phase}-parameters.yaml"
+        path.write_text(yaml.safe_dump({node: {"ros__parameters": {name: yaml.safe_load(text)
+                                                                    for name, text in values.items()}}
+                                        for node, values in nodes.items()}))
+        return path
 
     def _start_rig(self, phase: str, closed: bool, start_file: Path, done_file: Path, scenario: Scenario) -> None:
         """The virtual rig (if it is one), then the bridge pointed at the rig; the virtual rig's clock
@@ -368,6 +385,10 @@ class Orchestrator:
         self.progress(f"{phase}: {ticks} ticks in {elapsed:.1f} s ({ticks / elapsed:.0f} ticks/s)")
 
 
+def _ros_args(parameters: dict[str, str]) -> list[str]:
+    return ["--ros-args", *[a for name, text in parameters.items() for a in ("-p", f"{name}:={text}")]]
+
+
 def run(options: RunOptions, progress: Callable[[str], None] | None = None) -> dict[str, Any]:
     """The whole run; returns the report. RunError says what went wrong (bags kept)."""
     loaded, out, rig = prepare(options)
@@ -377,7 +398,7 @@ def run(options: RunOptions, progress: Callable[[str], None] | None = None) -> d
     # SIGINT and SIGTERM interrupt the run: the nodes are stopped (0 V, bags finalised), then it leaves.
     with ros_process(interrupt=True):
         orchestrator = Orchestrator(out, options.realtime, show, options.mpc_parameters, options.compression,
-                                    rig, options.rt_priority)
+                                    rig, options.rt_priority, options.compose)
         try:
             for phase in (OPEN,) if identification else (CLOSED, OPEN):
                 orchestrator.run_phase(phase, scenario)

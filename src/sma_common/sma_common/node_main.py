@@ -32,22 +32,30 @@ def run_node(make_node: Callable[[], Node], args: Sequence[str] | None = None) -
     middleware still up. The EventsExecutor handles about ten times the messages per second of
     the default executor (about 22,700 against 2,300 per second, measured on a 2-core machine).
     """
+    run_nodes([make_node], args)
+
+
+def run_nodes(makers: Sequence[Callable[[], Node]], args: Sequence[str] | None = None) -> None:
+    """`run_node` for several nodes in one process, on one executor, made in the order given: the
+    process ends when any of them has finished its job, each stopped safely, the last made first."""
     with ros_process(args, exiting=True) as stop:
-        node = None
+        nodes: list[Node] = []
         executor = EventsExecutor()
         try:
-            node = make_node()
-            executor.add_node(node)
+            for make_node in makers:
+                nodes.append(make_node())
+                executor.add_node(nodes[-1])
             # Checked once: a runtime Protocol check costs microseconds, and the loop runs per event.
-            stoppable = node if isinstance(node, SafeStop) else None
+            stoppable = [node for node in nodes if isinstance(node, SafeStop)]
             # spin_once with a timeout, so that the signal handler runs between calls.
-            while not stop.is_set() and not (stoppable is not None and stoppable.finished) and rclpy.ok():
+            while not stop.is_set() and not any(node.finished for node in stoppable) and rclpy.ok():
                 executor.spin_once(timeout_sec=0.1)
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
         finally:
-            if isinstance(node, SafeStop) and rclpy.ok():
-                node.stop_safely()
+            for node in reversed(nodes):
+                if isinstance(node, SafeStop) and rclpy.ok():
+                    node.stop_safely()
             executor.shutdown()
-            if node is not None:
+            for node in reversed(nodes):
                 node.destroy_node()
