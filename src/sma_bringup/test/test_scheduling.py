@@ -15,7 +15,7 @@ def test_in_real_time_the_recorder_is_niced_and_the_control_path_gets_fifo_only_
     plain, fifo = Scheduling(realtime=True), Scheduling(realtime=True, rt_priority=30)
     assert plain.command("closed_loop-recorder", COMMAND) == ["nice", "-n", "10", *COMMAND]
     assert plain.command("closed_loop-mpc_node", COMMAND) == COMMAND
-    for node in ("mpc_node", "plant_sim", "hardware_bridge", "virtual_rig"):
+    for node in ("mpc_node", "plant_sim", "sim_mpc", "hardware_bridge", "virtual_rig"):
         assert fifo.command(f"open_loop-{node}", COMMAND) == ["chrt", "--fifo", "30", *COMMAND]
     assert fifo.command("closed_loop-recorder", COMMAND)[:3] == ["nice", "-n", "10"]
 
