@@ -94,7 +94,7 @@ class MpcQp:
         self.row_upper = self._check_bounds[self._check_bounds.size - n_rows:]
         self.row_lower = np.full(limits.n_rows, -INFINITY)
         self.slack_groups = limits.group_names if soft else ()
-        self._slack_of_row = np.where(limits.group == HARD_ROW, -1, limits.group) if soft else np.full(n_rows, -1)
+        self._slack_of_row = limits.group if soft else np.full(n_rows, HARD_ROW)  # HARD_ROW: no slack
         # With the Joule model the lower limit's rows depend on the plan they are linearised
         # around: the controller writes them each tick (`write_rows`) and the solvers read A again.
         self.varying_rows = design.joule is not None
@@ -115,7 +115,7 @@ class MpcQp:
         scale = self.row_scale[rows] = 1.0 / np.where(norms > 0, norms, 1.0)
         self.A[rows] *= scale[:, None]
         slack = self._slack_of_row[rows]
-        relaxed = np.nonzero(slack >= 0)[0]
+        relaxed = np.nonzero(slack != HARD_ROW)[0]
         self.A[rows.start + relaxed, self.horizon + slack[relaxed]] = -scale[relaxed] / self.slack_scale
         np.multiply(b, scale, out=self.row_upper[rows])
 
