@@ -50,15 +50,20 @@ class TickResult(NamedTuple):
     solve_time_s: float
     tick_time_s: float
     objective: float  # the QP's, normalised; NaN if not solved
-    slack_temperature_k: float
-    slack_power_w: float
     deadline_misses: int
-    plan: Matrix | None  # u(k) .. u(k+np-1) [V]; None if not solved
-    states: Matrix | None  # [x_d; x_t] the plan was made from; None if not solved
+    solution: Matrix | None  # the QP's z = [plan; slacks; ...]; None if not solved
+    estimates: tuple[Matrix, Matrix] | None  # [x_d], [x_t] the plan was made from; None if not solved
 
     @property
     def fallback_active(self) -> bool:
         return self.safety_action not in (SafetyAction.NONE, SafetyAction.CLAMPED)
+
+
+class Slacks(NamedTuple):
+    """How far the plan relaxes the soft limits: the largest slack of each kind (0 if none)."""
+
+    temperature_k: float
+    power_w: float
 
 
 class MpcController:
@@ -171,12 +176,9 @@ class MpcController:
             result, iterations = self._joule_rows.solve(self.solver, x_t)
         solve_time = time.perf_counter() - solve_start
         z, status = result.z, result.status
-        if status is SolverStatus.SOLVED and not all_finite(z):
-            status = SolverStatus.NUMERICAL_ERROR
-        if status is SolverStatus.SOLVED and not self.qp.satisfied_by(z, SOLUTION_TOLERANCE):
-            status = SolverStatus.INVALID_SOLUTION
-        horizon = self.qp.horizon
-        plan = z[:horizon]
+        if status is SolverStatus.SOLVED:
+            status = self._believed(z)
+        plan = z[: self.qp.horizon]
         voltage, action = self.safety.command(status, plan)
         self._applied_voltage = voltage
         if status is not SolverStatus.SOLVED:
@@ -190,27 +192,39 @@ class MpcController:
 
         if self._joule_rows is not None:
             self._joule_rows.remember(plan)
-        slacks = self.qp.slacks(z).tolist()
-        slack_t = max([slacks[i] for i in self._temperature_slacks], default=0.0)
-        slack_p = max([slacks[i] for i in self._power_slacks], default=0.0)
-        states = np.concatenate([x_d, x_t, plan])
         return self._result(start, voltage, action, status, iterations, solve_time, float(plan[0]),
-                            result.objective, slack_t, slack_p, states)
+                            result.objective, z, (x_d, x_t))
 
+    def _believed(self, z: Matrix) -> SolverStatus:
+        """SOLVED for an answer that is finite and keeps the QP's bounds and rows, else why not."""
+        if not all_finite(z):
+            return SolverStatus.NUMERICAL_ERROR
+        if not self.qp.satisfied_by(z, SOLUTION_TOLERANCE):
+            return SolverStatus.INVALID_SOLUTION
+        return SolverStatus.SOLVED
+
+    # -- the diagnostics, after the command has gone out: not part of the tick --------------------
     def predict(self, result: TickResult) -> Prediction | None:
-        """The plan's predicted deflection, temperature and power (for the diagnostics, after the
-        command has gone out: not part of the tick)."""
-        if result.states is None:
+        """The plan's predicted deflection, temperature and power."""
+        if result.solution is None or result.estimates is None:
             return None
         horizon = self.qp.horizon
-        predicted = self._predictor @ result.states + self._prediction_offset
+        (x_d, x_t), plan = result.estimates, result.solution[:horizon]
+        predicted = self._predictor @ np.concatenate([x_d, x_t, plan]) + self._prediction_offset
         joule = self.design.joule
         if joule is None:
             return Prediction(predicted[:horizon], predicted[horizon:2 * horizon], predicted[2 * horizon:])
         # The hotter wire (what the sensor reads), and the electrical power of the step before each.
-        thermal, plan = result.states[2:4], result.states[4:]
-        hotter = joule.predict_k(thermal, plan).max(axis=0) + self._ambient_c
+        hotter = joule.predict_k(x_t, plan).max(axis=0) + self._ambient_c
         return Prediction(predicted[:horizon], hotter, joule.wires.heating_w(plan).sum(axis=0))
+
+    def slacks(self, result: TickResult) -> Slacks:
+        """The plan's largest temperature and power slacks (zero for a tick without a plan)."""
+        if result.solution is None:
+            return Slacks(0.0, 0.0)
+        slacks = self.qp.slacks(result.solution).tolist()
+        return Slacks(max([slacks[i] for i in self._temperature_slacks], default=0.0),
+                      max([slacks[i] for i in self._power_slacks], default=0.0))
 
     def _estimate(self, measurements: Measurements) -> tuple[Matrix | None, Matrix | None]:
         fresh = self._fresh(measurements)
@@ -241,11 +255,10 @@ class MpcController:
 
     def _result(self, start: float, voltage: float, action: SafetyAction, status: SolverStatus,
                 iterations: int, solve_time: float, planned: float = float("nan"),
-                objective: float = float("nan"), slack_t: float = 0.0, slack_p: float = 0.0,
-                states: Matrix | None = None) -> TickResult:
+                objective: float = float("nan"), solution: Matrix | None = None,
+                estimates: tuple[Matrix, Matrix] | None = None) -> TickResult:
         tick_time = time.perf_counter() - start
         if tick_time > self.sample_time_s:
             self.deadline_misses += 1
-        plan = None if states is None else states[4:]
         return TickResult(voltage, planned, action, status, iterations, solve_time, tick_time, objective,
-                          slack_t, slack_p, self.deadline_misses, plan, states)
+                          self.deadline_misses, solution, estimates)

@@ -37,7 +37,9 @@ class DeformationEstimator:
     """Steady-state Kalman filter on the discrete deformation model (deflection and velocity).
 
     Prediction and correction in one product: x(k|k) = (I - L C)(A x + B u) + L y, as
-    [(I - L C) A, (I - L C) B, L] @ [x; u; y], so a tick costs one small matrix product.
+    [(I - L C) A, (I - L C) B, L] @ [x; u; y], so a tick costs one small matrix product. The
+    products here and in the QP's update are `ndarray.dot`: the same BLAS call as `@`, without the
+    ufunc machinery that costs `@` about 0.5 us on arrays this small.
     """
 
     def __init__(self, model: StateSpace, settings: EstimatorSettings) -> None:
@@ -66,10 +68,10 @@ class DeformationEstimator:
         inputs[0:2] = self.state
         inputs[2] = applied_voltage
         if deflection_m is None:
-            self.state = self._predict @ inputs
+            self.state = self._predict.dot(inputs)
         else:
             inputs[3] = deflection_m
-            self.state = self._filter @ inputs
+            self.state = self._filter.dot(inputs)
         return self.state
 
 
@@ -89,9 +91,12 @@ class ThermalEstimator:
                 return None
             self.state = np.array([power_w, temperature_above_ambient_k])
             return self.state
+        if power_w is not None and temperature_above_ambient_k is not None:
+            self.state = np.array([power_w, temperature_above_ambient_k])  # no prediction to keep
+            return self.state
         self._inputs[0:2] = self.state
         self._inputs[2] = applied_voltage
-        self.state = self._predict @ self._inputs
+        self.state = self._predict.dot(self._inputs)
         if power_w is not None:
             self.state[POWER] = power_w
         if temperature_above_ambient_k is not None:

@@ -40,7 +40,7 @@ from sma_common.sensor_subscription import SensorSubscription
 from sma_interfaces.msg import ControllerSettings, MpcDiagnostics, TipDeflection, VoltageCommand, WirePower
 
 from .config import MpcConfig
-from .controller import MpcController, Prediction, TickResult
+from .controller import MpcController, Prediction, Slacks, TickResult
 from .measurements import Reading
 from .parameters import (
     MODEL_FILE_DESCRIPTION,
@@ -246,9 +246,10 @@ class MpcNode(LifecycleNode):
         with self._publish_lock:
             self._command_pub.publish(command)
         self._watchdog.feed()
-        self._diagnostics_pub.publish(_diagnostics(result, self.controller.predict(result), self.config.solver, stamp,
-                                                   self.controller.safety.counters, self._gate.rejected_stamps,
-                                                   self._malformed(), self._watchdog.trips))
+        controller = self.controller
+        self._diagnostics_pub.publish(_diagnostics(result, controller.predict(result), controller.slacks(result),
+                                                   self.config.solver, stamp, controller.safety.counters,
+                                                   self._gate.rejected_stamps, self._malformed(), self._watchdog.trips))
 
     def _command_stamp(self) -> Time:
         """The stamp of the deflection sample a command answers (the clock's now before any)."""
@@ -283,7 +284,7 @@ class MpcNode(LifecycleNode):
         return float(self.get_clock().now().nanoseconds) * 1e-9
 
 
-def _diagnostics(result: TickResult, prediction: Prediction | None, solver: str, stamp: Any,
+def _diagnostics(result: TickResult, prediction: Prediction | None, slacks: Slacks, solver: str, stamp: Any,
                  counters: SafetyCounters, stamps_refused_on_arrival: int, malformed: int,
                  watchdog_trips: int) -> MpcDiagnostics:
     msg = MpcDiagnostics(
@@ -295,8 +296,8 @@ def _diagnostics(result: TickResult, prediction: Prediction | None, solver: str,
         invalid_solutions=counters.invalid_solutions,
         status=int(result.status), status_name=result.status.name, solver_name=solver,
         iterations=int(result.iterations), solve_time=result.solve_time_s, tick_time=result.tick_time_s,
-        objective=result.objective, slack_temperature=result.slack_temperature_k,
-        slack_power=result.slack_power_w, planned_voltage=result.planned_voltage, voltage=result.voltage,
+        objective=result.objective, slack_temperature=slacks.temperature_k,
+        slack_power=slacks.power_w, planned_voltage=result.planned_voltage, voltage=result.voltage,
         safety_action=int(result.safety_action), fallback_active=result.fallback_active,
         deadline_misses=result.deadline_misses)
     msg.header.stamp = stamp

@@ -23,7 +23,7 @@ from sma_beam_model.model_file import BeamModels
 from sma_beam_model.scenario import Scenario
 from sma_beam_model.thermal import POWER
 
-from .measurements import SENSOR_FIELDS, Measurements
+from .measurements import SENSOR_FIELDS
 
 DEFLECTION_FACTOR = 10.0
 TEMPERATURE_FLOOR_K = 20.0
@@ -57,13 +57,6 @@ class Plausibility:
         object.__setattr__(self, "bounds", tuple((r.low, r.high) for r in ranges))
 
     bounds: tuple[tuple[float, float], ...] = field(init=False, repr=False, compare=False)  # in field order
-
-    def first_implausible(self, measurements: Measurements) -> str | None:
-        """The name of the first sensor whose reading is outside its range, or None."""
-        for name, reading, (low, high) in zip(SENSOR_FIELDS, measurements.readings(), self.bounds, strict=True):
-            if reading is not None and not low <= reading.value <= high:
-                return name
-        return None
 
 
 def plausible_ranges(scenario: Scenario, models: BeamModels, cutoff_c: float) -> Plausibility:

@@ -130,8 +130,8 @@ class MpcQp:
 
     def update(self, deformation_state: Matrix, thermal_state: Matrix) -> None:
         """Write q and the thermal rows' upper bounds for the states now (no allocation)."""
-        np.matmul(self._state_to_q, deformation_state, out=self.q[: self.horizon])
-        np.matmul(self._row_from_state, thermal_state, out=self.row_upper)
+        self._state_to_q.dot(deformation_state, out=self.q[: self.horizon])
+        self._row_from_state.dot(thermal_state, out=self.row_upper)
         self.row_upper += self._row_constant
 
     def satisfied_by(self, z: Matrix, tolerance: float) -> bool:
@@ -139,9 +139,9 @@ class MpcQp:
         1 + the size of its bound (one tolerance then fits volts and the unit-norm rows alike).
         The usual case costs one product: every excess already within the absolute tolerance."""
         excess = self._check_values
-        np.matmul(self._check_matrix, z, out=excess)
+        self._check_matrix.dot(z, out=excess)
         excess -= self._check_bounds
-        if excess.max() <= tolerance:
+        if excess[excess.argmax()] <= tolerance:  # argmax: a NaN is the largest, and fails
             return True
         return bool(np.all(excess <= tolerance * (1.0 + np.abs(self._check_bounds))))
 

@@ -97,9 +97,10 @@ _COUNTED = {SafetyAction.ZERO_NON_FINITE: "rejected_non_finite", SafetyAction.ZE
 
 
 def all_finite(values: Matrix) -> bool:
-    """True when no entry is NaN or infinite (a sum is cheaper than isfinite().all(); an overflow
-    to infinity counts as non-finite, which errs on the safe side)."""
-    return math.isfinite(values.sum())
+    """True when no entry is NaN or infinite. A sum of Python floats is a third of the cost of
+    numpy's own sum on a vector this short; an overflow to infinity counts as non-finite, which
+    errs on the safe side."""
+    return math.isfinite(sum(values.tolist()))
 
 
 CLAMP_REPORT_TOLERANCE_V = 1e-6  # solver round-off beyond a limit is not reported as clamping
@@ -124,15 +125,17 @@ class SafetyLayer:
             return self.zero(SafetyAction.ZERO_STALE_DATA)
         readings = measurements.readings()
         latest_allowed = now_s + self.limits.future_tolerance_s
-        future = False
-        for reading in readings:
+        future = implausible = False  # rules 2 and 3, acted on once no reading breaks rule 1
+        for reading, (low, high) in zip(readings, self.limits.plausible.bounds, strict=True):
             if reading is not None:
-                if not (math.isfinite(reading.value) and math.isfinite(reading.stamp_s)):
+                value, stamp = reading
+                if not (math.isfinite(value) and math.isfinite(stamp)):
                     return self.zero(SafetyAction.ZERO_NON_FINITE)
-                future = future or reading.stamp_s > latest_allowed
+                future = future or stamp > latest_allowed
+                implausible = implausible or not low <= value <= high
         if future:
             return self.zero(SafetyAction.ZERO_BAD_STAMP)
-        if self.limits.plausible.first_implausible(measurements) is not None:
+        if implausible:
             return self.zero(SafetyAction.ZERO_IMPLAUSIBLE)
         oldest_allowed = now_s - self.limits.stale_after_s
         for index in self._needed:

@@ -61,7 +61,8 @@ def test_temperature_and_power_stay_within_limits_wherever_the_slack_is_zero(sim
     c = scenario.controller
     zero_slack = 0
     for k, tick in enumerate(closed.ticks[:-1]):
-        if tick.slack_temperature_k > 1e-9 or tick.slack_power_w > 1e-9:
+        slacks = controller.slacks(tick)
+        if slacks.temperature_k > 1e-9 or slacks.power_w > 1e-9:
             continue
         zero_slack += 1
         p = controller.predict(tick)

@@ -44,8 +44,8 @@ def problems() -> list[dict[str, object]]:
         if tick % EVERY == 0:
             x_d, x_t = controller.estimates
             stored.append({"tick": tick, "x_d": list(x_d), "wires_k": list(x_t), "last_plan_v": list(last_plan)})
-        if result.plan is not None:
-            last_plan = result.plan
+        if result.solution is not None:
+            last_plan = result.solution[: controller.qp.horizon]
 
     run_closed_loop(controller, PhysicalPlant(scenario, loaded.models), scenario.ticks, store)
     for deflection, velocity, wires_c in EDGES:
