@@ -1,18 +1,29 @@
 """`sim_mpc`: the plant simulator and the MPC in one process, on one executor (`sma run --compose`).
 
 The nodes are the same as in their own processes: the same names, services and lifecycle, their
-parameters from one `--params-file` with a section for each. Between two nodes of one process
-Fast DDS delivers without a process hop, which lockstep waits on twice a tick: paper-experiment
-ran at about 2,000 ticks/s with the recorder beside it, against about 1,100 in two processes.
+parameters from one `--params-file` with a section for each. Between the two, samples and
+commands go by direct call, as rclcpp's intra-process communication would carry them (rclpy has
+none); every message is still published, for the recorder and any other subscriber. Lockstep
+waits on that path twice a tick: paper-experiment ran at about 1,960 ticks/s with the recorder
+beside it, against 1,735 with Fast DDS carrying them inside the process and 1,070 in two processes.
 """
 
 from __future__ import annotations
+
+from rclpy.node import Node
 
 from sma_common.node_main import run_nodes
 from sma_mpc_controller.mpc_node import MpcNode
 from sma_plant_sim.plant_sim_node import PlantSimNode
 
 
+def connect(nodes: list[Node]) -> None:
+    plant, mpc = nodes
+    assert isinstance(plant, PlantSimNode) and isinstance(mpc, MpcNode)
+    mpc.take_samples_from(plant)
+    mpc.hand_commands_to(plant.take_commands_directly())
+
+
 def main(args: list[str] | None = None) -> None:
     # The simulator first, so that it stops last: the MPC's final 0 V reaches it and the recorder.
-    run_nodes([PlantSimNode, MpcNode], args)
+    run_nodes([PlantSimNode, MpcNode], args, connect)

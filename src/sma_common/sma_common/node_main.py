@@ -35,9 +35,11 @@ def run_node(make_node: Callable[[], Node], args: Sequence[str] | None = None) -
     run_nodes([make_node], args)
 
 
-def run_nodes(makers: Sequence[Callable[[], Node]], args: Sequence[str] | None = None) -> None:
-    """`run_node` for several nodes in one process, on one executor, made in the order given: the
-    process ends when any of them has finished its job, each stopped safely, the last made first."""
+def run_nodes(makers: Sequence[Callable[[], Node]], args: Sequence[str] | None = None,
+              connect: Callable[[list[Node]], None] | None = None) -> None:
+    """`run_node` for several nodes in one process, on one executor, made in the order given (then
+    handed to `connect`, on their executor): the process ends when any of them has finished its
+    job, each stopped safely, the last made first."""
     with ros_process(args, exiting=True) as stop:
         nodes: list[Node] = []
         executor = EventsExecutor()
@@ -45,6 +47,8 @@ def run_nodes(makers: Sequence[Callable[[], Node]], args: Sequence[str] | None =
             for make_node in makers:
                 nodes.append(make_node())
                 executor.add_node(nodes[-1])
+            if connect is not None:
+                connect(nodes)
             # Checked once: a runtime Protocol check costs microseconds, and the loop runs per event.
             stoppable = [node for node in nodes if isinstance(node, SafeStop)]
             # spin_once with a timeout, so that the signal handler runs between calls.

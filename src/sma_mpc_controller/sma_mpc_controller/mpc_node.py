@@ -11,6 +11,11 @@ In real time a watchdog thread (`watchdog.py`) publishes 0 V whenever no command
 for WATCHDOG_PERIODS periods once samples are coming: a flooded or stalled executor never leaves
 a voltage standing.
 
+Beside a simulator in the same process (`sim_mpc`), the node may take its samples from it and
+hand it its commands by direct calls instead of through subscriptions (`take_samples_from`,
+`hand_commands_to`), as rclcpp's intra-process communication would; every command is still
+published for every other subscriber.
+
 A parameter change is checked as a whole and the complete new controller (design, QP, solver) is
 built in the check: it is swapped in only when built, and a failure refuses the change. The hard
 ceilings (hard_*) are fixed at start: live limits can only be tighter.
@@ -20,13 +25,15 @@ from __future__ import annotations
 
 import threading
 from array import array
-from typing import Any
+from collections.abc import Callable
+from typing import Any, Protocol
 
 from builtin_interfaces.msg import Time
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.duration import Duration
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.parameter import Parameter
+from rclpy.time import Time as ClockTime
 from sensor_msgs.msg import Temperature
 
 from sma_beam_model.catalog import load_scenario
@@ -59,6 +66,14 @@ FINAL_COMMAND_ACK_TIMEOUT = Duration(seconds=3.0)
 WATCHDOG_PERIODS = 3  # real time: 0 V when no command went out for this many periods
 
 
+class SampleSource(Protocol):
+    """A simulator in this process that hands each sample to a function (see `take_sample`)."""
+
+    def attach(self, take_sample: Callable[[int, int, float, float, float], None]) -> None: ...
+
+    def detach(self, take_sample: Callable[[int, int, float, float, float], None]) -> None: ...
+
+
 class MpcNode(LifecycleNode):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__("mpc_node", **kwargs)
@@ -84,6 +99,9 @@ class MpcNode(LifecycleNode):
         self._last_tick_s = 0.0
         self._finalized = False
         self._publish_lock = threading.Lock()  # the executor and the watchdog thread both publish
+        self._sample_source: SampleSource | None = None
+        self._lockstep = False  # on sim time (set on configure)
+        self._command_sinks: list[Callable[[VoltageCommand], None]] = []
         self._watchdog = CommandWatchdog(WATCHDOG_PERIODS * self.config.scenario.sample_time_s, self._on_watchdog)
         refuse_impossible_transitions(self)
         self._settings_pub = self.create_publisher(ControllerSettings, topics.MPC_SETTINGS, topics.SETTINGS_QOS)
@@ -143,12 +161,16 @@ class MpcNode(LifecycleNode):
                                                             topics.STREAM_QOS)
         self._diagnostics_pub = self.create_lifecycle_publisher(MpcDiagnostics, topics.MPC_DIAGNOSTICS,
                                                                 topics.STREAM_QOS)
-        lockstep = bool(self.get_parameter("use_sim_time").value)  # every sample must arrive
-        self._measurement_subscriptions = [
-            SensorSubscription(self, TipDeflection, topics.TIP_DEFLECTION, self._on_deflection, lockstep),
-            SensorSubscription(self, Temperature, topics.WIRE_TEMPERATURE, self._on_temperature, lockstep),
-            SensorSubscription(self, WirePower, topics.WIRE_POWER, self._on_power, lockstep),
-        ]
+        self._lockstep = lockstep = bool(self.get_parameter("use_sim_time").value)  # every sample must arrive
+        if self._sample_source is not None:
+            self._sample_source.attach(self.take_sample)
+            self._measurement_subscriptions = []
+        else:
+            self._measurement_subscriptions = [
+                SensorSubscription(self, TipDeflection, topics.TIP_DEFLECTION, self._on_deflection, lockstep),
+                SensorSubscription(self, Temperature, topics.WIRE_TEMPERATURE, self._on_temperature, lockstep),
+                SensorSubscription(self, WirePower, topics.WIRE_POWER, self._on_power, lockstep),
+            ]
         self._silence_timer = self.create_timer(self.config.scenario.sample_time_s, self._on_silence)
         self.get_logger().info(f"configured: {self.config.scenario.name}, solver {self.config.solver}, "
                                f"np {self.config.scenario.controller.horizon}")
@@ -202,10 +224,32 @@ class MpcNode(LifecycleNode):
             return
         for subscription in self._measurement_subscriptions:
             subscription.destroy()
+        if self._sample_source is not None:
+            self._sample_source.detach(self.take_sample)
         self.destroy_timer(self._silence_timer)
         self.destroy_lifecycle_publisher(self._command_pub)
         self.destroy_lifecycle_publisher(self._diagnostics_pub)
         self.controller = None
+
+    # -- a simulator in this process -----------------------------------------------------------------
+    def take_samples_from(self, source: SampleSource) -> None:
+        """Samples from `source` by direct call instead of the three subscriptions (before configure)."""
+        self._sample_source = source
+
+    def hand_commands_to(self, take_command: Callable[[VoltageCommand], None]) -> None:
+        """Every command published goes to `take_command` too."""
+        self._command_sinks.append(take_command)
+
+    def take_sample(self, sec: int, nanosec: int, temperature_c: float, power_w: float, deflection_m: float) -> None:
+        """One sample from the simulator, just published with its /clock (in lockstep): the node's
+        clock is set to it first, as /clock would set it, and the deflection comes last, as a
+        lockstep simulator publishes it."""
+        if self._lockstep:
+            self.get_clock().set_ros_time_override(ClockTime(seconds=sec, nanoseconds=nanosec,
+                                                             clock_type=self.get_clock().clock_type))
+        self._on_temperature(sec, nanosec, temperature_c)
+        self._on_power(sec, nanosec, power_w)
+        self._on_deflection(sec, nanosec, deflection_m)
 
     # -- ticks ---------------------------------------------------------------------------------------
     def _on_deflection(self, sec: int, nanosec: int, value: float) -> None:
@@ -243,8 +287,7 @@ class MpcNode(LifecycleNode):
         stamp = self._command_stamp()
         command = VoltageCommand(voltage=result.voltage)
         command.header.stamp = stamp
-        with self._publish_lock:
-            self._command_pub.publish(command)
+        self._send(command)
         self._watchdog.feed()
         controller = self.controller
         self._diagnostics_pub.publish(_diagnostics(result, controller.predict(result), controller.slacks(result),
@@ -266,8 +309,13 @@ class MpcNode(LifecycleNode):
             return
         command = VoltageCommand(voltage=0.0)
         command.header.stamp = self.get_clock().now().to_msg()
+        self._send(command)
+
+    def _send(self, command: VoltageCommand) -> None:
         with self._publish_lock:
             self._command_pub.publish(command)
+            for take_command in self._command_sinks:
+                take_command(command)
 
     def _on_watchdog(self) -> None:
         """From the watchdog thread: no command for WATCHDOG_PERIODS periods. Only once samples

@@ -13,6 +13,10 @@ The run starts on the ~/start service (std_srvs/Trigger), or with autostart as s
 measurement topic has `expected_subscribers` subscribers (a sample nobody hears would stall a
 lockstep run), and the node exits when the scenario's duration is done. With open_loop the
 commands are ignored (u = 0, or the chirp of an identification scenario).
+
+A controller in the same process (`sim_mpc`) may take the samples and hand back its commands by
+direct calls (`attach`, `take_commands_directly`), as rclcpp's intra-process communication
+would; the topics are still published for every other subscriber. It counts as a subscriber.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ from __future__ import annotations
 import json
 import math
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -45,6 +50,8 @@ from .simulation import COMMAND_TIMEOUT_PERIODS, CommandHold, Sample, Simulation
 
 AUTOSTART_CHECK_S = 0.01  # how often autostart looks for its subscribers (wall time)
 FINAL_SAMPLES_ACK_TIMEOUT = Duration(seconds=10.0)
+# take_sample(header.stamp.sec, header.stamp.nanosec, temperature [degC], power [W], deflection [m])
+SampleSink = Callable[[int, int, float, float, float], None]
 
 
 class PlantSimNode(Node):
@@ -69,7 +76,9 @@ class PlantSimNode(Node):
         self._deflection = self.create_publisher(TipDeflection, topics.TIP_DEFLECTION, qos)
         self._temperature = self.create_publisher(Temperature, topics.WIRE_TEMPERATURE, qos)
         self._power = self.create_publisher(WirePower, topics.WIRE_POWER, qos)
-        self.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND, self._on_command, topics.SUBSCRIBER_QOS)
+        self._command_subscription = self.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND,
+                                                              self._on_command, topics.SUBSCRIBER_QOS)
+        self._sample_sinks: list[SampleSink] = []
         self.create_service(Trigger, "~/start", self._on_start)
         self.create_service(Trigger, "~/progress", self._on_progress)
         self._started = False
@@ -95,9 +104,27 @@ class PlantSimNode(Node):
                                           f"samples within {FINAL_SAMPLES_ACK_TIMEOUT.nanoseconds * 1e-9:.0f} s")
         self._write_stats()
 
+    # -- a controller in this process ----------------------------------------------------------------
+    def attach(self, take_sample: SampleSink) -> None:
+        """Hand every sample to `take_sample` too, once published."""
+        self._sample_sinks.append(take_sample)
+
+    def detach(self, take_sample: SampleSink) -> None:
+        self._sample_sinks.remove(take_sample)
+
+    def take_commands_directly(self) -> Callable[[VoltageCommand], None]:
+        """No voltage_command subscription any more: the function the controller hands its commands to.
+        A command is taken from the executor, not inside the controller's tick: in lockstep it
+        publishes the next sample, whose tick would otherwise nest in this one."""
+        self.destroy_subscription(self._command_subscription)
+        executor = self.executor
+        assert executor is not None, "add the node to its executor first"
+        return lambda command: executor.create_task(self._on_command, command)
+
     # -- running -------------------------------------------------------------------------------------
     def _matched_subscribers(self) -> int:
-        return int(min(p.get_subscription_count() for p in (self._deflection, self._temperature, self._power)))
+        subscribed = min(p.get_subscription_count() for p in (self._deflection, self._temperature, self._power))
+        return int(subscribed) + len(self._sample_sinks)
 
     def _autostart(self) -> None:
         if self._matched_subscribers() >= self._expected_subscribers and self._autostart_timer is not None:
@@ -198,6 +225,8 @@ class PlantSimNode(Node):
         self._temperature.publish(temperature)
         self._power.publish(power)
         self._deflection.publish(deflection)  # last: the MPC ticks on it
+        for take_sample in self._sample_sinks:
+            take_sample(stamp.sec, stamp.nanosec, out.temperature_c, out.power_w, out.deflection_m)
 
     def _write_stats(self) -> None:
         if not self._stats_file:

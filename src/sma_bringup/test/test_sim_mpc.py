@@ -1,0 +1,65 @@
+"""`sim_mpc`'s nodes in-process with real rclpy: between the simulator and the MPC of one process
+samples and commands go by direct call, and every message is still published for the others."""
+
+import os
+import time
+
+import rclpy
+from rclpy.experimental import EventsExecutor
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import Temperature
+
+from sma_bringup.sim_mpc import connect
+from sma_common import topics
+from sma_interfaces.msg import TipDeflection, VoltageCommand, WirePower
+from sma_mpc_controller.mpc_node import MpcNode
+from sma_plant_sim.plant_sim_node import PlantSimNode
+
+DOMAIN_ID = 25  # this file's graph only
+TIMEOUT_S = 120.0
+
+
+def test_the_composed_simulator_and_mpc_run_the_loop_by_direct_calls_and_publish_every_message():
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=DOMAIN_ID)
+    executor = EventsExecutor(context=context)
+    # The listener stands for the recorder: the plant starts once it and the MPC take samples.
+    plant = PlantSimNode(context=context, parameter_overrides=[
+        Parameter("autostart", value=True), Parameter("expected_subscribers", value=2)])
+    mpc = MpcNode(context=context, parameter_overrides=[Parameter("use_sim_time", value=True)])
+    listener = rclpy.create_node("listener", context=context)
+    samples: list[TipDeflection] = []
+    commands: list[VoltageCommand] = []
+    listener.create_subscription(TipDeflection, topics.TIP_DEFLECTION, samples.append, topics.RECORDER_QOS)
+    for msg_type, topic in ((Temperature, topics.WIRE_TEMPERATURE), (WirePower, topics.WIRE_POWER)):
+        listener.create_subscription(msg_type, topic, lambda _: None, topics.RECORDER_QOS)
+    listener.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND, commands.append, topics.RECORDER_QOS)
+    nodes = [plant, mpc, listener]
+    try:
+        for node in nodes:
+            executor.add_node(node)
+        connect([plant, mpc])
+        mpc.trigger_configure()
+        mpc.trigger_activate()
+        ticks = plant.sim.ticks
+        deadline = time.monotonic() + TIMEOUT_S
+        while not (plant.finished and len(commands) >= ticks):
+            assert time.monotonic() < deadline, f"{plant.sim.tick} of {ticks} ticks, {len(commands)} commands heard"
+            executor.spin_once(timeout_sec=0.1)
+
+        # No subscription carried the loop: the MPC subscribes to no sensor, the plant to no command.
+        assert not {s.topic_name for s in mpc.subscriptions} & {f"/{t}" for t in topics.SENSOR_TOPICS}
+        assert f"/{topics.VOLTAGE_COMMAND}" not in {s.topic_name for s in plant.subscriptions}
+        # Yet every sample had its answer (lockstep advances on nothing else), and the listener
+        # heard every sample and every command, each command stamped with the sample it answers.
+        assert plant.sim.tick == ticks
+        assert [c.header.stamp for c in commands[:ticks]] == [s.header.stamp for s in samples[:ticks]]
+        assert len({(c.header.stamp.sec, c.header.stamp.nanosec) for c in commands[:ticks]}) == ticks
+        assert any(c.voltage != 0.0 for c in commands)
+    finally:
+        for node in nodes:
+            executor.remove_node(node)
+            node.destroy_node()
+        executor.shutdown()
+        rclpy.shutdown(context=context)
