@@ -52,7 +52,10 @@ class TickResult(NamedTuple):
     objective: float  # the QP's, normalised; NaN if not solved
     deadline_misses: int
     solution: Matrix | None  # the QP's z = [plan; slacks; ...]; None if not solved
-    estimates: tuple[Matrix, Matrix] | None  # [x_d], [x_t] the plan was made from; None if not solved
+    # The states the plan was made from (None if not solved): two fields, not a tuple, so that a
+    # tick leaves one object for the garbage collector to track (30,000 kept results cost it 24 ms).
+    deformation_state: Matrix | None
+    thermal_state: Matrix | None
 
     @property
     def fallback_active(self) -> bool:
@@ -193,7 +196,7 @@ class MpcController:
         if self._joule_rows is not None:
             self._joule_rows.remember(plan)
         return self._result(start, voltage, action, status, iterations, solve_time, float(plan[0]),
-                            result.objective, z, (x_d, x_t))
+                            result.objective, z, x_d, x_t)
 
     def _believed(self, z: Matrix) -> SolverStatus:
         """SOLVED for an answer that is finite and keeps the QP's bounds and rows, else why not."""
@@ -206,10 +209,11 @@ class MpcController:
     # -- the diagnostics, after the command has gone out: not part of the tick --------------------
     def predict(self, result: TickResult) -> Prediction | None:
         """The plan's predicted deflection, temperature and power."""
-        if result.solution is None or result.estimates is None:
+        x_d, x_t = result.deformation_state, result.thermal_state
+        if result.solution is None or x_d is None or x_t is None:
             return None
         horizon = self.qp.horizon
-        (x_d, x_t), plan = result.estimates, result.solution[:horizon]
+        plan = result.solution[:horizon]
         predicted = self._predictor @ np.concatenate([x_d, x_t, plan]) + self._prediction_offset
         joule = self.design.joule
         if joule is None:
@@ -256,9 +260,9 @@ class MpcController:
     def _result(self, start: float, voltage: float, action: SafetyAction, status: SolverStatus,
                 iterations: int, solve_time: float, planned: float = float("nan"),
                 objective: float = float("nan"), solution: Matrix | None = None,
-                estimates: tuple[Matrix, Matrix] | None = None) -> TickResult:
+                x_d: Matrix | None = None, x_t: Matrix | None = None) -> TickResult:
         tick_time = time.perf_counter() - start
         if tick_time > self.sample_time_s:
             self.deadline_misses += 1
         return TickResult(voltage, planned, action, status, iterations, solve_time, tick_time, objective,
-                          self.deadline_misses, solution, estimates)
+                          self.deadline_misses, solution, x_d, x_t)
