@@ -4,8 +4,10 @@ The nodes are the same as in their own processes: the same names, services and l
 parameters from one `--params-file` with a section for each. Between the two, samples and
 commands go by direct call, as rclcpp's intra-process communication would carry them (rclpy has
 none); every message is still published, for the recorder and any other subscriber. Lockstep
-waits on that path twice a tick: paper-experiment ran at about 1,960 ticks/s with the recorder
-beside it, against 1,735 with Fast DDS carrying them inside the process and 1,070 in two processes.
+waits on that path twice a tick: paper-experiment ran at about 2,050 ticks/s with the recorder
+beside it, against 1,735 with Fast DDS carrying them inside the process and 1,290 in two
+processes. In real time the MPC gets each sample before it goes out on the topics and the
+simulator holds the command at once: command latency median 170-185 us against 350-460 us.
 """
 
 from __future__ import annotations

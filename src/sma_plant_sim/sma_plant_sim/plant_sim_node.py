@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import json
 import math
+import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -113,13 +114,22 @@ class PlantSimNode(Node):
         self._sample_sinks.remove(take_sample)
 
     def take_commands_directly(self) -> Callable[[VoltageCommand], None]:
-        """No voltage_command subscription any more: the function the controller hands its commands to.
-        A command is taken from the executor, not inside the controller's tick: in lockstep it
-        publishes the next sample, whose tick would otherwise nest in this one."""
+        """No voltage_command subscription any more: the function the controller hands its commands
+        to, to be called on the thread that spins the executor (or any other, see below)."""
         self.destroy_subscription(self._command_subscription)
-        executor = self.executor
+        executor, spinning = self.executor, threading.get_ident()
         assert executor is not None, "add the node to its executor first"
-        return lambda command: executor.create_task(self._on_command, command)
+
+        def take_command(command: VoltageCommand) -> None:
+            if self.lockstep or threading.get_ident() != spinning:
+                # From the executor, not at once: in lockstep the command publishes the next
+                # sample, whose tick would otherwise nest in this one; from another thread (the
+                # MPC's watchdog) the node's state is the executor thread's to change.
+                executor.create_task(self._on_command, command)
+            else:
+                self._on_command(command)  # held for the next plant step, as one from the graph
+
+        return take_command
 
     # -- running -------------------------------------------------------------------------------------
     def _matched_subscribers(self) -> int:
@@ -222,9 +232,16 @@ class PlantSimNode(Node):
             msg.header.stamp = stamp
         temperature.header.frame_id = power.header.frame_id = "sma_wire"
         deflection.header.frame_id = "laser_sensor"
+        if not self.lockstep:
+            self._hand_over(stamp, sample)  # real time: the controller first, its latency is the loop's
         self._temperature.publish(temperature)
         self._power.publish(power)
         self._deflection.publish(deflection)  # last: the MPC ticks on it
+        if self.lockstep:
+            self._hand_over(stamp, sample)  # lockstep: once /clock and the sample are out, as through the graph
+
+    def _hand_over(self, stamp: Any, sample: Sample) -> None:
+        out = sample.output
         for take_sample in self._sample_sinks:
             take_sample(stamp.sec, stamp.nanosec, out.temperature_c, out.power_w, out.deflection_m)
 
