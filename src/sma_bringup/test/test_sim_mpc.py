@@ -1,6 +1,7 @@
 """`sim_mpc`'s nodes in-process with real rclpy: between the simulator and the MPC of one process
 samples and commands go by direct call, and every message is still published for the others."""
 
+import math
 import os
 import time
 
@@ -62,4 +63,44 @@ def test_the_composed_simulator_and_mpc_run_the_loop_by_direct_calls_and_publish
             executor.remove_node(node)
             node.destroy_node()
         executor.shutdown()
+        rclpy.shutdown(context=context)
+
+
+class _Source:
+    """A simulator stand-in for the direct path: holds the MPC's take_sample once it attaches."""
+
+    def __init__(self):
+        self.take_sample = None
+
+    def attach(self, take_sample):
+        self.take_sample = take_sample
+
+    def detach(self, _take_sample):
+        self.take_sample = None
+
+
+def test_garbage_handed_over_the_direct_path_gets_zero_volts_as_on_a_topic():
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=DOMAIN_ID)
+    # On sim time, as in lockstep: each sample sets the clock, so its stamp is never stale or early.
+    mpc = MpcNode(context=context, parameter_overrides=[Parameter("use_sim_time", value=True)])
+    source, commands = _Source(), []
+    try:
+        mpc.take_samples_from(source)
+        mpc.hand_commands_to(commands.append)
+        mpc.trigger_configure()
+        mpc.trigger_activate()
+        assert source.take_sample is not None
+        period_ns = 10_000_000  # paper-simulation's Ts
+        good = (50.0, 0.5, 0.001)
+        garbage = [(math.nan, 0.5, 0.001), (50.0, math.inf, 0.001), (50.0, 0.5, 5.0), (500.0, 0.5, 0.001)]
+        for k, (temperature, power, deflection) in enumerate([good, *garbage]):
+            sec, nanosec = divmod((k + 1) * period_ns, 10**9)
+            source.take_sample(sec, nanosec, temperature, power, deflection)
+        assert len(commands) == 1 + len(garbage)
+        assert commands[0].voltage != 0.0  # a good sample: the controller acts on it
+        assert [c.voltage for c in commands[1:]] == [0.0] * len(garbage)
+    finally:
+        mpc.destroy_node()
         rclpy.shutdown(context=context)

@@ -43,7 +43,7 @@ from sma_common import topics
 from sma_common.lifecycle import refuse_impossible_transitions
 from sma_common.node_main import run_node
 from sma_common.parameters import declare
-from sma_common.sensor_subscription import SensorSubscription
+from sma_common.sensor_subscription import SampleSink, SensorSubscription
 from sma_interfaces.msg import ControllerSettings, MpcDiagnostics, TipDeflection, VoltageCommand, WirePower
 
 from .config import MpcConfig
@@ -69,9 +69,9 @@ WATCHDOG_PERIODS = 3  # real time: 0 V when no command went out for this many pe
 class SampleSource(Protocol):
     """A simulator in this process that hands each sample to a function (see `take_sample`)."""
 
-    def attach(self, take_sample: Callable[[int, int, float, float, float], None]) -> None: ...
+    def attach(self, take_sample: SampleSink) -> None: ...
 
-    def detach(self, take_sample: Callable[[int, int, float, float, float], None]) -> None: ...
+    def detach(self, take_sample: SampleSink) -> None: ...
 
 
 class MpcNode(LifecycleNode):

@@ -42,6 +42,7 @@ from sma_beam_model.settings import parameter_specs_of
 from sma_common import topics
 from sma_common.node_main import run_node
 from sma_common.parameters import declare
+from sma_common.sensor_subscription import SampleSink
 from sma_common.stamps import from_nanoseconds, to_nanoseconds
 from sma_common.timing import Timing
 from sma_interfaces.msg import TipDeflection, VoltageCommand, WirePower
@@ -51,8 +52,6 @@ from .simulation import COMMAND_TIMEOUT_PERIODS, CommandHold, Sample, Simulation
 
 AUTOSTART_CHECK_S = 0.01  # how often autostart looks for its subscribers (wall time)
 FINAL_SAMPLES_ACK_TIMEOUT = Duration(seconds=10.0)
-# take_sample(header.stamp.sec, header.stamp.nanosec, temperature [degC], power [W], deflection [m])
-SampleSink = Callable[[int, int, float, float, float], None]
 
 
 class PlantSimNode(Node):
