@@ -62,6 +62,13 @@ STOP_TIMEOUT_S = 30.0
 DISK_FULL_BYTES = 1 << 20  # a process that died with less free than this on the run's disk: the disk was full
 ANSWER_TIMEOUT_S = 2.0  # a service answer lost in discovery is asked for again after this
 LOG_TAIL_LINES = 15
+# The composed process in lockstep: Fast DDS sends its messages from a thread of its own, so the
+# loop, which waits on no subscriber, no longer waits for each send to the recorder either
+# (paper-experiment, alternating: 2,250-2,720 against 1,410-1,960 ticks/s). Not elsewhere: two
+# lockstep processes wait on each other's messages, and the extra thread hop slowed them (810-880
+# against 1,100-1,410 ticks/s); in real time a publish can block for milliseconds behind that
+# thread (11 stale-data fallbacks in 30 s, against none). The user's own setting wins.
+LOCKSTEP_COMPOSED_ENV = {"RMW_FASTRTPS_PUBLICATION_MODE": "ASYNCHRONOUS"}
 
 
 @dataclass
@@ -166,12 +173,13 @@ class Orchestrator:
         self.node.destroy_node()
 
     # -- processes -----------------------------------------------------------------------------------
-    def start(self, name: str, command: list[str]) -> Process:
+    def start(self, name: str, command: list[str], env: dict[str, str] | None = None) -> Process:
+        """`command` as the process `name`, logged; `env` added where the user's environment has no say."""
         log_path = self.out / "logs" / f"{name}.log"
         log_path.parent.mkdir(exist_ok=True)
         log = log_path.open("w")
         popen = subprocess.Popen(self.scheduling.command(name, command), stdout=log, stderr=subprocess.STDOUT,
-                                 env=os.environ.copy())
+                                 env={**(env or {}), **os.environ})
         process = Process(name, popen, log_path, log)
         self.processes.append(process)
         return process
@@ -229,7 +237,8 @@ class Orchestrator:
         if closed and self.compose:
             parameters = self._parameter_file(phase, {"mpc_node": mpc, "plant_sim": plant})
             sim = self.start(f"{phase}-sim_mpc", [executable("sma_bringup", "sim_mpc"), "--ros-args",
-                                                 "--params-file", str(parameters)])
+                                                 "--params-file", str(parameters)],
+                             env=None if self.realtime else LOCKSTEP_COMPOSED_ENV)
         else:
             if closed:
                 self.start(f"{phase}-mpc_node", [executable("sma_mpc_controller", "mpc_node"), *_ros_args(mpc)])

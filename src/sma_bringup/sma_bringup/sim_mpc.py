@@ -6,7 +6,9 @@ commands go by direct call, as rclcpp's intra-process communication would carry 
 none); every message is still published, for the recorder and any other subscriber. Lockstep
 waits on that path twice a tick: paper-experiment ran at about 2,050 ticks/s with the recorder
 beside it, against 1,735 with Fast DDS carrying them inside the process and 1,290 in two
-processes. In real time the MPC gets each sample before it goes out on the topics and the
+processes; with RMW_FASTRTPS_PUBLICATION_MODE=ASYNCHRONOUS, which `sma run --compose` sets for
+this process in lockstep (export it yourself when starting it otherwise), 2,250-2,720 against
+1,410-1,960 ticks/s side by side. In real time the MPC gets each sample before it goes out on the topics and the
 simulator holds the command at once: command latency median 170-185 us against 350-460 us.
 """
 

@@ -62,7 +62,7 @@ from .watchdog import CommandWatchdog
 
 DEFAULT_SCENARIO = "paper-simulation"
 SILENCE_FACTOR = 1.5  # the timer ticks when no deflection came for this many periods
-FINAL_COMMAND_ACK_TIMEOUT = Duration(seconds=3.0)
+FINAL_ACK_TIMEOUT = Duration(seconds=3.0)
 WATCHDOG_PERIODS = 3  # real time: 0 V when no command went out for this many periods
 
 
@@ -208,12 +208,14 @@ class MpcNode(LifecycleNode):
 
     def stop_safely(self) -> None:
         """0 V on the wire before the node goes (also from the SIGINT/SIGTERM path), and a wait until
-        every subscriber has it: a process that exits at once can take an unsent sample with it."""
+        every subscriber has it and the last diagnostics: a process that exits at once can take an
+        unsent sample with it (with asynchronous publication, several)."""
         if self._active:
             self._active = self._measuring = False
             self._watchdog.stop()
             self._publish_zero()
-            self._command_pub.wait_for_all_acked(FINAL_COMMAND_ACK_TIMEOUT)
+            for publisher in (self._command_pub, self._diagnostics_pub):
+                publisher.wait_for_all_acked(FINAL_ACK_TIMEOUT)
 
     def destroy_node(self) -> None:
         self._watchdog.stop()  # its thread must not outlive the publisher it uses
