@@ -3,13 +3,15 @@
 The nodes are the same as in their own processes: the same names, services and lifecycle, their
 parameters from one `--params-file` with a section for each. Between the two, samples and
 commands go by direct call, as rclcpp's intra-process communication would carry them (rclpy has
-none); every message is still published, for the recorder and any other subscriber. Lockstep
-waits on that path twice a tick: paper-experiment ran at about 2,050 ticks/s with the recorder
-beside it, against 1,735 with Fast DDS carrying them inside the process and 1,290 in two
-processes; with RMW_FASTRTPS_PUBLICATION_MODE=ASYNCHRONOUS, which `sma run --compose` sets for
-this process in lockstep (export it yourself when starting it otherwise), 2,250-2,720 against
-1,410-1,960 ticks/s side by side. In real time the MPC gets each sample before it goes out on the topics and the
-simulator holds the command at once: command latency median 170-185 us against 350-460 us.
+none); every message is still published, for the recorder and any other subscriber. In lockstep
+the simulator applies each answer in turn, the executor running only every
+LOCKSTEP_TICKS_PER_TURN ticks, and Fast DDS publishes from a thread of its own
+(RMW_FASTRTPS_PUBLICATION_MODE=ASYNCHRONOUS, which `sma run --compose` sets for this process in
+lockstep; export it yourself when starting it otherwise). paper-experiment then ran at 3,230-3,650
+ticks/s with the recorder beside it, against 1,410-1,960 with each message sent synchronously and
+each command through the executor, and 1,100-1,410 in two processes. In real time the MPC gets
+each sample before it goes out on the topics and the simulator holds the command at once: command
+latency median 170-185 us against 350-460 us.
 """
 
 from __future__ import annotations

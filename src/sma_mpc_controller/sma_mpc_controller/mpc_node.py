@@ -98,7 +98,9 @@ class MpcNode(LifecycleNode):
         self._measuring = False  # a deflection arrived since activation
         self._last_tick_s = 0.0
         self._finalized = False
-        self._publish_lock = threading.Lock()  # the executor and the watchdog thread both publish
+        # The executor and the watchdog thread both publish. Re-entrant: in lockstep a simulator in
+        # this process applies a command at once, and the next sample's tick publishes inside that.
+        self._publish_lock = threading.RLock()
         self._sample_source: SampleSource | None = None
         self._lockstep = False  # on sim time (set on configure)
         self._command_sinks: list[Callable[[VoltageCommand], None]] = []

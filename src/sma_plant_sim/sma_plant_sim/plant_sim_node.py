@@ -16,7 +16,8 @@ commands are ignored (u = 0, or the chirp of an identification scenario).
 
 A controller in the same process (`sim_mpc`) may take the samples and hand back its commands by
 direct calls (`attach`, `take_commands_directly`), as rclcpp's intra-process communication
-would; the topics are still published for every other subscriber. It counts as a subscriber.
+would; the topics are still published for every other subscriber. It counts as a subscriber. In
+lockstep its answers are applied in turn, not nested, the executor running between batches.
 """
 
 from __future__ import annotations
@@ -52,6 +53,10 @@ from .simulation import COMMAND_TIMEOUT_PERIODS, CommandHold, Sample, Simulation
 
 AUTOSTART_CHECK_S = 0.01  # how often autostart looks for its subscribers (wall time)
 FINAL_SAMPLES_ACK_TIMEOUT = Duration(seconds=10.0)
+# Lockstep with a controller in the process: ticks run one after the other for this many before
+# the executor has its turn (services, signals, timers), about 30 ms. paper-experiment: 3,230-3,650
+# ticks/s, against 2,250-2,720 with every command through the executor.
+LOCKSTEP_TICKS_PER_TURN = 100
 
 
 class PlantSimNode(Node):
@@ -79,6 +84,7 @@ class PlantSimNode(Node):
         self._command_subscription = self.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND,
                                                               self._on_command, topics.SUBSCRIBER_QOS)
         self._sample_sinks: list[SampleSink] = []
+        self._applying = False  # lockstep: a command from a controller in this process is being applied
         self.create_service(Trigger, "~/start", self._on_start)
         self.create_service(Trigger, "~/progress", self._on_progress)
         self._started = False
@@ -118,17 +124,38 @@ class PlantSimNode(Node):
         self.destroy_subscription(self._command_subscription)
         executor, spinning = self.executor, threading.get_ident()
         assert executor is not None, "add the node to its executor first"
+        waiting: list[VoltageCommand] = []  # lockstep: commands answered inside the one being applied
 
         def take_command(command: VoltageCommand) -> None:
-            if self.lockstep or threading.get_ident() != spinning:
-                # From the executor, not at once: in lockstep the command publishes the next
-                # sample, whose tick would otherwise nest in this one; from another thread (the
-                # MPC's watchdog) the node's state is the executor thread's to change.
+            if threading.get_ident() != spinning:
+                # From the MPC's watchdog thread: the node's state is the executor thread's to change.
                 executor.create_task(self._on_command, command)
-            else:
+            elif not self.lockstep:
                 self._on_command(command)  # held for the next plant step, as one from the graph
+            elif self._applying:
+                # Applying a command publishes the next sample, whose tick answers at once: that
+                # answer waits here until the current one returns, rather than nesting in it.
+                waiting.append(command)
+            else:
+                self._apply_in_turn(command, waiting, executor)
 
         return take_command
+
+    def _apply_in_turn(self, command: VoltageCommand, waiting: list[VoltageCommand], executor: Any) -> None:
+        """Lockstep commands from a controller in this process, each answer applied after the
+        last, LOCKSTEP_TICKS_PER_TURN at a time; then the next goes through the executor."""
+        self._applying = True
+        try:
+            for _ in range(LOCKSTEP_TICKS_PER_TURN):
+                self._on_command(command)
+                if not waiting:
+                    return
+                command = waiting.pop(0)
+            for deferred in (command, *waiting):
+                executor.create_task(self._on_command, deferred)
+            waiting.clear()
+        finally:
+            self._applying = False
 
     # -- running -------------------------------------------------------------------------------------
     def _matched_subscribers(self) -> int:
