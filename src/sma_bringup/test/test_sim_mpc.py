@@ -14,7 +14,7 @@ from sma_bringup.sim_mpc import connect
 from sma_common import topics
 from sma_interfaces.msg import TipDeflection, VoltageCommand, WirePower
 from sma_mpc_controller.mpc_node import MpcNode
-from sma_plant_sim.plant_sim_node import PlantSimNode
+from sma_plant_sim.plant_sim_node import LOCKSTEP_TICKS_PER_TURN, PlantSimNode
 
 DOMAIN_ID = 25  # this file's graph only
 TIMEOUT_S = 120.0
@@ -45,9 +45,12 @@ def test_the_composed_simulator_and_mpc_run_the_loop_by_direct_calls_and_publish
         mpc.trigger_activate()
         ticks = plant.sim.ticks
         deadline = time.monotonic() + TIMEOUT_S
+        advanced = []  # ticks per turn of the executor
         while not (plant.finished and len(commands) >= ticks):
             assert time.monotonic() < deadline, f"{plant.sim.tick} of {ticks} ticks, {len(commands)} commands heard"
+            before = plant.sim.tick
             executor.spin_once(timeout_sec=0.1)
+            advanced.append(plant.sim.tick - before)
 
         # No subscription carried the loop: the MPC subscribes to no sensor, the plant to no command.
         assert not {s.topic_name for s in mpc.subscriptions} & {f"/{t}" for t in topics.SENSOR_TOPICS}
@@ -58,6 +61,9 @@ def test_the_composed_simulator_and_mpc_run_the_loop_by_direct_calls_and_publish
         assert [c.header.stamp for c in commands[:ticks]] == [s.header.stamp for s in samples[:ticks]]
         assert len({(c.header.stamp.sec, c.header.stamp.nanosec) for c in commands[:ticks]}) == ticks
         assert any(c.voltage != 0.0 for c in commands)
+        # The answers were applied in turn, in batches, and the executor had its turns between:
+        # one callback applies an answer, and the ticks it sets off run at most a batch on.
+        assert 1 < max(advanced) <= LOCKSTEP_TICKS_PER_TURN + 1
     finally:
         for node in nodes:
             executor.remove_node(node)
