@@ -10,8 +10,9 @@ LOCKSTEP_TICKS_PER_TURN ticks, and Fast DDS publishes from a thread of its own
 lockstep; export it yourself when starting it otherwise). paper-experiment then ran at 3,230-3,650
 ticks/s with the recorder beside it, against 1,410-1,960 with each message sent synchronously and
 each command through the executor, and 1,100-1,410 in two processes. In real time the MPC gets
-each sample before it goes out on the topics and the simulator holds the command at once: command
-latency median 170-185 us against 350-460 us.
+each sample before it goes out on the topics, and the simulator holds each command before it is
+published: command latency median 98-99 us, p99 181-237 us, 0.12-0.14 % late, against 150-169 us,
+276-281 us and 0.21-0.29 % with the command published first, side by side.
 """
 
 from __future__ import annotations

@@ -241,7 +241,8 @@ class MpcNode(LifecycleNode):
         self._sample_source = source
 
     def hand_commands_to(self, take_command: Callable[[VoltageCommand], None]) -> None:
-        """Every command published goes to `take_command` too."""
+        """Every command published goes to `take_command` too (just after in lockstep, just before in
+        real time)."""
         self._command_sinks.append(take_command)
 
     def take_sample(self, sec: int, nanosec: int, temperature_c: float, power_w: float, deflection_m: float) -> None:
@@ -317,9 +318,15 @@ class MpcNode(LifecycleNode):
 
     def _send(self, command: VoltageCommand) -> None:
         with self._publish_lock:
+            if not self._lockstep:
+                self._hand_on(command)  # real time: a simulator in this process holds it first
             self._command_pub.publish(command)
-            for take_command in self._command_sinks:
-                take_command(command)
+            if self._lockstep:
+                self._hand_on(command)  # lockstep: out first, as through the graph; the next sample follows
+
+    def _hand_on(self, command: VoltageCommand) -> None:
+        for take_command in self._command_sinks:
+            take_command(command)
 
     def _on_watchdog(self) -> None:
         """From the watchdog thread: no command for WATCHDOG_PERIODS periods. Only once samples
