@@ -32,6 +32,7 @@ from typing import Any
 
 import numpy as np
 from rclpy.duration import Duration
+from rclpy.executors import Executor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Temperature
@@ -141,7 +142,7 @@ class PlantSimNode(Node):
 
         return take_command
 
-    def _apply_in_turn(self, command: VoltageCommand, waiting: list[VoltageCommand], executor: Any) -> None:
+    def _apply_in_turn(self, command: VoltageCommand, waiting: list[VoltageCommand], executor: Executor) -> None:
         """Lockstep commands from a controller in this process, each answer applied after the
         last, LOCKSTEP_TICKS_PER_TURN at a time; then the next goes through the executor."""
         self._applying = True
