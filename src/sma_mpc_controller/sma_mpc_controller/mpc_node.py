@@ -43,6 +43,7 @@ from sma_common import topics
 from sma_common.lifecycle import refuse_impossible_transitions
 from sma_common.node_main import run_node
 from sma_common.parameters import declare
+from sma_common.log_throttle import LogThrottle
 from sma_common.sensor_subscription import SampleSink, SensorSubscription
 from sma_interfaces.msg import ControllerSettings, MpcDiagnostics, TipDeflection, VoltageCommand, WirePower
 
@@ -107,6 +108,7 @@ class MpcNode(LifecycleNode):
         self._watchdog = CommandWatchdog(WATCHDOG_PERIODS * self.config.scenario.sample_time_s, self._on_watchdog)
         refuse_impossible_transitions(self)
         self._settings_pub = self.create_publisher(ControllerSettings, topics.MPC_SETTINGS, topics.SETTINGS_QOS)
+        self._log = LogThrottle()  # the watchdog's warning may come every few periods
         self._publish_settings()
 
     def _declare_text(self, name: str, default: str, description: str) -> str:
@@ -335,9 +337,9 @@ class MpcNode(LifecycleNode):
         as lost)."""
         if self._active and self._measuring:
             self._publish_zero()
-            self.get_logger().warning(f"no command for {WATCHDOG_PERIODS} periods (executor flooded or "
-                                      f"stalled): 0 V, {self._watchdog.trips} times so far",
-                                      throttle_duration_sec=1.0)
+            if self._log.allows("watchdog"):
+                self.get_logger().warning(f"no command for {WATCHDOG_PERIODS} periods (executor flooded or "
+                                          f"stalled): 0 V, {self._watchdog.trips} times so far")
 
     def _now_s(self) -> float:
         return float(self.get_clock().now().nanoseconds) * 1e-9

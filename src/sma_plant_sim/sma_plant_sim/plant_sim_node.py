@@ -42,6 +42,7 @@ from sma_beam_model.catalog import load_scenario
 from sma_beam_model.errors import ConfigError
 from sma_beam_model.settings import parameter_specs_of
 from sma_common import topics
+from sma_common.log_throttle import LogThrottle
 from sma_common.node_main import run_node
 from sma_common.parameters import declare
 from sma_common.sensor_subscription import SampleSink
@@ -84,6 +85,7 @@ class PlantSimNode(Node):
         self._power = self.create_publisher(WirePower, topics.WIRE_POWER, qos)
         self._command_subscription = self.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND,
                                                               self._on_command, topics.SUBSCRIBER_QOS)
+        self._log = LogThrottle()  # a flood of bad commands gets one error a second
         self._sample_sinks: list[SampleSink] = []
         self._applying = False  # lockstep: a command from a controller in this process is being applied
         self.create_service(Trigger, "~/start", self._on_start)
@@ -203,7 +205,7 @@ class PlantSimNode(Node):
         if not self._started or self._finished or self.sim.open_loop:
             return
         voltage = msg.voltage if math.isfinite(msg.voltage) else 0.0
-        if not math.isfinite(msg.voltage):
+        if not math.isfinite(msg.voltage) and self._log.allows("non-finite command"):
             self.get_logger().error(f"non-finite command {msg.voltage}: applying 0 V")
         if not self.lockstep:
             self._hold.command(voltage, time.monotonic())
