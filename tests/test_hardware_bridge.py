@@ -83,12 +83,19 @@ def wait_for_file(path: Path) -> str:
     return path.read_text()
 
 
-@pytest.mark.parametrize("rig", ["virtual-udp", "virtual-serial"])
-def test_sma_run_through_the_virtual_rig_damps_the_beam_as_the_simulated_loop_does(ros_env, tmp_path, rig):
+@pytest.mark.parametrize(("rig", "layout"), [("virtual-udp", []), ("virtual-serial", []),
+                                             ("virtual-udp", ["--compose"])])
+def test_sma_run_through_the_virtual_rig_damps_the_beam_as_the_simulated_loop_does(ros_env, tmp_path, rig, layout):
+    """Through the bridge and the MPC as two processes, or as one (`bridge_mpc`)."""
     out = tmp_path / rig
-    result = sma("run", SCENARIO, "--rig", rig, "--set", f"duration_s={RUN_S}", "--out", str(out), env=ros_env)
+    result = sma("run", SCENARIO, "--rig", rig, "--set", f"duration_s={RUN_S}", "--out", str(out), *layout,
+                 env=ros_env)
     assert result.returncode == 0, result.stdout + result.stderr
     assert f"plant: rig {rig} through the hardware bridge" in result.stdout
+    processes = {path.name.removeprefix("closed_loop-").removesuffix(".log")
+                 for path in (out / "logs").glob("closed_loop-*.log")}
+    assert ({"bridge_mpc"} if layout else {"hardware_bridge", "mpc_node"}) <= processes
+    assert not ({"hardware_bridge", "mpc_node"} if layout else {"bridge_mpc"}) & processes
     report = json.loads((out / "report.json").read_text())
     assert (out / "report.png").stat().st_size > 10_000
     assert report["rig"]["rig"] == rig and report["dropped_messages"] == 0

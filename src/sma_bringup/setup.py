@@ -24,5 +24,6 @@ setup(
     license="Apache-2.0",
     extras_require={"test": ["pytest"]},
     entry_points={"console_scripts": ["sma = sma_bringup.cli:main", "recorder = sma_bringup.recorder:main",
-                                      "sim_mpc = sma_bringup.sim_mpc:main"]},
+                                      "sim_mpc = sma_bringup.sim_mpc:main",
+                                      "bridge_mpc = sma_bringup.bridge_mpc:main"]},
 )

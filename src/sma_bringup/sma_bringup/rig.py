@@ -59,12 +59,12 @@ def free_udp_port() -> int:
         return int(probe.getsockname()[1])
 
 
-def bridge_device_parameters(rig: Rig, bridge_port: int | None = None) -> list[str]:
-    """The bridge's `-p` arguments that point it at the rig."""
+def bridge_device_parameters(rig: Rig, bridge_port: int | None = None) -> dict[str, str]:
+    """The bridge's parameters that point it at the rig, as NAME -> YAML text (as `-p` takes them)."""
     if rig.link == "serial":
-        return ["-p", "device:=serial", "-p", f"serial_port:={rig.serial_port}"]
-    local = [] if bridge_port is None else ["-p", "udp_local_host:=127.0.0.1", "-p", f"udp_local_port:={bridge_port}"]
-    return ["-p", "device:=udp", "-p", f"udp_rig_host:={rig.host}", "-p", f"udp_rig_port:={rig.port}", *local]
+        return {"device": "serial", "serial_port": rig.serial_port}
+    local = {} if bridge_port is None else {"udp_local_host": "127.0.0.1", "udp_local_port": str(bridge_port)}
+    return {"device": "udp", "udp_rig_host": rig.host, "udp_rig_port": str(rig.port), **local}
 
 
 def check_calibration(rig: Rig, calibration: Path | None) -> None:

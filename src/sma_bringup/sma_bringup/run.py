@@ -13,6 +13,9 @@ run through hardware_bridge_node (configured and activated like the MPC) and the
 rig started with the run's scenario and its clock started once the recorder has every publisher.
 The open-loop phase is the same rig with no controller (the bridge holds 0 V). The report says
 which rig, what its shield did, and the timing measured at the device (the virtual rig's).
+
+With `--compose` the closed loop's simulator and MPC run in one process (`sim_mpc`), or with a
+rig the bridge and the MPC (`bridge_mpc`), their parameters in one file.
 """
 
 from __future__ import annotations
@@ -120,8 +123,6 @@ def prepare(options: RunOptions) -> tuple[LoadedScenario, Path, tuple[Rig, Path]
             raise RunError("--rt-priority schedules a real-time run: add --realtime or --rig")
         check_rt_priority(options.rt_priority)
     rig = rig_of(options)
-    if options.compose and rig is not None:
-        raise RunError("--compose puts the simulator and the MPC in one process: there is no simulator with --rig")
     if rig is not None and loaded.scenario.mode is Mode.CHIRP:
         raise RunError(f"--rig with {loaded.scenario.name}: an identification chirp needs the simulator "
                        "(the bridge drives only what a controller commands)")
@@ -234,10 +235,15 @@ class Orchestrator:
         plant = {"scenario": self.scenario_file, "lockstep": str(not self.realtime), "open_loop": str(not closed),
                  "expected_subscribers": str(2 if closed else 1),
                  **({"stats_file": str(self.out / SIM_STATS)} if self.realtime and closed else {})}
+        if self.rig is not None:
+            start_file, done_file = (self.out / "logs" / f"{phase}-rig.{event}" for event in ("start", "done"))
+            bridge = self._start_rig(phase, closed, start_file, done_file, scenario)
         if closed and self.compose:
-            parameters = self._parameter_file(phase, {"mpc_node": mpc, "plant_sim": plant})
-            sim = self.start(f"{phase}-sim_mpc", [executable("sma_bringup", "sim_mpc"), "--ros-args",
-                                                 "--params-file", str(parameters)],
+            composed = "sim_mpc" if self.rig is None else "bridge_mpc"
+            parameters = self._parameter_file(phase, {"mpc_node": mpc, **(
+                {"plant_sim": plant} if self.rig is None else {"hardware_bridge": bridge})})
+            sim = self.start(f"{phase}-{composed}", [executable("sma_bringup", composed), "--ros-args",
+                                                    "--params-file", str(parameters)],
                              env=None if self.realtime else LOCKSTEP_COMPOSED_ENV)
         else:
             if closed:
@@ -246,8 +252,8 @@ class Orchestrator:
                 sim = self.start(f"{phase}-plant_sim", [executable("sma_plant_sim", "plant_sim_node"),
                                                         *_ros_args(plant)])
             else:
-                start_file, done_file = (self.out / "logs" / f"{phase}-rig.{event}" for event in ("start", "done"))
-                self._start_rig(phase, closed, start_file, done_file, scenario)
+                self.start(f"{phase}-hardware_bridge", [executable("sma_hardware_bridge", "hardware_bridge_node"),
+                                                        *_ros_args(bridge)])
         if closed:
             self._lifecycle("mpc_node", Transition.TRANSITION_CONFIGURE, State.PRIMARY_STATE_INACTIVE, "configure")
             self._lifecycle("mpc_node", Transition.TRANSITION_ACTIVATE, State.PRIMARY_STATE_ACTIVE, "activate")
@@ -279,10 +285,11 @@ class Orchestrator:
                                         for node, values in nodes.items()}))
         return path
 
-    def _start_rig(self, phase: str, closed: bool, start_file: Path, done_file: Path, scenario: Scenario) -> None:
-        """The virtual rig (if it is one), then the bridge pointed at the rig; the virtual rig's clock
-        waits for `start_file`, it writes `done_file` after the duration and runs on until it is
-        stopped with the others."""
+    def _start_rig(self, phase: str, closed: bool, start_file: Path, done_file: Path,
+                   scenario: Scenario) -> dict[str, str]:
+        """The virtual rig (if it is one), and the parameters of a bridge pointed at the rig; the
+        virtual rig's clock waits for `start_file`, it writes `done_file` after the duration and runs
+        on until it is stopped with the others."""
         assert self.rig is not None
         rig, bridge_port = self.rig, None
         if rig.virtual:
@@ -302,10 +309,8 @@ class Orchestrator:
                 self.start(f"{phase}-virtual_rig", [
                     *command, "--listen", f"127.0.0.1:{rig_port}", "--bridge", f"127.0.0.1:{bridge_port}"])
                 rig = dataclasses.replace(rig, host="127.0.0.1", port=rig_port)
-        self.start(f"{phase}-hardware_bridge", [
-            executable("sma_hardware_bridge", "hardware_bridge_node"), "--ros-args",
-            "-p", f"calibration_file:={self.calibration}", "-p", f"sample_time_s:={scenario.sample_time_s!r}",
-            *bridge_device_parameters(rig, bridge_port)])
+        return {"calibration_file": str(self.calibration), "sample_time_s": repr(scenario.sample_time_s),
+                **bridge_device_parameters(rig, bridge_port)}
 
     def _wait_until(self, condition: Callable[[], bool], failure: str) -> None:
         deadline = time.monotonic() + STARTUP_TIMEOUT_S

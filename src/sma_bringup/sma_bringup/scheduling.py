@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from .errors import RunError
 
 RECORDER_NICE = 10
-CONTROL_PATH = ("mpc_node", "plant_sim", "sim_mpc", "hardware_bridge", "virtual_rig")  # sim_mpc: both, composed
+CONTROL_PATH = ("mpc_node", "plant_sim", "sim_mpc", "hardware_bridge", "bridge_mpc", "virtual_rig")  # *_mpc: composed
 
 
 @dataclass(frozen=True)

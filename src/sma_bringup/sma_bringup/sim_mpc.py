@@ -2,8 +2,8 @@
 
 The nodes are the same as in their own processes: the same names, services and lifecycle, their
 parameters from one `--params-file` with a section for each. Between the two, samples and
-commands go by direct call, as rclcpp's intra-process communication would carry them (rclpy has
-none); every message is still published, for the recorder and any other subscriber. In lockstep
+commands go by direct call (`composition.py`); every message is still published, for the
+recorder and any other subscriber. In lockstep
 the simulator applies each answer in turn, the executor running only every
 LOCKSTEP_TICKS_PER_TURN ticks, and Fast DDS publishes from a thread of its own
 (RMW_FASTRTPS_PUBLICATION_MODE=ASYNCHRONOUS, which `sma run --compose` sets for this process in
@@ -17,18 +17,11 @@ published: command latency median 98-99 us, p99 181-237 us, 0.12-0.14 % late, ag
 
 from __future__ import annotations
 
-from rclpy.node import Node
-
 from sma_common.node_main import run_nodes
 from sma_mpc_controller.mpc_node import MpcNode
 from sma_plant_sim.plant_sim_node import PlantSimNode
 
-
-def connect(nodes: list[Node]) -> None:
-    plant, mpc = nodes
-    assert isinstance(plant, PlantSimNode) and isinstance(mpc, MpcNode)
-    mpc.take_samples_from(plant)
-    mpc.hand_commands_to(plant.take_commands_directly())
+from .composition import connect
 
 
 def main(args: list[str] | None = None) -> None:

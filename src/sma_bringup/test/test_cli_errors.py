@@ -130,8 +130,6 @@ def test_a_flipped_bit_is_caught_by_the_crcs(capsys, tmp_path):
     (["--rig", "udp://10.0.0.2:5006"], "a real rig needs --calibration FILE"),
     (["--rig", "virtual-udp", "--calibration", "/nonexistent.yaml"], "--calibration /nonexistent.yaml: no such file"),
     (["--rt-priority", "20"], "--rt-priority schedules a real-time run: add --realtime or --rig"),
-    (["--rig", "virtual-udp", "--compose"], "--compose puts the simulator and the MPC in one process: there is no "
-                                            "simulator with --rig"),
 ])
 def test_a_bad_rig_or_scheduling_is_a_one_line_error_before_anything_starts(capsys, tmp_path, arguments, message):
     code, err = run_cli(capsys, "run", "paper-simulation", "--out", str(tmp_path / "run"), *arguments)

@@ -10,7 +10,7 @@ from rclpy.experimental import EventsExecutor
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Temperature
 
-from sma_bringup.sim_mpc import connect
+from sma_bringup.composition import connect
 from sma_common import topics
 from sma_interfaces.msg import TipDeflection, VoltageCommand, WirePower
 from sma_mpc_controller.mpc_node import MpcNode

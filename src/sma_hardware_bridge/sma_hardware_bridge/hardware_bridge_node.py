@@ -14,6 +14,16 @@ path. Every trip is published on shield_status (and once a second), so it is rec
 The I/O thread never publishes itself: a publisher thread takes its messages from an outbox, so a
 publish that blocks in the middleware (seen for seconds after a subscriber was killed -9) cannot
 hold back the shield's writes to the device.
+
+Beside the MPC in the same process (`bridge_mpc`), a control thread hands each sample to the MPC,
+whose tick runs there, and the MPC hands its command straight to the shield (`attach`,
+`take_commands_directly`): the control path then crosses no middleware, while every message is
+still published. The control thread takes the newest sample only: one that came while the MPC
+was still busy is replaced, never queued, so a controller that falls behind once does not stay
+behind (a queue of samples did, in a loaded 1 kHz run: every tick then answered a sample too
+old for the shield). The shield checks a command handed over as one from the topic, and the I/O
+thread keeps its watchdog whatever the MPC does. Should the MPC's tick raise, the wire gets
+0 V (IO_ERROR) and the thread carries on with the next sample.
 """
 
 from __future__ import annotations
@@ -34,8 +44,10 @@ from sma_beam_model.settings import parameter_specs_of
 from sma_common import topics
 from sma_common.cdr import stamped_value
 from sma_common.lifecycle import refuse_impossible_transitions
+from sma_common.log_throttle import LogThrottle
 from sma_common.node_main import run_node
 from sma_common.parameters import declare
+from sma_common.sensor_subscription import SampleSink
 from sma_common.stamps import NANOSECONDS_PER_SECOND, from_nanoseconds
 from sma_interfaces.msg import ShieldStatus, TipDeflection, VoltageCommand, WirePower
 
@@ -76,10 +88,17 @@ class HardwareBridgeNode(LifecycleNode):
         self._active = False
         self._io_thread: threading.Thread | None = None
         self._publisher_thread: threading.Thread | None = None
+        self._control_thread: threading.Thread | None = None  # with a controller in this process
+        self._newest_sample: tuple[int, Reading] | None = None  # for the control thread, under _lock
+        self._sample_ready = threading.Event()
         self._outbox: queue.Queue[Callable[[], None]] = queue.Queue(maxsize=OUTBOX_MESSAGES)
         self._stop_io = threading.Event()
         self._device_clock = DeviceClock()
         self._status: Any = None  # the shield_status publisher, once configured
+        self._commands: Any = None  # the voltage_command subscription, unless a controller hands them over
+        self._commands_direct = False
+        self._sample_sinks: list[SampleSink] = []  # replaced whole: the control thread reads it
+        self._log = LogThrottle()  # for the warnings that may come with every sample
         self._reset_counts()
         refuse_impossible_transitions(self)
 
@@ -112,8 +131,9 @@ class HardwareBridgeNode(LifecycleNode):
                              if self.calibration.temperature is not None else None)
         self._power = self.create_lifecycle_publisher(WirePower, topics.WIRE_POWER, qos)
         self._status = self.create_publisher(ShieldStatus, topics.SHIELD_STATUS, qos)
-        self._commands = self.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND, self._on_command,
-                                                  topics.SUBSCRIBER_QOS, raw=True)
+        if not self._commands_direct:
+            self._commands = self.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND, self._on_command,
+                                                      topics.SUBSCRIBER_QOS, raw=True)
         self.shield = Shield(self.limits, options.sample_time_s)
         self._device_clock.reset()
         self._reset_counts()
@@ -123,6 +143,9 @@ class HardwareBridgeNode(LifecycleNode):
         self._publisher_thread = threading.Thread(target=self._publish_loop, name="bridge-publish", daemon=True)
         self._io_thread.start()
         self._publisher_thread.start()
+        if self._commands_direct:
+            self._control_thread = threading.Thread(target=self._control_loop, name="bridge-control", daemon=True)
+            self._control_thread.start()
         link = (options.serial_port if options.device == "serial"
                 else f"{options.udp_rig_host}:{options.udp_rig_port}")
         self.get_logger().info(f"configured: {options.device} rig {link}, "
@@ -164,10 +187,11 @@ class HardwareBridgeNode(LifecycleNode):
     def _release(self) -> None:
         self._to_zero(Trip.STOPPED)
         self._stop_io.set()
-        for thread in (self._io_thread, self._publisher_thread):
+        for thread in (self._io_thread, self._publisher_thread, self._control_thread):
             if thread is not None:
                 thread.join(timeout=5.0)
-        self._io_thread = self._publisher_thread = None
+        self._io_thread = self._publisher_thread = self._control_thread = None
+        self._newest_sample = None
         with contextlib.suppress(queue.Empty):
             while True:
                 self._outbox.get_nowait()  # nothing from before is published after a restart
@@ -177,7 +201,9 @@ class HardwareBridgeNode(LifecycleNode):
                 self.device = None
 
     def _destroy_entities(self) -> None:
-        self.destroy_subscription(self._commands)
+        if self._commands is not None:
+            self.destroy_subscription(self._commands)
+            self._commands = None
         for publisher in (self._deflection, self._temperature, self._power):
             if publisher is not None:
                 self.destroy_lifecycle_publisher(publisher)
@@ -191,9 +217,31 @@ class HardwareBridgeNode(LifecycleNode):
             self._write(0.0)
         self._publish_status()
 
-    # -- commands (executor thread) ------------------------------------------------------------------
+    # -- a controller in this process ----------------------------------------------------------------
+    def attach(self, take_sample: SampleSink) -> None:
+        """Hand the newest sample to `take_sample` (on the control thread), as it is published."""
+        self._sample_sinks = [*self._sample_sinks, take_sample]
+
+    def detach(self, take_sample: SampleSink) -> None:
+        self._sample_sinks = [sink for sink in self._sample_sinks if sink is not take_sample]
+
+    def take_commands_directly(self) -> Callable[[VoltageCommand], None]:
+        """No voltage_command subscription, and a control thread for the samples (from configure on):
+        the function the controller hands its commands to, from any thread."""
+        self._commands_direct = True
+
+        def take_command(command: VoltageCommand) -> None:
+            stamp = command.header.stamp
+            self._apply_command((stamp.sec, stamp.nanosec, command.voltage))
+
+        return take_command
+
+    # -- commands (executor thread, or the thread a controller in this process ticks on) -------------
     def _on_command(self, data: bytes) -> None:
-        command = stamped_value(data)
+        self._apply_command(stamped_value(data))
+
+    def _apply_command(self, command: tuple[int, int, float] | None) -> None:
+        """A command (sec, nanosec, voltage), or None for one that could not be read."""
         with self._lock:
             if not self._active:
                 return
@@ -222,7 +270,8 @@ class HardwareBridgeNode(LifecycleNode):
                 with self._lock:
                     self.shield.trip(Trip.IO_ERROR)
                     self._write_best_effort_zero()
-                self.get_logger().error(f"I/O error, 0 V written: {error!r}", throttle_duration_sec=1.0)
+                if self._log.allows("io error"):
+                    self.get_logger().error(f"I/O error, 0 V written: {error!r}")
                 self._stop_io.wait(POLL_S)
 
     def _take_sample(self) -> bool:
@@ -238,7 +287,8 @@ class HardwareBridgeNode(LifecycleNode):
             frame = SampleFrame.decode(data)
         except FrameError as error:
             self.malformed_frames += 1
-            self.get_logger().warning(f"sample frame dropped: {error}", throttle_duration_sec=1.0)
+            if self._log.allows("frame dropped"):
+                self.get_logger().warning(f"sample frame dropped: {error}")
             return False
         if self._last_sequence is not None and not sequence_after(frame.sequence, self._last_sequence):
             self.sequence_errors += 1
@@ -246,8 +296,8 @@ class HardwareBridgeNode(LifecycleNode):
         stamp_ns = self._device_clock.host_time_ns(frame.device_time_ns, now_ns)
         if now_ns - stamp_ns > self.options.device_timeout_periods * self.options.sample_time_s * 1e9:
             self.stale_samples += 1  # taken before the device stalled, sent after: not published as news
-            self.get_logger().warning(f"stale sample dropped: taken {(now_ns - stamp_ns) * 1e-6:.1f} ms ago",
-                                      throttle_duration_sec=1.0)
+            if self._log.allows("stale sample"):
+                self.get_logger().warning(f"stale sample dropped: taken {(now_ns - stamp_ns) * 1e-6:.1f} ms ago")
             return False
         if self.device_silent:
             self.device_silent = False
@@ -267,6 +317,9 @@ class HardwareBridgeNode(LifecycleNode):
             self._written_since_sample = False
             tripped = self.shield.total_trips() != trips_before
             published = self._active
+            if published and self._control_thread is not None:
+                self._newest_sample = stamp_ns, reading  # replacing one the controller has not taken
+                self._sample_ready.set()
         if published:
             self._publish_later(partial(self._publish_sample, stamp_ns, reading))
         if tripped or now_ns * 1e-9 - self._last_status_s >= STATUS_PERIOD_S:
@@ -299,8 +352,9 @@ class HardwareBridgeNode(LifecycleNode):
             with contextlib.suppress(queue.Empty):
                 self._outbox.get_nowait()
             self.unpublished += 1
-            self.get_logger().warning(f"the graph is not taking the bridge's messages: {self.unpublished} "
-                                      "dropped, the oldest first", throttle_duration_sec=1.0)
+            if self._log.allows("outbox full"):
+                self.get_logger().warning(f"the graph is not taking the bridge's messages: {self.unpublished} "
+                                          "dropped, the oldest first")
             self._outbox.put_nowait(publish)
 
     def _publish_loop(self) -> None:
@@ -310,6 +364,28 @@ class HardwareBridgeNode(LifecycleNode):
             except queue.Empty:
                 continue
             publish()
+
+    # -- a controller in this process (the control thread) -------------------------------------------
+    def _control_loop(self) -> None:
+        while not self._stop_io.is_set():
+            if not self._sample_ready.wait(POLL_S):
+                continue
+            with self._lock:
+                self._sample_ready.clear()
+                sample, self._newest_sample = self._newest_sample, None
+            if sample is None:
+                continue
+            stamp_ns, reading = sample
+            sec, nanosec = divmod(stamp_ns, NANOSECONDS_PER_SECOND)
+            try:
+                for take_sample in self._sample_sinks:
+                    take_sample(sec, nanosec, reading.temperature_c, reading.power_w, reading.deflection_m)
+            except Exception as error:
+                with self._lock:
+                    self.shield.trip(Trip.IO_ERROR)
+                    self._write_best_effort_zero()
+                if self._log.allows("controller failed"):
+                    self.get_logger().error(f"the controller in this process failed, 0 V written: {error!r}")
 
     def _publish_sample(self, stamp_ns: int, reading: Reading) -> None:
         self.samples += 1

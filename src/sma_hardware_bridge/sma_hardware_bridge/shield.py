@@ -31,7 +31,7 @@ class Trip(IntEnum):
     WATCHDOG = 6
     OVER_TEMPERATURE = 7
     STOPPED = 8  # deactivate, cleanup, shutdown, a signal
-    IO_ERROR = 9  # the device failed or fell silent
+    IO_ERROR = 9  # the device failed or fell silent, or the controller in this process failed
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -11,10 +11,12 @@ In real time a watchdog thread (`watchdog.py`) publishes 0 V whenever no command
 for WATCHDOG_PERIODS periods once samples are coming: a flooded or stalled executor never leaves
 a voltage standing.
 
-Beside a simulator in the same process (`sim_mpc`), the node may take its samples from it and
-hand it its commands by direct calls instead of through subscriptions (`take_samples_from`,
-`hand_commands_to`), as rclcpp's intra-process communication would; every command is still
-published for every other subscriber.
+Beside a simulator or the hardware bridge in the same process (`sim_mpc`, `bridge_mpc`), the node
+may take its samples from it and hand it its commands by direct calls instead of through
+subscriptions (`take_samples_from`, `hand_commands_to`), as rclcpp's intra-process communication
+would; every command is still published for every other subscriber. The bridge hands samples over
+on a thread of its own, so one lock guards the node's state: a tick, a silence tick, a parameter
+change and a lifecycle transition each run whole, and the 0 V of a deactivation is the last word.
 
 A parameter change is checked as a whole and the complete new controller (design, QP, solver) is
 built in the check: it is swapped in only when built, and a failure refuses the change. The hard
@@ -41,9 +43,9 @@ from sma_beam_model.errors import ConfigError
 from sma_beam_model.settings import ParameterSpec, ParameterValue
 from sma_common import topics
 from sma_common.lifecycle import refuse_impossible_transitions
+from sma_common.log_throttle import LogThrottle
 from sma_common.node_main import run_node
 from sma_common.parameters import declare
-from sma_common.log_throttle import LogThrottle
 from sma_common.sensor_subscription import SampleSink, SensorSubscription
 from sma_interfaces.msg import ControllerSettings, MpcDiagnostics, TipDeflection, VoltageCommand, WirePower
 
@@ -99,16 +101,17 @@ class MpcNode(LifecycleNode):
         self._measuring = False  # a deflection arrived since activation
         self._last_tick_s = 0.0
         self._finalized = False
-        # The executor and the watchdog thread both publish. Re-entrant: in lockstep a simulator in
-        # this process applies a command at once, and the next sample's tick publishes inside that.
-        self._publish_lock = threading.RLock()
+        # The executor, the watchdog thread and a sample source's own thread (the bridge's) all tick
+        # or publish. Re-entrant: in lockstep a simulator in this process applies a command at once,
+        # and the next sample's tick runs inside that.
+        self._lock = threading.RLock()
         self._sample_source: SampleSource | None = None
         self._lockstep = False  # on sim time (set on configure)
         self._command_sinks: list[Callable[[VoltageCommand], None]] = []
+        self._log = LogThrottle()  # the watchdog's warning may come every few periods
         self._watchdog = CommandWatchdog(WATCHDOG_PERIODS * self.config.scenario.sample_time_s, self._on_watchdog)
         refuse_impossible_transitions(self)
         self._settings_pub = self.create_publisher(ControllerSettings, topics.MPC_SETTINGS, topics.SETTINGS_QOS)
-        self._log = LogThrottle()  # the watchdog's warning may come every few periods
         self._publish_settings()
 
     def _declare_text(self, name: str, default: str, description: str) -> str:
@@ -138,13 +141,14 @@ class MpcNode(LifecycleNode):
     def _apply_parameters(self, _changes: list[Parameter]) -> None:
         if self._pending is None:
             return
-        (self.config, candidate), self._pending = self._pending, None
-        if candidate is not None and self.controller is not None:
-            candidate.continue_from(self.controller)
-            self.controller = candidate
-            self.get_logger().info("parameters changed: QP rebuilt")
-        limits = self.config.safety_limits()
-        self._gate.retune(limits.future_tolerance_s, limits.thermal_measurements_required)
+        with self._lock:  # between two ticks: the new controller carries on from the last one
+            (self.config, candidate), self._pending = self._pending, None
+            if candidate is not None and self.controller is not None:
+                candidate.continue_from(self.controller)
+                self.controller = candidate
+                self.get_logger().info("parameters changed: QP rebuilt")
+            limits = self.config.safety_limits()
+            self._gate.retune(limits.future_tolerance_s, limits.thermal_measurements_required)
         self._publish_settings()
 
     def _publish_settings(self) -> None:
@@ -182,22 +186,25 @@ class MpcNode(LifecycleNode):
 
     def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
         assert self.controller is not None
-        self.controller.reset()
-        self._last_tick_s = self._now_s()
-        self._gate.reset()  # a sample from before activation gets no tick
-        self._active = True
+        with self._lock:
+            self.controller.reset()
+            self._last_tick_s = self._now_s()
+            self._gate.reset()  # a sample from before activation gets no tick
+            self._active = True
         if not self.get_parameter("use_sim_time").value:
             self._watchdog.start()
         return super().on_activate(state)
 
     def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
-        self._active = self._measuring = False
+        with self._lock:  # no tick after this 0 V
+            self._active = self._measuring = False
+            self._publish_zero()
         self._watchdog.stop()
-        self._publish_zero()
         return super().on_deactivate(state)
 
     def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
-        self._destroy_entities()
+        with self._lock:
+            self._destroy_entities()
         return TransitionCallbackReturn.SUCCESS
 
     def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
@@ -215,9 +222,10 @@ class MpcNode(LifecycleNode):
         every subscriber has it and the last diagnostics: a process that exits at once can take an
         unsent sample with it (with asynchronous publication, several)."""
         if self._active:
-            self._active = self._measuring = False
+            with self._lock:  # no tick after this 0 V
+                self._active = self._measuring = False
+                self._publish_zero()
             self._watchdog.stop()
-            self._publish_zero()
             for publisher in (self._command_pub, self._diagnostics_pub):
                 publisher.wait_for_all_acked(FINAL_ACK_TIMEOUT)
 
@@ -247,16 +255,19 @@ class MpcNode(LifecycleNode):
         real time)."""
         self._command_sinks.append(take_command)
 
-    def take_sample(self, sec: int, nanosec: int, temperature_c: float, power_w: float, deflection_m: float) -> None:
-        """One sample from the simulator, just published with its /clock (in lockstep): the node's
-        clock is set to it first, as /clock would set it, and the deflection comes last, as a
-        lockstep simulator publishes it."""
-        if self._lockstep:
-            self.get_clock().set_ros_time_override(ClockTime(seconds=sec, nanoseconds=nanosec,
-                                                             clock_type=self.get_clock().clock_type))
-        self._on_temperature(sec, nanosec, temperature_c)
-        self._on_power(sec, nanosec, power_w)
-        self._on_deflection(sec, nanosec, deflection_m)
+    def take_sample(self, sec: int, nanosec: int, temperature_c: float | None, power_w: float,
+                    deflection_m: float) -> None:
+        """One sample from the simulator or the bridge (a rig may have no temperature channel: None),
+        on any thread. In lockstep it was just published with its /clock: the node's clock is set
+        to it first, as /clock would set it. The deflection comes last, as it is published."""
+        with self._lock:
+            if self._lockstep:
+                self.get_clock().set_ros_time_override(ClockTime(seconds=sec, nanoseconds=nanosec,
+                                                                 clock_type=self.get_clock().clock_type))
+            if temperature_c is not None:
+                self._on_temperature(sec, nanosec, temperature_c)
+            self._on_power(sec, nanosec, power_w)
+            self._on_deflection(sec, nanosec, deflection_m)
 
     # -- ticks ---------------------------------------------------------------------------------------
     def _on_deflection(self, sec: int, nanosec: int, value: float) -> None:
@@ -281,9 +292,10 @@ class MpcNode(LifecycleNode):
             self._tick()
 
     def _on_silence(self) -> None:
-        now = self._now_s()
-        if self._measuring and now - self._last_tick_s > SILENCE_FACTOR * self.config.scenario.sample_time_s:
-            self._tick()
+        with self._lock:
+            now = self._now_s()
+            if self._measuring and now - self._last_tick_s > SILENCE_FACTOR * self.config.scenario.sample_time_s:
+                self._tick()
 
     def _tick(self) -> None:
         if not self._active or self.controller is None:
@@ -319,7 +331,7 @@ class MpcNode(LifecycleNode):
         self._send(command)
 
     def _send(self, command: VoltageCommand) -> None:
-        with self._publish_lock:
+        with self._lock:
             if not self._lockstep:
                 self._hand_on(command)  # real time: a simulator in this process holds it first
             self._command_pub.publish(command)
