@@ -248,8 +248,8 @@ def build_parser() -> argparse.ArgumentParser:
                             "priority N (1-99), where the system allows it (the recorder is niced in real time)")
     run_parser.add_argument("--compose", action="store_true",
                             help="the closed loop's simulator (or, with --rig, the bridge) and MPC in one "
-                            "process, on one executor (lockstep about twice as fast, real time a third of the "
-                            "latency; the MPC is then not a process of its own)")
+                            "process, on one executor (lockstep about twice as fast; the MPC is then not a "
+                            "process of its own)")
     run_parser.set_defaults(handler=_run)
 
     report_parser = commands.add_parser("report", help="recompute report.json and report.png from a run's bags")
