@@ -1,5 +1,6 @@
 """Lockstep runs are deterministic, and `sma replay-controller` reproduces them exactly."""
 
+import pytest
 from conftest import sma
 from rosbags.rosbag2 import Reader
 
@@ -37,6 +38,11 @@ def test_replay_controller_reproduces_the_recorded_commands_exactly(paper_simula
     assert "3000 ticks, 3000 with a recorded command; identical: 3000" in result.stdout
 
 
+# The reference bags were made on another machine: OpenBLAS picks its kernels by the CPU, and the
+# last bits differ (up to 5.7e-11 V seen). A run made here is still replayed exactly (above).
+OTHER_MACHINE_TOLERANCE_V = 1e-9
+
+
 def test_the_reference_bags_are_reproduced_by_the_controller_and_give_their_report(ros_env, tmp_path):
     import json
     import shutil
@@ -46,14 +52,28 @@ def test_the_reference_bags_are_reproduced_by_the_controller_and_give_their_repo
     for name in ("paper-simulation", "paper-experiment", "physical-simulation"):
         # Self-contained: the bags carry their scenario and model, no path of the machine that made them.
         assert "model: paper-eq29" in (bags / name / "scenario.yaml").read_text()
-        result = sma("replay-controller", str(bags / name / "closed_loop"), env=ros_env)
+        result = sma("replay-controller", str(bags / name / "closed_loop"), "--tolerance",
+                     repr(OTHER_MACHINE_TOLERANCE_V), env=ros_env)
         assert result.returncode == 0, f"{name}: {result.stdout}{result.stderr}"
         copy = tmp_path / name
         for phase in ("closed_loop", "open_loop"):
             shutil.copytree(bags / name / phase, copy / phase)
         result = sma("report", str(copy), "--json", env=ros_env)
         assert result.returncode == 0, result.stderr
-        assert json.loads(result.stdout) == json.loads((bags / name / "report.json").read_text())
+        got, stored = json.loads(result.stdout), json.loads((bags / name / "report.json").read_text())
+        assert _close(got, stored), f"{name}: {got} != {stored}"
+
+
+def _close(got, want, rel=1e-9):
+    """Equal, but for the last bits of floats (the report rebuilds the wires' temperatures with scipy,
+    whose kernels differ by CPU as the controller's do)."""
+    if isinstance(want, dict):
+        return isinstance(got, dict) and got.keys() == want.keys() and all(_close(got[k], want[k], rel) for k in want)
+    if isinstance(want, list):
+        return isinstance(got, list) and len(got) == len(want) and all(map(_close, got, want, [rel] * len(want)))
+    if isinstance(want, float) and isinstance(got, float):
+        return got == pytest.approx(want, rel=rel, abs=1e-12)
+    return got == want
 
 
 TUNED = ["--param", "horizon=7", "--param", "soft_penalty=1.0e+5", "--param", "process_noise_m_s=1.0e-3",

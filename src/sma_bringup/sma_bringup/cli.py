@@ -173,10 +173,12 @@ def _recover(args: argparse.Namespace) -> int:
 def _replay_controller(args: argparse.Namespace) -> int:
     from .replay import replay_controller
 
+    if not args.tolerance >= 0:
+        raise ConfigError("--tolerance", f"must be zero or positive, got {args.tolerance}")
     result = replay_controller(args.bag)
     print(f"{result.ticks} ticks, {result.compared} with a recorded command; identical: {result.identical}; "
           f"largest difference {result.max_abs_difference_v:.3g} V")
-    return 0 if result.exact else 1
+    return 0 if result.agrees(args.tolerance) else 1
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -289,6 +291,9 @@ def build_parser() -> argparse.ArgumentParser:
     replay_parser = commands.add_parser("replay-controller",
                                         help="feed a run's measurements through the controller, compare commands")
     replay_parser.add_argument("bag", type=Path, help="closed-loop bag directory")
+    replay_parser.add_argument("--tolerance", type=float, default=0.0, metavar="V",
+                               help="largest difference from a recorded command still agreeing (default 0: "
+                               "identical, as a lockstep run is on the machine that made it)")
     replay_parser.set_defaults(handler=_replay_controller)
     return parser
 

@@ -1,5 +1,8 @@
 """`sma replay-controller BAG`: a recorded run's measurements through the controller core, and its
-commands compared with the recorded ones. A lockstep run must be reproduced exactly.
+commands compared with the recorded ones. A lockstep run must be reproduced exactly on the machine
+that made it. On another, the last bits may differ: OpenBLAS (DYNAMIC_ARCH) picks its kernels by
+the CPU, so a bag made on one CPU replayed on another differed by up to 5.7e-11 V; `--tolerance`
+says how far a command may be from the recorded one.
 
 The controller is built from the settings the MPC published on mpc_settings (every parameter, the
 hard ceilings) on the bag's own scenario and models; a settings change recorded during the run is
@@ -28,9 +31,9 @@ class ReplayResult:
     identical: int
     max_abs_difference_v: float
 
-    @property
-    def exact(self) -> bool:
-        return self.compared == self.ticks and self.identical == self.compared
+    def agrees(self, tolerance_v: float = 0.0) -> bool:
+        """Every tick answered as recorded, to within `tolerance_v` (0: identical)."""
+        return self.compared == self.ticks and self.max_abs_difference_v <= tolerance_v
 
 
 def replay_controller(bag_path: Path) -> ReplayResult:

@@ -59,6 +59,11 @@ def test_an_internal_value_error_is_not_reported_as_a_usage_error(monkeypatch):
 REFERENCE = Path(__file__).resolve().parents[3] / "bags" / "paper-simulation"
 
 
+def test_a_negative_replay_tolerance_is_a_one_line_error(capsys):
+    code, err = run_cli(capsys, "replay-controller", str(REFERENCE / "closed_loop"), "--tolerance=-1e-9")
+    assert code == 2 and err.count("\n") == 0 and "--tolerance: must be zero or positive" in err
+
+
 @pytest.fixture
 def truncated_run(tmp_path):
     """A copy of the reference run whose closed-loop .mcap lost its second half (a killed recorder)."""
