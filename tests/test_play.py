@@ -24,7 +24,7 @@ def test_play_republishes_the_recorded_deflections_in_order_at_the_rate(ros_env,
     node.create_subscription(TipDeflection, topics.TIP_DEFLECTION,
                              lambda msg: received.append((time.monotonic(), msg.header.stamp.nanosec
                                                           + msg.header.stamp.sec * 1_000_000_000)),
-                             topics.SUBSCRIBER_QOS)
+                             topics.RECORDER_QOS)  # deep, as the recorder: a slow listener loses none
     executor = rclpy.executors.SingleThreadedExecutor(context=context)
     executor.add_node(node)
     player = subprocess.Popen(["sma", "play", str(BAG), "--rate", str(RATE), "--topic", topic,

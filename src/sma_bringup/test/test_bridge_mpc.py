@@ -10,6 +10,7 @@ from pathlib import Path
 import rclpy
 from ament_index_python.packages import get_package_share_directory
 from rclpy.experimental import EventsExecutor
+from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.parameter import Parameter
 
 from sma_bringup.composition import connect
@@ -62,8 +63,8 @@ def test_the_composed_bridge_and_mpc_close_the_loop_through_the_rig_by_direct_ca
             executor.add_node(node)
         connect([bridge, mpc])
         for node in (mpc, bridge):
-            node.trigger_configure()
-            node.trigger_activate()
+            assert node.trigger_configure() == TransitionCallbackReturn.SUCCESS, node.get_name()
+            assert node.trigger_activate() == TransitionCallbackReturn.SUCCESS, node.get_name()
         spin_until(lambda: bridge._deflection.get_subscription_count() > 0
                    and mpc._command_pub.get_subscription_count() > 0, "the listener matched")
         rig_thread.start()
