@@ -100,9 +100,10 @@ def test_sma_run_through_the_virtual_rig_damps_the_beam_as_the_simulated_loop_do
     assert (out / "report.png").stat().st_size > 10_000
     assert report["rig"]["rig"] == rig and report["dropped_messages"] == 0
     assert report["closed_loop"]["settling_time_5pct_s"] < report["open_loop"]["settling_time_5pct_s"] - 2.0
-    # Real time on a loaded machine: a sample may go unanswered (a frame lost on the line, a late tick):
-    # 1.1-1.6 % of them over the pseudo-terminal in 3 of 7 runs on a slow day of the 2-core machine.
-    assert report["iae_ratio"] < 0.9 and report["realtime"]["unanswered_samples"] < 0.02 * report["ticks"]
+    # Real time on a loaded machine: a sample may go unanswered (a frame lost on the line, a late tick).
+    # On a slow day of the 2-core machine the bridge's link over the pseudo-terminal sometimes stalled
+    # once for about 330 ms (29 samples stale, 64 of 2,001 unanswered): a bound of 5 % allows one such.
+    assert report["iae_ratio"] < 0.9 and report["realtime"]["unanswered_samples"] < 0.05 * report["ticks"]
 
     # Within noise of the same controller on the same plant, simulated in lockstep (no network,
     # no delays, no ADC): settling time and IAE.
