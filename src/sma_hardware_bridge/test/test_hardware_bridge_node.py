@@ -230,6 +230,42 @@ def test_every_bad_command_gives_zero_at_the_device_at_once(graph, attack):
     assert controller.status[-1].trips[expected] == 1
 
 
+@pytest.mark.parametrize("attack", ["nan", "inf", "out_of_order", "future"])
+def test_a_bad_command_handed_over_directly_gives_zero_at_the_device_as_on_the_topic(graph, attack):
+    """The path of a controller in this process (bridge_mpc): the same shield."""
+    context, _executor, add, tmp_path = graph
+    path = tmp_path / "rig.yaml"
+    path.write_text(yaml.safe_dump(CALIBRATION))
+    device = ScriptedDevice()
+    bridge = add(HardwareBridgeNode(device_factory=lambda _options, _calibration: device, context=context,
+                                    parameter_overrides=[Parameter("calibration_file", value=str(path)),
+                                                         Parameter("sample_time_s", value=TS),
+                                                         Parameter("device_timeout_periods", value=100)]))
+    take_command = bridge.take_commands_directly()
+    assert bridge.trigger_configure() == TransitionCallbackReturn.SUCCESS
+    assert bridge.trigger_activate() == TransitionCallbackReturn.SUCCESS
+    assert f"/{topics.VOLTAGE_COMMAND}" not in {s.topic_name for s in bridge.subscriptions}  # the call only
+    now = time.time()
+
+    def command(voltage, stamp_s):
+        msg = VoltageCommand(voltage=voltage)
+        msg.header.stamp = rclpy.time.Time(seconds=stamp_s).to_msg()
+        take_command(msg)
+
+    command(4.0, now)
+    assert device.output_v == 2.0  # DAQ volts: half of it
+    if attack in ("nan", "inf"):
+        command(math.nan if attack == "nan" else math.inf, now)
+    elif attack == "out_of_order":
+        command(3.0, now - 0.5 * TS)
+    else:
+        command(3.0, now + 10 * TS)
+    assert device.output_v == 0.0  # at once: the call writes to the device
+    expected = {"nan": Trip.NON_FINITE, "inf": Trip.NON_FINITE, "out_of_order": Trip.OUT_OF_ORDER,
+                "future": Trip.FUTURE_STAMP}[attack]
+    assert bridge.shield.last_trip == expected
+
+
 def test_the_watchdog_gives_zero_within_its_periods_when_commands_stop(graph):
     executor, _bridge, controller, rig, device = driving(graph)
     last_command = time.monotonic()
