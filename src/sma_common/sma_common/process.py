@@ -7,17 +7,26 @@ import signal
 import threading
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
+from pathlib import Path
 from types import FrameType
 
 import rclpy
 from rclpy.signals import SignalHandlerOptions
 
 DISCOVERY_RANGE = "ROS_AUTOMATIC_DISCOVERY_RANGE"
+# Where Fast DDS looks for an XML profile file: 2.x (Jazzy) reads the first, 3.x the second.
+FASTDDS_PROFILE_VARIABLES = ("FASTRTPS_DEFAULT_PROFILES_FILE", "FASTDDS_DEFAULT_PROFILES_FILE")
+FASTDDS_PROFILE = Path(__file__).with_name("fastdds_profile.xml")
 
 
-def keep_discovery_local() -> None:
-    """DDS discovery stays on loopback unless the user chose otherwise (a multi-host rig sets SUBNET)."""
+def configure_middleware() -> None:
+    """DDS discovery stays on loopback unless the user chose otherwise (a multi-host rig sets
+    SUBNET), and Fast DDS takes this project's writer defaults (see the profile) unless the user
+    has a profile file of their own. Before rclpy.init: the middleware reads both then."""
     os.environ.setdefault(DISCOVERY_RANGE, "LOCALHOST")
+    if not any(os.environ.get(name) for name in FASTDDS_PROFILE_VARIABLES):
+        for name in FASTDDS_PROFILE_VARIABLES:
+            os.environ[name] = str(FASTDDS_PROFILE)
 
 
 @contextmanager
@@ -29,7 +38,7 @@ def ros_process(args: Sequence[str] | None = None, interrupt: bool = False,
     a recorder close its bag. With `exiting` (a node's process, which ends with the block) they are
     ignored afterwards instead of restored: a second signal while it shuts down (launch sends its
     own SIGINT after the terminal's) would otherwise kill it by signal, exit code -2."""
-    keep_discovery_local()
+    configure_middleware()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     stop = threading.Event()
 
