@@ -1,9 +1,14 @@
-"""Zero-order-hold discretisation (Franklin et al.), through scipy."""
+"""Zero-order-hold discretisation (Franklin et al.), through scipy.
+
+The matrix exponential of the augmented matrix [[A, B], [0, 0]] Ts, as scipy.signal.cont2discrete
+computes it for "zoh", but without importing scipy.signal: that import costs every node 0.8 s of
+CPU at start-up on a 2-core machine (scipy.stats and more come with it), for these three lines.
+"""
 
 from __future__ import annotations
 
 import numpy as np
-from scipy.signal import cont2discrete
+from scipy.linalg import expm
 
 from .config import require
 from .statespace import StateSpace
@@ -14,9 +19,11 @@ def zoh(model: StateSpace, sample_time_s: float) -> StateSpace:
     require(not model.is_discrete, "model", "is already discrete")
     require(bool(np.isfinite(sample_time_s)) and sample_time_s > 0, "sample_time_s",
             f"must be a positive time in seconds, got {sample_time_s}")
-    d = np.zeros((model.C.shape[0], model.n_inputs))
-    a, b, c, _, _ = cont2discrete((model.A, model.B, model.C, d), sample_time_s, method="zoh")
-    return StateSpace(a, b, c, sample_time_s)
+    n, m = model.n_states, model.n_inputs
+    augmented = np.zeros((n + m, n + m))
+    augmented[:n, :n], augmented[:n, n:] = model.A, model.B
+    transition = expm(augmented * sample_time_s)
+    return StateSpace(transition[:n, :n], transition[:n, n:], model.C, sample_time_s)
 
 
 def at_sample_time(model: StateSpace, sample_time_s: float, name: str) -> StateSpace:

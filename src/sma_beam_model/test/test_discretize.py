@@ -1,8 +1,9 @@
-"""ZOH discretisation against an independent route: expm of the augmented matrix [[A, B], [0, 0]]."""
+"""ZOH discretisation against an independent implementation, scipy.signal.cont2discrete, and the
+analytic solution of the thermal model."""
 
 import numpy as np
 import pytest
-from scipy.linalg import expm
+from scipy.signal import cont2discrete
 
 from sma_beam_model.deformation import BeamParameters, deformation_model
 from sma_beam_model.discretize import at_sample_time, zoh
@@ -10,31 +11,29 @@ from sma_beam_model.errors import ConfigError
 from sma_beam_model.statespace import StateSpace
 
 
-def augmented_expm_zoh(model: StateSpace, ts: float) -> tuple[np.ndarray, np.ndarray]:
-    n, m = model.n_states, model.n_inputs
-    augmented = np.zeros((n + m, n + m))
-    augmented[:n, :n], augmented[:n, n:] = model.A, model.B
-    phi = expm(augmented * ts)
-    return phi[:n, :n], phi[:n, n:]
+def scipy_signal_zoh(model: StateSpace, ts: float) -> tuple[np.ndarray, np.ndarray]:
+    d = np.zeros((model.C.shape[0], model.n_inputs))
+    a, b, _, _, _ = cont2discrete((model.A, model.B, model.C, d), ts, method="zoh")
+    return a, b
 
 
 @pytest.mark.parametrize("ts", [0.001, 0.01])
 @pytest.mark.parametrize("part", ["deformation", "thermal"])
-def test_zoh_matches_the_augmented_matrix_exponential(paper, part, ts):
+def test_zoh_matches_scipy_signal(paper, part, ts):
     model = getattr(paper, part)
     discrete = zoh(model, ts)
-    a_ref, b_ref = augmented_expm_zoh(model, ts)
+    a_ref, b_ref = scipy_signal_zoh(model, ts)
     np.testing.assert_allclose(discrete.A, a_ref, rtol=1e-12, atol=1e-14)
     np.testing.assert_allclose(discrete.B, b_ref, rtol=1e-10, atol=1e-18)
     np.testing.assert_array_equal(discrete.C, model.C)
     assert discrete.sample_time_s == ts
 
 
-def test_zoh_of_a_model_from_physical_parameters_matches_expm():
+def test_zoh_of_a_model_from_physical_parameters_matches_scipy_signal():
     model = deformation_model(BeamParameters(mass_kg=0.35, damping_n_s_m=0.1, stiffness_n_m=900.0,
                                              force_per_volt_n_v=3e-4))
     discrete = zoh(model, 0.002)
-    a_ref, b_ref = augmented_expm_zoh(model, 0.002)
+    a_ref, b_ref = scipy_signal_zoh(model, 0.002)
     np.testing.assert_allclose(discrete.A, a_ref, rtol=1e-12)
     np.testing.assert_allclose(discrete.B, b_ref, rtol=1e-10)
 
