@@ -20,6 +20,7 @@ rig the bridge and the MPC (`bridge_mpc`), their parameters in one file.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
 import os
@@ -391,7 +392,8 @@ class Orchestrator:
                 response = pending.result()
                 done = int(response.message.split("/")[0]) if response is not None else 0
                 self.progress(f"{phase}: {done / ticks:6.1%} of {ticks} ticks ({time.monotonic() - start:5.1f} s)")
-                time.sleep(1.0)  # a progress line a second, not a busy poll
+                with contextlib.suppress(subprocess.TimeoutExpired):  # a progress line a second, not a
+                    sim.popen.wait(timeout=1.0)  # busy poll; on at once when the simulator is done
                 pending = None
         self.check_alive(finished_ok=sim)
         self.node.destroy_client(client)
