@@ -55,6 +55,7 @@ def test_the_composed_simulator_and_mpc_run_the_loop_by_direct_calls_and_publish
         # No subscription carried the loop: the MPC subscribes to no sensor, the plant to no command.
         assert not {s.topic_name for s in mpc.subscriptions} & {f"/{t}" for t in topics.SENSOR_TOPICS}
         assert f"/{topics.VOLTAGE_COMMAND}" not in {s.topic_name for s in plant.subscriptions}
+        assert topics.CLOCK not in {s.topic_name for s in mpc.subscriptions}  # each sample sets its clock
         # Yet every sample had its answer (lockstep advances on nothing else), and the listener
         # heard every sample and every command, each command stamped with the sample it answers.
         assert plant.sim.tick == ticks

@@ -247,8 +247,14 @@ class MpcNode(LifecycleNode):
 
     # -- a simulator in this process -----------------------------------------------------------------
     def take_samples_from(self, source: SampleSource) -> None:
-        """Samples from `source` by direct call instead of the three subscriptions (before configure)."""
+        """Samples from `source` by direct call instead of the three subscriptions (before configure).
+
+        On sim time each sample then sets the node's clock (`take_sample`), so the node stops
+        listening to /clock: in the composed lockstep loop its copy of every /clock message, taken
+        inside the simulator's publish and handled by the executor later, cost 6 % of the loop's
+        rate (paper-experiment, 5 alternated pairs: 2,254-2,502 against 2,133-2,401 ticks/s)."""
         self._sample_source = source
+        self._time_source.detach_node()
 
     def hand_commands_to(self, take_command: Callable[[VoltageCommand], None]) -> None:
         """Every command published goes to `take_command` too (just after in lockstep, just before in
