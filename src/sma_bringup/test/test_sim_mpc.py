@@ -12,8 +12,8 @@ from sensor_msgs.msg import Temperature
 
 from sma_bringup.composition import connect
 from sma_common import topics
-from sma_interfaces.msg import TipDeflection, VoltageCommand, WirePower
-from sma_mpc_controller.mpc_node import MpcNode
+from sma_interfaces.msg import MpcDiagnostics, TipDeflection, VoltageCommand, WirePower
+from sma_mpc_controller.mpc_node import WATCHDOG_PERIODS, MpcNode
 from sma_plant_sim.plant_sim_node import LOCKSTEP_TICKS_PER_TURN, PlantSimNode
 
 DOMAIN_ID = 25  # this file's graph only
@@ -110,4 +110,63 @@ def test_garbage_handed_over_the_direct_path_gets_zero_volts_as_on_a_topic():
         assert [c.voltage for c in commands[1:]] == [0.0] * len(garbage)
     finally:
         mpc.destroy_node()
+        rclpy.shutdown(context=context)
+
+
+def test_the_watchdog_counts_in_the_diagnostics_only_the_zeros_it_published():
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=DOMAIN_ID)
+    executor = EventsExecutor(context=context)
+    mpc = MpcNode(context=context)  # real time: the watchdog runs
+    listener = rclpy.create_node("listener", context=context)
+    diagnostics: list[MpcDiagnostics] = []
+    listener.create_subscription(MpcDiagnostics, topics.MPC_DIAGNOSTICS, diagnostics.append, topics.RECORDER_QOS)
+    source, commands = _Source(), []
+    watchdog_timeout_s = WATCHDOG_PERIODS * mpc.config.scenario.sample_time_s
+
+    def sample():
+        """A sample now; its tick runs in this call (the direct path), its command is handed over."""
+        sec, nanosec = mpc.get_clock().now().seconds_nanoseconds()
+        source.take_sample(sec, nanosec, 50.0, 0.5, 0.001)
+        return sec, nanosec
+
+    def wait_without_spinning(condition):
+        """As a stalled executor would: no silence tick, no callback; only the watchdog's thread runs."""
+        deadline = time.monotonic() + TIMEOUT_S
+        while not condition():
+            assert time.monotonic() < deadline
+            time.sleep(0.001)
+
+    def tick_answering(stamp):
+        deadline = time.monotonic() + TIMEOUT_S
+        while not (found := [d for d in diagnostics if (d.header.stamp.sec, d.header.stamp.nanosec) == stamp]):
+            assert time.monotonic() < deadline
+            executor.spin_once(timeout_sec=0.01)
+        return found[0]
+
+    try:
+        for node in (mpc, listener):
+            executor.add_node(node)
+        mpc.take_samples_from(source)
+        mpc.hand_commands_to(commands.append)
+        mpc.trigger_configure()
+        mpc.trigger_activate()
+        # Silent before any sample, for several timeouts: the watchdog wakes, but there is no
+        # voltage on the wire to undo, so it publishes nothing and counts nothing.
+        activated = time.monotonic()
+        wait_without_spinning(lambda: time.monotonic() > activated + 4 * watchdog_timeout_s)
+        assert commands == []
+        first = sample()
+        wait_without_spinning(lambda: len(commands) >= 3)  # after a sample: 0 V, twice
+        second = sample()
+        zeros = commands[1:-1]
+        assert [c.voltage for c in zeros] == [0.0] * len(zeros) and commands[0].voltage != 0.0
+        assert tick_answering(first).watchdog_trips == 0
+        assert tick_answering(second).watchdog_trips == len(zeros)
+    finally:
+        for node in (mpc, listener):
+            executor.remove_node(node)
+            node.destroy_node()
+        executor.shutdown()
         rclpy.shutdown(context=context)

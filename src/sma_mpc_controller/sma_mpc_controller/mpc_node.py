@@ -348,16 +348,18 @@ class MpcNode(LifecycleNode):
         for take_command in self._command_sinks:
             take_command(command)
 
-    def _on_watchdog(self) -> None:
-        """From the watchdog thread: no command for WATCHDOG_PERIODS periods. Only once samples
-        have come since activation: before, this controller has put no voltage on the wire, and
-        0 V published then would reach no one who needs it (a recorder not yet matched counts it
-        as lost)."""
-        if self._active and self._measuring:
-            self._publish_zero()
-            if self._log.allows("watchdog"):
-                self.get_logger().warning(f"no command for {WATCHDOG_PERIODS} periods (executor flooded or "
-                                          f"stalled): 0 V, {self._watchdog.trips} times so far")
+    def _on_watchdog(self) -> bool:
+        """From the watchdog thread: no command for WATCHDOG_PERIODS periods; whether it gave 0 V.
+        Only once samples have come since activation: before, this controller has put no voltage
+        on the wire, and 0 V published then would reach no one who needs it (a recorder not yet
+        matched counts it as lost)."""
+        if not (self._active and self._measuring):
+            return False
+        self._publish_zero()
+        if self._log.allows("watchdog"):
+            self.get_logger().warning(f"no command for {WATCHDOG_PERIODS} periods (executor flooded or "
+                                      f"stalled): 0 V, {self._watchdog.trips + 1} times so far")
+        return True
 
     def _now_s(self) -> float:
         return float(self.get_clock().now().nanoseconds) * 1e-9

@@ -2,7 +2,8 @@
 
 The executor that publishes the MPC's commands is the very thing a flood or a stall blocks, so the
 timer that catches it cannot be one of its own: this thread calls `trip()` whenever `feed()` has
-not been called for `timeout_s` of wall time, and then again every `timeout_s` until it is. It runs
+not been called for `timeout_s` of wall time, and then again every `timeout_s` until it is;
+`trips` counts the calls on which `trip()` acted (it returns whether it did). It runs
 only in real time: in lockstep, sim time stands still while the simulator waits, and a command
 from here would break determinism.
 """
@@ -15,7 +16,7 @@ from collections.abc import Callable
 
 
 class CommandWatchdog:
-    def __init__(self, timeout_s: float, trip: Callable[[], None]) -> None:
+    def __init__(self, timeout_s: float, trip: Callable[[], bool]) -> None:
         self._timeout_s = timeout_s
         self._trip = trip
         self._fed = time.monotonic()
@@ -43,6 +44,5 @@ class CommandWatchdog:
     def _watch(self) -> None:
         while not self._stop.wait(max(self._fed + self._timeout_s - time.monotonic(), 0.0)):
             if time.monotonic() - self._fed >= self._timeout_s:
-                self.trips += 1
-                self._trip()
+                self.trips += self._trip()
                 self.feed()
