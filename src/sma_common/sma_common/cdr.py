@@ -1,4 +1,5 @@
-"""The stamp and first value of a sensor message, read straight from its serialized (CDR) bytes.
+"""Our messages as serialized (CDR) bytes: the stamp and first value of a sensor message read
+straight from them, and whole messages written as them for `publish(bytes)`.
 
 The controller's sensor messages (TipDeflection, WirePower, sensor_msgs/Temperature) all begin
 with a std_msgs/Header followed by the float64 the controller uses. Under a flood, the cost of
@@ -10,11 +11,24 @@ out of range) is malformed: the reading is dropped and counted, never used.
 
 Encodings read: plain CDR (XCDR1), little and big endian, which every Jazzy middleware sends for
 these types. XCDR2 is refused as malformed.
+
+Publishing works the same way round. rclpy's `publish(msg)` converts the Python message to C and
+the middleware serializes that: with a reader in another process, a TipDeflection took 23 µs of
+the publisher's time on average and an MpcDiagnostics 39 µs, against 9 and 20 µs for the same
+messages as bytes, on top of building the message (3 and 9.5 µs). `MessageWriter` writes a
+message type's plain CDR, little endian, from its field values (3-4 and 11-12 µs), with one
+`struct` format per shape (string and sequence lengths); `publish(bytes)` hands them on as they are.
 """
 
 from __future__ import annotations
 
+import importlib
+import re
 import struct
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
 
 ENCAPSULATION_BYTES = 4  # representation identifier (2, big endian) and options (2)
 _CDR_BIG_ENDIAN, _CDR_LITTLE_ENDIAN = 0x0000, 0x0001
@@ -38,3 +52,122 @@ def stamped_value(data: bytes) -> tuple[int, int, float] | None:
     if nanosec > _MAX_NANOSEC or ENCAPSULATION_BYTES + offset + 8 > len(data):
         return None
     return sec, nanosec, value.unpack_from(data, ENCAPSULATION_BYTES + offset)[0]
+
+
+_ENCAPSULATION_LITTLE_ENDIAN = _CDR_LITTLE_ENDIAN.to_bytes(2, "big") + b"\x00\x00"
+# The struct codes of the IDL primitive types rosidl names in get_fields_and_field_types().
+_PRIMITIVES = {"boolean": "?", "octet": "B", "char": "B", "uint8": "B", "int8": "b", "uint16": "H", "int16": "h",
+               "uint32": "I", "int32": "i", "uint64": "Q", "int64": "q", "float": "f", "double": "d"}
+_SEQUENCE = re.compile(r"sequence<(\w+)>")
+_STRING, _SEQUENCE_OF = "string", "sequence"
+
+
+class MessageWriter:
+    """The plain-CDR bytes of one message type from its field values, as rclpy's serializer gives.
+
+    Call it with the message's fields as keywords; a nested message's value is a tuple of its own
+    fields in order (a Header is `((sec, nanosec), frame_id)`), a sequence's any array-like. Fields
+    may be primitives, strings, unbounded sequences of primitives and nested messages of those;
+    any other field type is refused when the writer is made. A missing, extra or out-of-range value
+    raises, naming the type."""
+
+    def __init__(self, msg_type: type) -> None:
+        self.type_name = msg_type.__name__
+        self._fields = _fields_of(msg_type)
+        self._names = tuple(name for name, _ in self._fields)
+        self._name_set = frozenset(self._names)
+        self._structs: dict[tuple[int, ...], struct.Struct] = {}
+
+    def __call__(self, **values: Any) -> bytes:
+        if values.keys() != self._name_set:
+            missing = [name for name in self._names if name not in values]
+            unknown = sorted(set(values) - set(self._names))
+            raise TypeError(f"{self.type_name}: missing fields {missing}, unknown fields {unknown}")
+        args: list[Any] = [_ENCAPSULATION_LITTLE_ENDIAN]
+        shape: list[int] = []  # the strings' and sequences' lengths
+        _flatten(self._fields, [values[name] for name in self._names], args, shape)
+        key = tuple(shape)
+        layout = self._structs.get(key)
+        if layout is None:
+            layout = self._structs[key] = struct.Struct(_format(self._fields, key))
+        try:
+            return layout.pack(*args)
+        except struct.error as error:
+            raise ValueError(f"{self.type_name}: a field's value does not fit its type ({error})") from None
+
+
+# A field: (name, kind) with kind a struct code, _STRING, (_SEQUENCE_OF, code) or a nested field list.
+_Field = tuple[str, Any]
+
+
+def _fields_of(msg_type: type) -> list[_Field]:
+    fields: list[_Field] = []
+    for name, type_name in msg_type.get_fields_and_field_types().items():  # type: ignore[attr-defined]
+        sequence = _SEQUENCE.fullmatch(type_name)
+        if type_name in _PRIMITIVES:
+            fields.append((name, _PRIMITIVES[type_name]))
+        elif type_name == _STRING:
+            fields.append((name, _STRING))
+        elif sequence is not None and sequence[1] in _PRIMITIVES:
+            fields.append((name, (_SEQUENCE_OF, _PRIMITIVES[sequence[1]])))
+        elif re.fullmatch(r"\w+/\w+", type_name):
+            package, nested = type_name.split("/")
+            fields.append((name, _fields_of(getattr(importlib.import_module(f"{package}.msg"), nested))))
+        else:
+            raise TypeError(f"{msg_type.__name__}.{name}: fields of type {type_name} cannot be written")
+    return fields
+
+
+def _flatten(fields: list[_Field], values: Sequence[Any], args: list[Any], shape: list[int]) -> None:
+    """The struct arguments of `values` onto `args`, each string's and sequence's length onto `shape`."""
+    if len(values) != len(fields):
+        raise ValueError(f"{len(values)} values for the {len(fields)} fields {[name for name, _ in fields]}")
+    for (_, kind), value in zip(fields, values, strict=True):
+        if kind == _STRING:
+            encoded = value.encode()
+            args += (len(encoded) + 1, encoded)  # the length counts the terminating NUL
+            shape.append(len(encoded))
+        elif isinstance(kind, list):
+            _flatten(kind, value, args, shape)
+        elif isinstance(kind, tuple):
+            elements = np.ascontiguousarray(value, dtype="<" + kind[1])
+            args += (elements.size, elements.tobytes())
+            shape.append(elements.size)
+        else:
+            args.append(value)
+
+
+def _format(fields: list[_Field], lengths: Sequence[int]) -> str:
+    """The struct format of `fields` with these string and sequence lengths (in order): each
+    primitive aligned to its size from the start of the payload, as plain CDR does."""
+    parts = ["<4s"]  # the encapsulation
+    offset = 0
+    remaining = iter(lengths)
+
+    def put(code: str, count: int = 1, as_bytes: bool = False) -> None:
+        nonlocal offset
+        size = struct.calcsize(code)
+        padding = -offset % size
+        parts.append(f"{padding}x" * bool(padding) + (f"{count * size}s" if as_bytes else code))
+        offset += padding + count * size
+
+    def walk(fields: list[_Field]) -> None:
+        nonlocal offset
+        for _, kind in fields:
+            if kind == _STRING:
+                put("I")
+                put("s", next(remaining) + 1, as_bytes=True)
+            elif isinstance(kind, list):
+                walk(kind)
+            elif isinstance(kind, tuple):
+                put("I")
+                count = next(remaining)
+                if count:  # an empty sequence is its count alone, without alignment
+                    put(kind[1], count, as_bytes=True)
+                else:
+                    parts.append("0s")
+            else:
+                put(kind)
+
+    walk(fields)
+    return "".join(parts)

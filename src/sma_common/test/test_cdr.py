@@ -1,15 +1,20 @@
-"""The CDR reader against the middleware's own serializer (rclpy) and rosbags' big-endian one."""
+"""The CDR reader against the middleware's own serializer (rclpy) and rosbags' big-endian one;
+the CDR writer against rclpy's deserializer."""
 
 import math
 
+import numpy as np
+import pytest
+from builtin_interfaces.msg import Time
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from rclpy.serialization import serialize_message
+from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.typesys import Stores, get_typestore
-from sensor_msgs.msg import Temperature
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Imu, Temperature
 
-from sma_common.cdr import stamped_value
-from sma_interfaces.msg import TipDeflection, WirePower
+from sma_common.cdr import MessageWriter, stamped_value
+from sma_interfaces.msg import MpcDiagnostics, TipDeflection, VoltageCommand, WirePower
 
 stamps = st.tuples(st.integers(-(2**31), 2**31 - 1), st.integers(0, 999_999_999))
 frame_ids = st.text(st.characters(codec="ascii", exclude_characters="\x00"), max_size=19)
@@ -54,3 +59,80 @@ def test_malformed_bytes_are_refused():
     xcdr2 = b"\x00\x07" + good[2:]
     for data in (b"", b"garbage", bad_nanosec, huge_string, xcdr2, b"\x00\x01\x00\x00" + b"\xff" * 40):
         assert stamped_value(data) is None, data
+
+
+# -- writing -------------------------------------------------------------------------------------
+texts = st.text(st.characters(codec="utf-8", exclude_characters="\x00", exclude_categories=("Cs",)), max_size=12)
+uint32s = st.integers(0, 2**32 - 1)
+float_lists = st.lists(st.floats(allow_nan=False), max_size=12)
+
+
+def _written_and_read(kind, **fields):
+    """`fields` written by MessageWriter, read back by rclpy's own deserializer."""
+    return deserialize_message(MessageWriter(kind)(**fields), kind)
+
+
+@given(stamp=stamps, frame_id=texts, values=st.tuples(values, values, values))
+def test_every_stamped_sample_reads_back_as_written(stamp, frame_id, values):
+    deflection, power, temperature = values
+    read = _written_and_read(TipDeflection, header=(stamp, frame_id), deflection=deflection)
+    assert (read.header.stamp.sec, read.header.stamp.nanosec, read.header.frame_id) == (*stamp, frame_id)
+    assert _same(read.deflection, deflection)
+    read = _written_and_read(WirePower, header=(stamp, frame_id), power=power, voltage=temperature, current=deflection)
+    assert [_same(a, b) for a, b in ((read.power, power), (read.voltage, temperature), (read.current, deflection))]
+    read = _written_and_read(Temperature, header=(stamp, frame_id), temperature=temperature, variance=0.0)
+    assert _same(read.temperature, temperature) and read.variance == 0.0
+    assert _written_and_read(VoltageCommand, header=(stamp, ""), voltage=0.0).header.stamp.nanosec == stamp[1]
+    assert _written_and_read(Clock, clock=stamp).clock == Time(sec=stamp[0], nanosec=stamp[1])
+
+
+@settings(max_examples=300)
+@given(stamp=stamps, names=st.tuples(texts, texts), predictions=st.tuples(float_lists, float_lists, float_lists),
+       small=st.integers(0, 255), counts=st.lists(uint32s, min_size=10, max_size=10),
+       reals=st.lists(st.floats(allow_nan=False), min_size=7, max_size=7), flag=st.booleans())
+def test_the_diagnostics_read_back_as_written_whatever_their_strings_and_sequences(stamp, names, predictions, small,
+                                                                                   counts, reals, flag):
+    """Every field of the one message with strings and sequences between its numbers, whose
+    alignment then shifts: against the message rclpy builds from the same values."""
+    scalars = dict(zip(["status", "safety_action"], [small, 255 - small], strict=True))
+    scalars |= dict(zip(["iterations", "deadline_misses", "rejected_non_finite", "rejected_bad_stamp",
+                         "rejected_implausible", "stale_data_ticks", "over_temperature_ticks", "solver_failures",
+                         "invalid_solutions", "rejected_malformed"], counts, strict=True))
+    scalars |= dict(zip(["solve_time", "tick_time", "objective", "slack_temperature", "slack_power",
+                         "planned_voltage", "voltage"], reals, strict=True))
+    scalars |= dict(status_name=names[0], solver_name=names[1], fallback_active=flag, watchdog_trips=counts[0] // 3)
+    sequences = dict(zip(["predicted_deflection", "predicted_temperature", "predicted_power"], predictions,
+                         strict=True))
+    expected = MpcDiagnostics(**scalars, **sequences)
+    expected.header.stamp = Time(sec=stamp[0], nanosec=stamp[1])
+    read = _written_and_read(MpcDiagnostics, header=(stamp, ""), **scalars,
+                             **{name: np.array(values) for name, values in sequences.items()})
+    assert read == expected
+    # Bytes as rclpy's, but for what the padding holds: a subscriber of another middleware reads the same.
+    written = MessageWriter(MpcDiagnostics)(header=(stamp, ""), **scalars, **sequences)
+    assert deserialize_message(serialize_message(read), MpcDiagnostics) == deserialize_message(written, MpcDiagnostics)
+
+
+def test_a_missing_or_unknown_field_is_refused_by_name():
+    write = MessageWriter(TipDeflection)
+    with pytest.raises(TypeError, match=r"TipDeflection: missing fields \['deflection'\]"):
+        write(header=((0, 0), ""))
+    with pytest.raises(TypeError, match=r"missing fields \['deflection'\], unknown fields \['deflektion'\]"):
+        write(header=((0, 0), ""), deflektion=1.0)
+    with pytest.raises(TypeError, match=r"missing fields \[\], unknown fields \['deflektion'\]"):
+        write(header=((0, 0), ""), deflektion=1.0, deflection=1.0)
+
+
+def test_a_value_that_does_not_fit_its_field_is_refused():
+    write = MessageWriter(TipDeflection)
+    with pytest.raises(ValueError, match="TipDeflection: a field's value does not fit"):
+        write(header=((0, 2**32), ""), deflection=1.0)  # nanosec is uint32
+    with pytest.raises(ValueError, match="TipDeflection: a field's value does not fit"):
+        write(header=((0, 0), ""), deflection="1.0")
+    with pytest.raises(ValueError, match=r"1 values for the 2 fields \['stamp', 'frame_id'\]"):
+        write(header=((0, 0),), deflection=1.0)
+
+
+def test_a_type_with_fields_it_cannot_write_is_refused_when_the_writer_is_made():
+    with pytest.raises(TypeError, match=r"Imu.orientation_covariance: fields of type double\[9\] cannot be written"):
+        MessageWriter(Imu)

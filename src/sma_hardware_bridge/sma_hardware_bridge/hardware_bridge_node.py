@@ -47,6 +47,7 @@ from sma_common.lifecycle import refuse_impossible_transitions
 from sma_common.log_throttle import LogThrottle
 from sma_common.node_main import run_node
 from sma_common.parameters import declare
+from sma_common.sensor_messages import SensorMessages
 from sma_common.sensor_subscription import SampleSink
 from sma_common.stamps import NANOSECONDS_PER_SECOND, from_nanoseconds
 from sma_interfaces.msg import ShieldStatus, TipDeflection, VoltageCommand, WirePower
@@ -131,6 +132,7 @@ class HardwareBridgeNode(LifecycleNode):
                              if self.calibration.temperature is not None else None)
         self._power = self.create_lifecycle_publisher(WirePower, topics.WIRE_POWER, qos)
         self._status = self.create_publisher(ShieldStatus, topics.SHIELD_STATUS, qos)
+        self._messages = SensorMessages()
         if not self._commands_direct:
             self._commands = self.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND, self._on_command,
                                                       topics.SUBSCRIBER_QOS, raw=True)
@@ -389,18 +391,12 @@ class HardwareBridgeNode(LifecycleNode):
 
     def _publish_sample(self, stamp_ns: int, reading: Reading) -> None:
         self.samples += 1
-        stamp = from_nanoseconds(stamp_ns)
-        power = WirePower(power=reading.power_w, voltage=reading.voltage_v, current=reading.current_a)
-        deflection = TipDeflection(deflection=reading.deflection_m)
-        power.header.stamp = deflection.header.stamp = stamp
-        power.header.frame_id = "sma_wire"
-        deflection.header.frame_id = "laser_sensor"
+        stamp = divmod(stamp_ns, NANOSECONDS_PER_SECOND)
+        messages = self._messages
         if self._temperature is not None and reading.temperature_c is not None:
-            temperature = Temperature(temperature=reading.temperature_c, variance=0.0)
-            temperature.header.stamp, temperature.header.frame_id = stamp, "sma_wire"
-            self._temperature.publish(temperature)
-        self._power.publish(power)
-        self._deflection.publish(deflection)  # last: the MPC ticks on it
+            self._temperature.publish(messages.temperature(stamp, reading.temperature_c))
+        self._power.publish(messages.power(stamp, reading.power_w, reading.voltage_v, reading.current_a))
+        self._deflection.publish(messages.deflection(stamp, reading.deflection_m))  # last: the MPC ticks on it
 
     # -- device output (under the lock) --------------------------------------------------------------
     def _write(self, voltage_v: float) -> None:

@@ -26,7 +26,6 @@ ceilings (hard_*) are fixed at start: live limits can only be tighter.
 from __future__ import annotations
 
 import threading
-from array import array
 from collections.abc import Callable
 from typing import Any, Protocol
 
@@ -42,6 +41,7 @@ from sma_beam_model.catalog import load_scenario
 from sma_beam_model.errors import ConfigError
 from sma_beam_model.settings import ParameterSpec, ParameterValue
 from sma_common import topics
+from sma_common.cdr import MessageWriter
 from sma_common.lifecycle import refuse_impossible_transitions
 from sma_common.log_throttle import LogThrottle
 from sma_common.node_main import run_node
@@ -67,6 +67,7 @@ DEFAULT_SCENARIO = "paper-simulation"
 SILENCE_FACTOR = 1.5  # the timer ticks when no deflection came for this many periods
 FINAL_ACK_TIMEOUT = Duration(seconds=3.0)
 WATCHDOG_PERIODS = 3  # real time: 0 V when no command went out for this many periods
+NO_PREDICTION = ((), (), ())  # the diagnostics' predicted outputs of a tick without a plan
 
 
 class SampleSource(Protocol):
@@ -108,6 +109,7 @@ class MpcNode(LifecycleNode):
         self._sample_source: SampleSource | None = None
         self._lockstep = False  # on sim time (set on configure)
         self._command_sinks: list[Callable[[VoltageCommand], None]] = []
+        self._write_command, self._write_diagnostics = MessageWriter(VoltageCommand), MessageWriter(MpcDiagnostics)
         self._log = LogThrottle()  # the watchdog's warning may come every few periods
         self._watchdog = CommandWatchdog(WATCHDOG_PERIODS * self.config.scenario.sample_time_s, self._on_watchdog)
         refuse_impossible_transitions(self)
@@ -310,21 +312,20 @@ class MpcNode(LifecycleNode):
         self._gate.mark_ticked()
         result = self.controller.step(now, self._gate.measurements)
         stamp = self._command_stamp()
-        command = VoltageCommand(voltage=result.voltage)
-        command.header.stamp = stamp
-        self._send(command)
+        self._send(stamp, result.voltage)
         self._watchdog.feed()
         controller = self.controller
-        self._diagnostics_pub.publish(_diagnostics(result, controller.predict(result), controller.slacks(result),
-                                                   self.config.solver, stamp, controller.safety.counters,
-                                                   self._gate.rejected_stamps, self._malformed(), self._watchdog.trips))
+        fields = _diagnostics(result, controller.predict(result), controller.slacks(result), self.config.solver,
+                              controller.safety.counters, self._gate.rejected_stamps, self._malformed(),
+                              self._watchdog.trips)
+        self._diagnostics_pub.publish(self._write_diagnostics(header=(stamp, ""), **fields))
 
-    def _command_stamp(self) -> Time:
+    def _command_stamp(self) -> tuple[int, int]:
         """The stamp of the deflection sample a command answers (the clock's now before any)."""
         if self._deflection_stamp is None:
-            return self.get_clock().now().to_msg()
-        sec, nanosec = self._deflection_stamp
-        return Time(sec=sec, nanosec=nanosec)
+            now: tuple[int, int] = self.get_clock().now().seconds_nanoseconds()
+            return now
+        return self._deflection_stamp
 
     def _malformed(self) -> int:
         return sum(subscription.malformed for subscription in self._measurement_subscriptions)
@@ -332,19 +333,22 @@ class MpcNode(LifecycleNode):
     def _publish_zero(self) -> None:
         if self.controller is None:
             return
-        command = VoltageCommand(voltage=0.0)
-        command.header.stamp = self.get_clock().now().to_msg()
-        self._send(command)
+        self._send(self.get_clock().now().seconds_nanoseconds(), 0.0)
 
-    def _send(self, command: VoltageCommand) -> None:
+    def _send(self, stamp: tuple[int, int], voltage: float) -> None:
         with self._lock:
             if not self._lockstep:
-                self._hand_on(command)  # real time: a simulator in this process holds it first
-            self._command_pub.publish(command)
+                self._hand_on(stamp, voltage)  # real time: a simulator in this process holds it first
+            # As bytes: building and converting the message cost more than the rest of publishing.
+            self._command_pub.publish(self._write_command(header=(stamp, ""), voltage=voltage))
             if self._lockstep:
-                self._hand_on(command)  # lockstep: out first, as through the graph; the next sample follows
+                self._hand_on(stamp, voltage)  # lockstep: out first, as through the graph; the next sample follows
 
-    def _hand_on(self, command: VoltageCommand) -> None:
+    def _hand_on(self, stamp: tuple[int, int], voltage: float) -> None:
+        if not self._command_sinks:
+            return
+        command = VoltageCommand(voltage=voltage)
+        command.header.stamp = Time(sec=stamp[0], nanosec=stamp[1])
         for take_command in self._command_sinks:
             take_command(command)
 
@@ -365,10 +369,12 @@ class MpcNode(LifecycleNode):
         return float(self.get_clock().now().nanoseconds) * 1e-9
 
 
-def _diagnostics(result: TickResult, prediction: Prediction | None, slacks: Slacks, solver: str, stamp: Any,
+def _diagnostics(result: TickResult, prediction: Prediction | None, slacks: Slacks, solver: str,
                  counters: SafetyCounters, stamps_refused_on_arrival: int, malformed: int,
-                 watchdog_trips: int) -> MpcDiagnostics:
-    msg = MpcDiagnostics(
+                 watchdog_trips: int) -> dict[str, Any]:
+    """The MpcDiagnostics fields of a tick but its header."""
+    predicted: tuple[Any, Any, Any] = NO_PREDICTION if prediction is None else prediction
+    return dict(
         watchdog_trips=watchdog_trips, rejected_malformed=malformed,
         rejected_non_finite=counters.rejected_non_finite,
         rejected_bad_stamp=counters.rejected_bad_stamp + stamps_refused_on_arrival,
@@ -380,14 +386,8 @@ def _diagnostics(result: TickResult, prediction: Prediction | None, slacks: Slac
         objective=result.objective, slack_temperature=slacks.temperature_k,
         slack_power=slacks.power_w, planned_voltage=result.planned_voltage, voltage=result.voltage,
         safety_action=int(result.safety_action), fallback_active=result.fallback_active,
-        deadline_misses=result.deadline_misses)
-    msg.header.stamp = stamp
-    if prediction is not None:
-        # array('d') is the generated setters' fast path: no per-element type check.
-        msg.predicted_deflection = array("d", prediction.deflection_m.tobytes())
-        msg.predicted_temperature = array("d", prediction.temperature_c.tobytes())
-        msg.predicted_power = array("d", prediction.power_w.tobytes())
-    return msg
+        deadline_misses=result.deadline_misses, predicted_deflection=predicted[0],
+        predicted_temperature=predicted[1], predicted_power=predicted[2])
 
 
 def main(args: list[str] | None = None) -> None:

@@ -42,11 +42,13 @@ from sma_beam_model.catalog import load_scenario
 from sma_beam_model.errors import ConfigError
 from sma_beam_model.settings import parameter_specs_of
 from sma_common import topics
+from sma_common.cdr import MessageWriter
 from sma_common.log_throttle import LogThrottle
 from sma_common.node_main import run_node
 from sma_common.parameters import declare
+from sma_common.sensor_messages import SensorMessages
 from sma_common.sensor_subscription import SampleSink
-from sma_common.stamps import from_nanoseconds, to_nanoseconds
+from sma_common.stamps import NANOSECONDS_PER_SECOND, to_nanoseconds
 from sma_common.timing import Timing
 from sma_interfaces.msg import TipDeflection, VoltageCommand, WirePower
 
@@ -83,6 +85,7 @@ class PlantSimNode(Node):
         self._deflection = self.create_publisher(TipDeflection, topics.TIP_DEFLECTION, qos)
         self._temperature = self.create_publisher(Temperature, topics.WIRE_TEMPERATURE, qos)
         self._power = self.create_publisher(WirePower, topics.WIRE_POWER, qos)
+        self._messages, self._write_clock = SensorMessages(), MessageWriter(Clock)
         self._command_subscription = self.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND,
                                                               self._on_command, topics.SUBSCRIBER_QOS)
         self._log = LogThrottle()  # a flood of bad commands gets one error a second
@@ -248,31 +251,25 @@ class PlantSimNode(Node):
     # -- messages ------------------------------------------------------------------------------------
     def _publish(self, sample: Sample) -> None:
         if self.lockstep:
-            stamp = from_nanoseconds(sample.stamp_ns)
+            stamp = divmod(sample.stamp_ns, NANOSECONDS_PER_SECOND)
             assert self._clock_publisher is not None
-            self._clock_publisher.publish(Clock(clock=stamp))
+            self._clock_publisher.publish(self._write_clock(clock=stamp))
         else:
-            stamp = self.get_clock().now().to_msg()
+            stamp = self.get_clock().now().seconds_nanoseconds()
         out = sample.output
-        temperature = Temperature(temperature=out.temperature_c, variance=0.0)
-        power = WirePower(power=out.power_w, voltage=out.voltage_v, current=out.current_a)
-        deflection = TipDeflection(deflection=out.deflection_m)
-        for msg in (temperature, power, deflection):
-            msg.header.stamp = stamp
-        temperature.header.frame_id = power.header.frame_id = "sma_wire"
-        deflection.header.frame_id = "laser_sensor"
         if not self.lockstep:
             self._hand_over(stamp, sample)  # real time: the controller first, its latency is the loop's
-        self._temperature.publish(temperature)
-        self._power.publish(power)
-        self._deflection.publish(deflection)  # last: the MPC ticks on it
+        messages = self._messages
+        self._temperature.publish(messages.temperature(stamp, out.temperature_c))
+        self._power.publish(messages.power(stamp, out.power_w, out.voltage_v, out.current_a))
+        self._deflection.publish(messages.deflection(stamp, out.deflection_m))  # last: the MPC ticks on it
         if self.lockstep:
             self._hand_over(stamp, sample)  # lockstep: once /clock and the sample are out, as through the graph
 
-    def _hand_over(self, stamp: Any, sample: Sample) -> None:
+    def _hand_over(self, stamp: tuple[int, int], sample: Sample) -> None:
         out = sample.output
         for take_sample in self._sample_sinks:
-            take_sample(stamp.sec, stamp.nanosec, out.temperature_c, out.power_w, out.deflection_m)
+            take_sample(*stamp, out.temperature_c, out.power_w, out.deflection_m)
 
     def _write_stats(self) -> None:
         if not self._stats_file:
