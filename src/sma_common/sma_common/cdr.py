@@ -16,7 +16,7 @@ Publishing works the same way round. rclpy's `publish(msg)` converts the Python 
 the middleware serializes that: with a reader in another process, a TipDeflection took 23 µs of
 the publisher's time on average and an MpcDiagnostics 39 µs, against 9 and 20 µs for the same
 messages as bytes, on top of building the message (3 and 9.5 µs). `MessageWriter` writes a
-message type's plain CDR, little endian, from its field values (3-4 and 11-12 µs), with one
+message type's plain CDR, little endian, from its field values (2.5 and 7.6 µs), with one
 `struct` format per shape (string and sequence lengths); `publish(bytes)` hands them on as they are.
 """
 
@@ -76,6 +76,7 @@ class MessageWriter:
         self._fields = _fields_of(msg_type)
         self._names = tuple(name for name, _ in self._fields)
         self._name_set = frozenset(self._names)
+        self._steps = _steps(self._fields)
         self._structs: dict[tuple[int, ...], struct.Struct] = {}
 
     def __call__(self, **values: Any) -> bytes:
@@ -85,7 +86,7 @@ class MessageWriter:
             raise TypeError(f"{self.type_name}: missing fields {missing}, unknown fields {unknown}")
         args: list[Any] = [_ENCAPSULATION_LITTLE_ENDIAN]
         shape: list[int] = []  # the strings' and sequences' lengths
-        _flatten(self._fields, [values[name] for name in self._names], args, shape)
+        _flatten(self._steps, [values[name] for name in self._names], args, shape)
         key = tuple(shape)
         layout = self._structs.get(key)
         if layout is None:
@@ -118,23 +119,47 @@ def _fields_of(msg_type: type) -> list[_Field]:
     return fields
 
 
-def _flatten(fields: list[_Field], values: Sequence[Any], args: list[Any], shape: list[int]) -> None:
-    """The struct arguments of `values` onto `args`, each string's and sequence's length onto `shape`."""
-    if len(values) != len(fields):
-        raise ValueError(f"{len(values)} values for the {len(fields)} fields {[name for name, _ in fields]}")
-    for (_, kind), value in zip(fields, values, strict=True):
+# How `_flatten` takes the values of a field list: a run of primitives as they are, a string or
+# sequence with its length in front, a nested message field by field. Runs keep the per-field
+# work in Python to one step for a whole run (MpcDiagnostics: 8 steps for its 27 fields).
+_RUN, _TEXT, _ELEMENTS, _NESTED = range(4)
+_Step = tuple[int, int, int, Any]  # (how, first field, field after the last, detail)
+
+
+def _steps(fields: list[_Field]) -> list[_Step]:
+    steps: list[_Step] = []
+    for index, (_, kind) in enumerate(fields):
         if kind == _STRING:
-            encoded = value.encode()
+            steps.append((_TEXT, index, index + 1, None))
+        elif isinstance(kind, list):
+            steps.append((_NESTED, index, index + 1, (len(kind), [name for name, _ in kind], _steps(kind))))
+        elif isinstance(kind, tuple):
+            steps.append((_ELEMENTS, index, index + 1, "<" + kind[1]))
+        elif steps and steps[-1][0] == _RUN:
+            steps[-1] = (_RUN, steps[-1][1], index + 1, None)
+        else:
+            steps.append((_RUN, index, index + 1, None))
+    return steps
+
+
+def _flatten(steps: list[_Step], values: Sequence[Any], args: list[Any], shape: list[int]) -> None:
+    """The struct arguments of `values` onto `args`, each string's and sequence's length onto `shape`."""
+    for how, first, end, detail in steps:
+        if how == _RUN:
+            args += values[first:end]
+        elif how == _TEXT:
+            encoded = values[first].encode()
             args += (len(encoded) + 1, encoded)  # the length counts the terminating NUL
             shape.append(len(encoded))
-        elif isinstance(kind, list):
-            _flatten(kind, value, args, shape)
-        elif isinstance(kind, tuple):
-            elements = np.ascontiguousarray(value, dtype="<" + kind[1])
+        elif how == _ELEMENTS:
+            elements = np.ascontiguousarray(values[first], dtype=detail)
             args += (elements.size, elements.tobytes())
             shape.append(elements.size)
         else:
-            args.append(value)
+            count, names, nested = detail
+            if len(values[first]) != count:
+                raise ValueError(f"{len(values[first])} values for the {count} fields {names}")
+            _flatten(nested, values[first], args, shape)
 
 
 def _format(fields: list[_Field], lengths: Sequence[int]) -> str:
