@@ -272,43 +272,47 @@ class MpcNode(LifecycleNode):
             if self._lockstep:
                 self.get_clock().set_ros_time_override(ClockTime(seconds=sec, nanoseconds=nanosec,
                                                                  clock_type=self.get_clock().clock_type))
+            now = self._now_s()  # one clock reading for the sample's three readings and its tick
             if temperature_c is not None:
-                self._on_temperature(sec, nanosec, temperature_c)
-            self._on_power(sec, nanosec, power_w)
-            self._on_deflection(sec, nanosec, deflection_m)
+                self._on_temperature(sec, nanosec, temperature_c, now)
+            self._on_power(sec, nanosec, power_w, now)
+            self._on_deflection(sec, nanosec, deflection_m, now)
 
-    # -- ticks ---------------------------------------------------------------------------------------
-    def _on_deflection(self, sec: int, nanosec: int, value: float) -> None:
-        if self._receive("deflection", sec, nanosec, value):
+    # -- ticks (now_s: the clock's time, read by the caller; else at the call) -------------------------
+    def _on_deflection(self, sec: int, nanosec: int, value: float, now_s: float | None = None) -> None:
+        now_s = self._now_s() if now_s is None else now_s
+        if self._receive("deflection", sec, nanosec, value, now_s):
             self._deflection_stamp = sec, nanosec
             self._measuring = self._active
-            self._tick_if_due()
+            self._tick_if_due(now_s)
 
-    def _on_temperature(self, sec: int, nanosec: int, value: float) -> None:
-        if self._receive("temperature", sec, nanosec, value):
-            self._tick_if_due()
+    def _on_temperature(self, sec: int, nanosec: int, value: float, now_s: float | None = None) -> None:
+        now_s = self._now_s() if now_s is None else now_s
+        if self._receive("temperature", sec, nanosec, value, now_s):
+            self._tick_if_due(now_s)
 
-    def _on_power(self, sec: int, nanosec: int, value: float) -> None:
-        if self._receive("power", sec, nanosec, value):
-            self._tick_if_due()
+    def _on_power(self, sec: int, nanosec: int, value: float, now_s: float | None = None) -> None:
+        now_s = self._now_s() if now_s is None else now_s
+        if self._receive("power", sec, nanosec, value, now_s):
+            self._tick_if_due(now_s)
 
-    def _receive(self, sensor: str, sec: int, nanosec: int, value: float) -> bool:
-        return self._gate.receive(sensor, Reading(value, sec + nanosec * 1e-9), self._now_s())
+    def _receive(self, sensor: str, sec: int, nanosec: int, value: float, now_s: float) -> bool:
+        return self._gate.receive(sensor, Reading(value, sec + nanosec * 1e-9), now_s)
 
-    def _tick_if_due(self) -> None:
+    def _tick_if_due(self, now_s: float) -> None:
         if self._gate.tick_due():
-            self._tick()
+            self._tick(now_s)
 
     def _on_silence(self) -> None:
         with self._lock:
             now = self._now_s()
             if self._measuring and now - self._last_tick_s > SILENCE_FACTOR * self.config.scenario.sample_time_s:
-                self._tick()
+                self._tick(now)
 
-    def _tick(self) -> None:
+    def _tick(self, now: float) -> None:
         if not self._active or self.controller is None:
             return
-        self._last_tick_s = now = self._now_s()
+        self._last_tick_s = now
         self._gate.mark_ticked()
         result = self.controller.step(now, self._gate.measurements)
         stamp = self._command_stamp()
