@@ -46,7 +46,7 @@ from sma_common.lifecycle import refuse_impossible_transitions
 from sma_common.log_throttle import LogThrottle
 from sma_common.node_main import run_node
 from sma_common.parameters import declare
-from sma_common.sensor_subscription import SampleSink, SensorSubscription
+from sma_common.sensor_subscription import ReadingCallback, SampleSink, SensorSubscription
 from sma_interfaces.msg import ControllerSettings, MpcDiagnostics, TipDeflection, VoltageCommand, WirePower
 
 from .config import MpcConfig
@@ -177,9 +177,11 @@ class MpcNode(LifecycleNode):
             self._measurement_subscriptions = []
         else:
             self._measurement_subscriptions = [
-                SensorSubscription(self, TipDeflection, topics.TIP_DEFLECTION, self._on_deflection, lockstep),
-                SensorSubscription(self, Temperature, topics.WIRE_TEMPERATURE, self._on_temperature, lockstep),
-                SensorSubscription(self, WirePower, topics.WIRE_POWER, self._on_power, lockstep),
+                SensorSubscription(self, TipDeflection, topics.TIP_DEFLECTION, self._on_arrival(self._on_deflection),
+                                   lockstep),
+                SensorSubscription(self, Temperature, topics.WIRE_TEMPERATURE, self._on_arrival(self._on_temperature),
+                                   lockstep),
+                SensorSubscription(self, WirePower, topics.WIRE_POWER, self._on_arrival(self._on_power), lockstep),
             ]
         self._silence_timer = self.create_timer(self.config.scenario.sample_time_s, self._on_silence)
         self.get_logger().info(f"configured: {self.config.scenario.name}, solver {self.config.solver}, "
@@ -278,21 +280,22 @@ class MpcNode(LifecycleNode):
             self._on_power(sec, nanosec, power_w, now)
             self._on_deflection(sec, nanosec, deflection_m, now)
 
-    # -- ticks (now_s: the clock's time, read by the caller; else at the call) -------------------------
-    def _on_deflection(self, sec: int, nanosec: int, value: float, now_s: float | None = None) -> None:
-        now_s = self._now_s() if now_s is None else now_s
+    # -- ticks (now_s: the clock's time when the reading came) -----------------------------------------
+    def _on_arrival(self, on_reading: Callable[[int, int, float, float], None]) -> ReadingCallback:
+        """A subscription's callback: `on_reading` with the clock read as its message arrives."""
+        return lambda sec, nanosec, value: on_reading(sec, nanosec, value, self._now_s())
+
+    def _on_deflection(self, sec: int, nanosec: int, value: float, now_s: float) -> None:
         if self._receive("deflection", sec, nanosec, value, now_s):
             self._deflection_stamp = sec, nanosec
             self._measuring = self._active
             self._tick_if_due(now_s)
 
-    def _on_temperature(self, sec: int, nanosec: int, value: float, now_s: float | None = None) -> None:
-        now_s = self._now_s() if now_s is None else now_s
+    def _on_temperature(self, sec: int, nanosec: int, value: float, now_s: float) -> None:
         if self._receive("temperature", sec, nanosec, value, now_s):
             self._tick_if_due(now_s)
 
-    def _on_power(self, sec: int, nanosec: int, value: float, now_s: float | None = None) -> None:
-        now_s = self._now_s() if now_s is None else now_s
+    def _on_power(self, sec: int, nanosec: int, value: float, now_s: float) -> None:
         if self._receive("power", sec, nanosec, value, now_s):
             self._tick_if_due(now_s)
 
