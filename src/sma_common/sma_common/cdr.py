@@ -86,7 +86,10 @@ class MessageWriter:
             raise TypeError(f"{self.type_name}: missing fields {missing}, unknown fields {unknown}")
         args: list[Any] = [_ENCAPSULATION_LITTLE_ENDIAN]
         shape: list[int] = []  # the strings' and sequences' lengths
-        _flatten(self._steps, [values[name] for name in self._names], args, shape)
+        try:
+            _flatten(self._steps, [values[name] for name in self._names], args, shape)
+        except (AttributeError, TypeError, ValueError) as error:  # a string or sequence field given garbage
+            raise ValueError(f"{self.type_name}: a field's value does not fit its type ({error})") from None
         key = tuple(shape)
         layout = self._structs.get(key)
         if layout is None:

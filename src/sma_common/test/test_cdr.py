@@ -131,6 +131,18 @@ def test_a_value_that_does_not_fit_its_field_is_refused():
         write(header=((0, 0), ""), deflection="1.0")
     with pytest.raises(ValueError, match=r"1 values for the 2 fields \['stamp', 'frame_id'\]"):
         write(header=((0, 0),), deflection=1.0)
+    with pytest.raises(ValueError, match="TipDeflection: a field's value does not fit"):
+        write(header=((0, 0), 7), deflection=1.0)  # frame_id is a string
+    with pytest.raises(ValueError, match="MpcDiagnostics: a field's value does not fit"):
+        MessageWriter(MpcDiagnostics)(**_diagnostics_fields(predicted_power=["not a number"]))
+
+
+def _diagnostics_fields(**changed):
+    fields = {name: 0 for name, kind in MpcDiagnostics.get_fields_and_field_types().items() if "int" in kind}
+    fields |= {name: 0.0 for name, kind in MpcDiagnostics.get_fields_and_field_types().items() if kind == "double"}
+    fields |= dict(header=((0, 0), ""), status_name="SOLVED", solver_name="daqp", fallback_active=False,
+                   predicted_deflection=[], predicted_temperature=[], predicted_power=[])
+    return fields | changed
 
 
 def test_a_type_with_fields_it_cannot_write_is_refused_when_the_writer_is_made():
