@@ -3,6 +3,7 @@ pseudo-terminal: `sma run --rig` damps the beam as the simulator's closed loop d
 `kill -9` of the MPC leaves the device at 0 V within the shield's periods; a rig paused or gone is
 reported and nothing stale is published."""
 
+import contextlib
 import csv
 import json
 import signal
@@ -24,6 +25,7 @@ from sma_bringup.report import settling_time_5pct_s
 from sma_bringup.rig import free_udp_port
 from sma_bringup.run import executable
 from sma_common import topics
+from sma_hardware_bridge.calibration import with_new_key
 from sma_interfaces.msg import ShieldStatus, TipDeflection, VoltageCommand
 from sma_mpc_controller.closed_loop import run_closed_loop
 from sma_mpc_controller.config import MpcConfig
@@ -36,10 +38,12 @@ WATCHDOG_PERIODS = 3
 TIMEOUT_S = 60.0
 
 
-def calibration_file() -> Path:
+def calibration_file(folder: Path) -> Path:
+    """The virtual rig's calibration, keyed with a new key in `folder`."""
     from ament_index_python.packages import get_package_share_directory
 
-    return Path(get_package_share_directory("sma_hardware_bridge")) / "config" / "virtual_rig.yaml"
+    return with_new_key(Path(get_package_share_directory("sma_hardware_bridge")) / "config" / "virtual_rig.yaml",
+                        folder)
 
 
 def bring_up(context, names):
@@ -74,6 +78,13 @@ def read_rig_log(path: Path):
     applied = np.array([float(r["applied_v"]) for r in rows])
     answers = np.array([int(r["command_answers"]) for r in rows])  # the sample the held command answers
     return deflection, applied, answers
+
+
+def read_rig_watchdog(path: Path):
+    """Per period: the command the rig held (its sequence) and whether its own watchdog held 0 V."""
+    with path.open() as stream:
+        rows = list(csv.DictReader(stream))
+    return np.array([int(r["command_sequence"]) for r in rows]), np.array([r["watchdog"] == "1" for r in rows])
 
 
 def wait_for_file(path: Path) -> str:
@@ -146,12 +157,12 @@ class Listener:
         self.node.destroy_node()
 
 
-@pytest.mark.parametrize("link", ["udp", "serial"])
-def test_kill_9_of_the_mpc_gives_zero_at_the_device_and_a_paused_or_gone_rig_is_reported(ros_env, tmp_path, link):
-    """Over a real UDP socket, or a real pseudo-terminal as the serial line."""
-    loaded = load_scenario(SCENARIO)
-    period_s = loaded.scenario.sample_time_s
-    calibration = str(calibration_file())
+@contextlib.contextmanager
+def rig_bridge_and_mpc(ros_env, tmp_path, link):
+    """The virtual rig (its clock not started), the bridge and the MPC as three processes over a
+    real UDP socket or a real pseudo-terminal, brought up; yields the processes and a listener."""
+    period_s = load_scenario(SCENARIO).scenario.sample_time_s
+    calibration = str(calibration_file(tmp_path))
     log, port_file, start_file = tmp_path / "rig.csv", tmp_path / "rig.port", tmp_path / "rig.start"
     rig_command = [executable("sma_hardware_bridge", "virtual_rig"), "--scenario", SCENARIO,
                    "--calibration", calibration, "--log", str(log), "--port-file", str(port_file),
@@ -177,6 +188,22 @@ def test_kill_9_of_the_mpc_gives_zero_at_the_device_and_a_paused_or_gone_rig_is_
         start_file.touch()  # the rig's clock, and the beam, start now
         # DRIVE_S of the MPC's commands (a loaded machine may take seconds more to match its endpoints).
         listener.spin_until(lambda: len(listener.commands) >= DRIVE_S / period_s, "the MPC's commands")
+        yield processes, listener
+    finally:
+        listener.close()
+        for process in processes.values():
+            if process.poll() is None:
+                process.send_signal(signal.SIGINT)
+                process.wait(timeout=TIMEOUT_S)
+        rclpy.shutdown(context=context)
+
+
+@pytest.mark.parametrize("link", ["udp", "serial"])
+def test_kill_9_of_the_mpc_gives_zero_at_the_device_and_a_paused_or_gone_rig_is_reported(ros_env, tmp_path, link):
+    """Over a real UDP socket, or a real pseudo-terminal as the serial line."""
+    period_s = load_scenario(SCENARIO).scenario.sample_time_s
+    log = tmp_path / "rig.csv"
+    with rig_bridge_and_mpc(ros_env, tmp_path, link) as (processes, listener):
         processes["mpc"].send_signal(signal.SIGKILL)
         processes["mpc"].wait(timeout=TIMEOUT_S)
         listener.spin_until(lambda: listener.status and listener.status[-1].last_trip_name == "WATCHDOG",
@@ -201,13 +228,6 @@ def test_kill_9_of_the_mpc_gives_zero_at_the_device_and_a_paused_or_gone_rig_is_
         assert processes["rig"].wait(timeout=TIMEOUT_S) == 0
         listener.spin_until(lambda: listener.status[-1].device_silent and listener.status[-1].device_silences
                             == silenced + 1, "device_silent once the rig is gone")
-    finally:
-        listener.close()
-        for process in processes.values():
-            if process.poll() is None:
-                process.send_signal(signal.SIGINT)
-                process.wait(timeout=TIMEOUT_S)
-        rclpy.shutdown(context=context)
 
     _deflection, applied, answers = read_rig_log(log)
     assert np.count_nonzero(applied) > 0.5 * DRIVE_S / period_s  # the MPC drove the wire
@@ -218,3 +238,46 @@ def test_kill_9_of_the_mpc_gives_zero_at_the_device_and_a_paused_or_gone_rig_is_
     assert np.all(applied[zero_from:] == 0.0) and len(applied) - zero_from >= 20
     assert zero_from - last_mpc_command <= WATCHDOG_PERIODS + 2, (last_mpc_command, zero_from,
                                                                   (tmp_path / "rig.json").read_text())
+
+
+def watchdog_holds(held):
+    """(first, end) of each run of periods in which the rig's own watchdog held 0 V."""
+    edges = np.flatnonzero(np.diff(np.concatenate([[False], held, [False]]).astype(int)))
+    return list(zip(edges[::2], edges[1::2], strict=True))
+
+
+@pytest.mark.parametrize("link", ["udp", "serial"])
+def test_the_rig_falls_to_zero_by_itself_when_the_bridge_is_stopped_or_killed(ros_env, tmp_path, link):
+    """The host gone (SIGSTOP for a second, then kill -9 of the bridge): the rig's own watchdog
+    gives 0 V within its timeout (3 periods) of the last command, measured at the device, and
+    flags its samples; after SIGCONT the bridge opens a new session and control resumes."""
+    period_s = load_scenario(SCENARIO).scenario.sample_time_s
+    log = tmp_path / "rig.csv"
+    with rig_bridge_and_mpc(ros_env, tmp_path, link) as (processes, listener):
+        processes["bridge"].send_signal(signal.SIGSTOP)
+        stopped_at = time.monotonic()
+        listener.spin_until(lambda: time.monotonic() > stopped_at + 1.0, "a second with the bridge stopped")
+        resumed_at = time.time()
+        processes["bridge"].send_signal(signal.SIGCONT)
+        count = len(listener.commands)
+        listener.spin_until(lambda: len(listener.commands) > count + DRIVE_S / period_s and listener.status
+                            and listener.status[-1].header.stamp.sec > resumed_at
+                            and not listener.status[-1].device_watchdog, "control again after SIGCONT")
+        processes["bridge"].send_signal(signal.SIGKILL)
+        processes["bridge"].wait(timeout=TIMEOUT_S)
+        killed_at = time.monotonic()
+        listener.spin_until(lambda: time.monotonic() > killed_at + 1.0, "a second with the bridge gone")
+        processes["rig"].send_signal(signal.SIGINT)
+        assert processes["rig"].wait(timeout=TIMEOUT_S) == 0
+
+    _deflection, applied, _answers = read_rig_log(log)
+    commands, held = read_rig_watchdog(log)
+    long_holds = [(first, end) for first, end in watchdog_holds(held) if end - first >= 0.5 / period_s]
+    assert len(long_holds) == 2, (watchdog_holds(held), (tmp_path / "rig.json").read_text())  # stopped, killed
+    for first, end in long_holds:
+        assert np.all(applied[first:end] == 0.0)
+        last_command = np.flatnonzero(commands[:first] != commands[first - 1])[-1] + 1  # held from this period
+        assert first - last_command <= WATCHDOG_PERIODS + 1, (last_command, first)
+    stopped_end, killed_first = long_holds[0][1], long_holds[1][0]
+    assert np.count_nonzero(applied[stopped_end:killed_first]) > DRIVE_S / period_s / 2  # control resumed
+    assert np.all(applied[long_holds[1][0]:] == 0.0)

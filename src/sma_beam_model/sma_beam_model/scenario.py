@@ -13,7 +13,7 @@
     thermal: {kind}            # the MPC's thermal model: linear-eq5 (the paper's) or joule
     initial: {deflection_m, velocity_m_s, temperature_c, power_w}
     chirp: {amplitude_v, start_hz, end_hz}     # mode chirp only
-    plant: {kind, step_s, deflection_noise_m, temperature_noise_c, power_noise_w, seed}
+    plant: {kind, step_s, deflection_noise_m, temperature_noise_c, power_noise_w, seed, amplifier_limit_v}
 """
 
 from __future__ import annotations
@@ -132,8 +132,13 @@ class PlantSettings:
     temperature_noise_c: float = 0.0
     power_noise_w: float = 0.0
     seed: int = 0
+    # The simulated amplifier's range (±), as a real amplifier clips; None: the controller's ±V.
+    amplifier_limit_v: float | None = None
 
     def __post_init__(self) -> None:
+        if self.amplifier_limit_v is not None:
+            require(math.isfinite(self.amplifier_limit_v) and self.amplifier_limit_v > 0, "amplifier_limit_v",
+                    f"must be a positive voltage, got {self.amplifier_limit_v}")
         if self.step_s is not None:
             require(math.isfinite(self.step_s) and self.step_s > 0, "step_s",
                     f"must be a positive time in seconds, got {self.step_s}")
@@ -187,6 +192,13 @@ class Scenario:
     def ticks(self) -> int:
         """Controller periods in the run."""
         return round(self.duration_s / self.sample_time_s)
+
+    @property
+    def amplifier_limit_v(self) -> float:
+        """The simulated amplifier's output range (±): whatever is commanded, it gives no more."""
+        if self.plant.amplifier_limit_v is not None:
+            return self.plant.amplifier_limit_v
+        return max(-self.controller.voltage_min_v, self.controller.voltage_max_v)
 
     @property
     def plant_step_s(self) -> float:

@@ -181,6 +181,18 @@ def _replay_controller(args: argparse.Namespace) -> int:
     return 0 if result.agrees(args.tolerance) else 1
 
 
+def _rig_key(args: argparse.Namespace) -> int:
+    from sma_hardware_bridge.session import write_key
+
+    try:
+        write_key(args.file)
+    except FileExistsError:
+        raise ConfigError(str(args.file), "exists already: a rig's key is never overwritten") from None
+    print(f"{args.file}: a new 256-bit key, readable by you only; flash the same key into the rig and name "
+          f"the file as key_file in its calibration")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="sma", description="SMA beam vibration control with MPC.")
     commands = parser.add_subparsers(dest="command", required=True)
@@ -295,6 +307,10 @@ def build_parser() -> argparse.ArgumentParser:
                                help="largest difference from a recorded command still agreeing (default 0: "
                                "identical, as a lockstep run is on the machine that made it)")
     replay_parser.set_defaults(handler=_replay_controller)
+
+    key_parser = commands.add_parser("rig-key", help="write a new random key for a rig's authenticated link")
+    key_parser.add_argument("file", type=Path, help="the key file to create (mode 0600; never overwritten)")
+    key_parser.set_defaults(handler=_rig_key)
     return parser
 
 

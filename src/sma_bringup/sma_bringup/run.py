@@ -47,7 +47,7 @@ from sma_beam_model.config import to_mapping
 from sma_beam_model.scenario import Mode, Scenario
 from sma_common import topics
 from sma_common.process import ros_process
-from sma_hardware_bridge.calibration import load_calibration
+from sma_hardware_bridge.calibration import load_calibration, with_new_key
 from sma_mpc_controller.parameters import config_from_parameters, parameter_specs, parameter_values
 
 from .bag_format import CLOSED, OPEN
@@ -141,6 +141,8 @@ def prepare(options: RunOptions) -> tuple[LoadedScenario, Path, tuple[Rig, Path]
     if loaded.scenario.model not in shipped_models():
         mapping["model"] = str(model_path(loaded.scenario.model, loaded.path.parent).resolve())
     (out / "scenario.yaml").write_text(yaml.safe_dump(mapping, sort_keys=False))
+    if rig is not None and rig[0].virtual and options.calibration is None:
+        rig = rig[0], with_new_key(rig[1], out)  # the virtual rig's link keyed for this run only
     if rig is not None:
         (out / RIG_FILE).write_text(json.dumps({"rig": options.rig, "calibration": str(rig[1])}, indent=2))
     return loaded, out, rig

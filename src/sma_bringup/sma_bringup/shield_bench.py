@@ -37,6 +37,7 @@ from sma_beam_model.catalog import load_scenario
 from sma_common import topics
 from sma_common.process import ros_process
 from sma_common.stamps import from_nanoseconds, to_nanoseconds
+from sma_hardware_bridge.calibration import with_new_key
 from sma_hardware_bridge.shield import Trip
 from sma_interfaces.msg import ShieldStatus, TipDeflection, VoltageCommand
 
@@ -135,7 +136,7 @@ def bench_shield(scenario: str) -> list[TripResult]:
     with tempfile.TemporaryDirectory() as tmp, ros_process(interrupt=True):
         log = Path(tmp) / "rig.csv"
         rig_port, bridge_port = free_udp_port(), free_udp_port()
-        calibration = str(virtual_rig_calibration())
+        calibration = str(with_new_key(virtual_rig_calibration(), Path(tmp)))
         rig = subprocess.Popen([executable("sma_hardware_bridge", "virtual_rig"), "--scenario", scenario,
                                 "--calibration", calibration, "--log", str(log),
                                 "--listen", f"127.0.0.1:{rig_port}", "--bridge", f"127.0.0.1:{bridge_port}"],

@@ -16,7 +16,7 @@ from rclpy.parameter import Parameter
 from sma_bringup.composition import connect
 from sma_bringup.rig import free_udp_port
 from sma_common import topics
-from sma_hardware_bridge.calibration import load_calibration
+from sma_hardware_bridge.calibration import load_calibration, with_new_key
 from sma_hardware_bridge.hardware_bridge_node import HardwareBridgeNode
 from sma_hardware_bridge.virtual_rig import UdpLink, VirtualRig
 from sma_interfaces.msg import TipDeflection, VoltageCommand
@@ -28,9 +28,10 @@ SCENARIO = "paper-simulation"  # Ts = 10 ms: a loaded machine still answers with
 DRIVE_S = 2.0
 
 
-def test_the_composed_bridge_and_mpc_close_the_loop_through_the_rig_by_direct_calls():
+def test_the_composed_bridge_and_mpc_close_the_loop_through_the_rig_by_direct_calls(tmp_path):
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    calibration = Path(get_package_share_directory("sma_hardware_bridge")) / "config" / "virtual_rig.yaml"
+    calibration = with_new_key(Path(get_package_share_directory("sma_hardware_bridge")) / "config"
+                               / "virtual_rig.yaml", tmp_path)
     rig_port, bridge_port = free_udp_port(), free_udp_port()
     rig = VirtualRig(SCENARIO, None, load_calibration(str(calibration)),
                      UdpLink(("127.0.0.1", rig_port), ("127.0.0.1", bridge_port)))

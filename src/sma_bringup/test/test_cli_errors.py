@@ -12,6 +12,7 @@ from sma_bringup.bag_format import typestore
 from sma_bringup.bag_reader import check_integrity
 from sma_bringup.errors import BagError
 from sma_common import topics
+from sma_hardware_bridge.session import load_key
 
 
 def run_cli(capsys, *argv):
@@ -140,3 +141,12 @@ def test_a_bad_rig_or_scheduling_is_a_one_line_error_before_anything_starts(caps
     code, err = run_cli(capsys, "run", "paper-simulation", "--out", str(tmp_path / "run"), *arguments)
     assert code != 0 and err.count("\n") == 0 and message in err, err
     assert not (tmp_path / "run").exists()
+
+
+def test_rig_key_writes_a_private_key_the_bridge_reads_and_never_overwrites_one(capsys, tmp_path):
+    key_file = tmp_path / "rig.key"
+    code, _err = run_cli(capsys, "rig-key", str(key_file))
+    assert code == 0 and key_file.stat().st_mode & 0o777 == 0o600 and len(load_key(key_file)) == 32
+    before = key_file.read_text()
+    code, err = run_cli(capsys, "rig-key", str(key_file))
+    assert code == 2 and "exists already" in err and err.count("\n") == 0 and key_file.read_text() == before

@@ -7,6 +7,13 @@
     power:            {gain: 1.0, offset: 0.0}     # optional: power transducer V -> wire power [W]
     amplifier_gain: 2.0                            # amplifier output [V] per DAQ output [V]
     output_range_v: 10.0                           # the DAQ's analog output is within ±this [V]
+    key_file: rig.key                              # the link's pre-shared key (udp, serial: required)
+    device_watchdog_ms: 3.0                        # optional: the rig's watchdog timeout [ms]
+
+The key file (relative to the calibration's folder) holds the key as hex, readable by its owner
+only (`sma rig-key FILE` makes one). The rig falls to 0 V by itself when no valid command came
+for `device_watchdog_ms`; the bridge refuses a rig that reports a longer one. Without it, the
+watchdog is 3 sample periods.
 
 Power is the power channel's where the rig has a power transducer, else the measured voltage
 times the measured current. Without a `temperature` entry the
@@ -26,9 +33,12 @@ import yaml
 from sma_beam_model.errors import ConfigError
 
 from .protocol import SampleFrame
+from .session import load_key, write_key
 
 CHANNELS = ("laser", "voltage_monitor", "current_monitor", "temperature", "power")
 REQUIRED = ("laser", "voltage_monitor", "current_monitor", "amplifier_gain", "output_range_v")
+OPTIONAL = ("key_file", "device_watchdog_ms")
+DEFAULT_WATCHDOG_PERIODS = 3
 
 
 @dataclass(frozen=True)
@@ -60,6 +70,12 @@ class Calibration:
     power: Linear | None
     amplifier_gain: float
     output_range_v: float
+    key: bytes | None = None  # the link's pre-shared key (from key_file)
+    device_watchdog_s: float | None = None  # None: DEFAULT_WATCHDOG_PERIODS sample periods
+
+    def watchdog_s(self, sample_time_s: float) -> float:
+        """The rig's watchdog timeout at this sample period."""
+        return self.device_watchdog_s or DEFAULT_WATCHDOG_PERIODS * sample_time_s
 
     def reading(self, frame: SampleFrame) -> Reading:
         voltage, current = self.voltage_monitor(frame.voltage_monitor_v), self.current_monitor(frame.current_monitor_v)
@@ -82,17 +98,28 @@ def load_calibration(path: str | Path) -> Calibration:
     except (OSError, yaml.YAMLError) as error:
         raise ConfigError("calibration", f"cannot read it: {error}", path) from None
     try:
-        return calibration_from_dict(data)
+        return calibration_from_dict(data, Path(path).parent)
     except ConfigError as error:
-        raise error.in_file(path) from None
+        raise error if error.source else error.in_file(path) from None
 
 
-def calibration_from_dict(data: Any) -> Calibration:
+def with_new_key(calibration: Path, folder: Path) -> Path:
+    """A copy of `calibration` in `folder` naming a new random key beside it (a virtual rig's run:
+    a key file in the repository would be readable by everyone)."""
+    data = yaml.safe_load(calibration.read_text())
+    write_key(folder / "rig.key")
+    copy = folder / "calibration.yaml"
+    copy.write_text(yaml.safe_dump({**data, "key_file": "rig.key"}, sort_keys=False))
+    return copy
+
+
+def calibration_from_dict(data: Any, folder: Path | None = None) -> Calibration:
+    """The calibration `data` describes; a relative key_file is found in `folder`."""
     if not isinstance(data, dict):
         raise ConfigError("calibration", "must be a mapping of channels")
-    unknown = sorted(set(data) - set(CHANNELS) - set(REQUIRED))
+    unknown = sorted(set(data) - set(CHANNELS) - set(REQUIRED) - set(OPTIONAL))
     if unknown:
-        raise ConfigError(unknown[0], f"unknown field (known: {', '.join(CHANNELS + REQUIRED[3:])})")
+        raise ConfigError(unknown[0], f"unknown field (known: {', '.join(CHANNELS + REQUIRED[3:] + OPTIONAL)})")
     for name in REQUIRED:
         if name not in data:
             raise ConfigError(name, "missing")
@@ -100,9 +127,20 @@ def calibration_from_dict(data: Any) -> Calibration:
     output_range = _number(data, "output_range_v")
     if output_range <= 0.0:
         raise ConfigError("output_range_v", f"must be positive, got {output_range}")
+    watchdog_s = None
+    if "device_watchdog_ms" in data:
+        watchdog_s = _number(data, "device_watchdog_ms") * 1e-3
+        if watchdog_s <= 0.0:
+            raise ConfigError("device_watchdog_ms", f"must be positive, got {data['device_watchdog_ms']}")
+    key = None
+    if "key_file" in data:
+        if not isinstance(data["key_file"], str) or not data["key_file"]:
+            raise ConfigError("key_file", f"must be a file name, got {data['key_file']!r}")
+        key = load_key((folder or Path.cwd()) / data["key_file"])
     return Calibration(_linear(data, "laser"), _linear(data, "voltage_monitor"), _linear(data, "current_monitor"),
                        _linear(data, "temperature") if "temperature" in data else None,
-                       _linear(data, "power") if "power" in data else None, amplifier_gain, output_range)
+                       _linear(data, "power") if "power" in data else None, amplifier_gain, output_range,
+                       key, watchdog_s)
 
 
 def _linear(data: dict[str, Any], channel: str) -> Linear:

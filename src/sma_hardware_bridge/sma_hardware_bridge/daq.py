@@ -7,16 +7,21 @@ the paper's rig sampled them; each scan becomes a sample frame (sequence = scan 
 = scan index x period), so the bridge treats the card exactly as it treats a UDP or serial rig.
 A host that falls behind reads the scans that queued up in order; the bridge drops the stale ones.
 The analog output is written on demand with each command (the amplifier input, held by the DAC).
+The card speaks protocol 2 through a `RigSession` in this process, so the bridge treats it as it
+treats any rig; its watchdog runs only when the bridge reads or writes, so it is no protection
+against a dead host: that needs the card's own watchdog timer (README, residual risks).
 """
 
 from __future__ import annotations
 
+import time
 from collections import deque
 from dataclasses import dataclass
 from typing import Any
 
 from .device import DeviceError
-from .protocol import CommandFrame, SampleFrame
+from .protocol import SampleFrame
+from .session import RigSession
 
 BUFFER_SCANS = 10_000  # the card's input buffer: seconds of scans at 1 kHz
 ADC_RANGE_V = 10.0
@@ -35,8 +40,8 @@ class DaqChannels:
 
 
 class DaqDevice:
-    def __init__(self, channels: DaqChannels, sample_time_s: float) -> None:
-        self._channels, self._period_s = channels, sample_time_s
+    def __init__(self, channels: DaqChannels, sample_time_s: float, rig: RigSession) -> None:
+        self._channels, self._period_s, self._rig = channels, sample_time_s, rig
         self._inputs: Any = None
         self._output: Any = None
         self._scans = 0
@@ -88,21 +93,30 @@ class DaqDevice:
                     self.link_errors += 1
                 return None
             for values in zip(*scans, strict=True):  # per channel -> per scan
-                self._frames.append(self._frame(values))
+                frame = self._frame(values)
+                if frame is not None:
+                    self._frames.append(frame)
+            if not self._frames:
+                return None
         return self._frames.popleft()
 
     def _available(self) -> int:
         return int(self._inputs.in_stream.avail_samp_per_chan)
 
-    def _frame(self, values: tuple[float, ...]) -> bytes:
+    def _frame(self, values: tuple[float, ...]) -> bytes | None:
         laser, voltage, current, *optional = values
         temperature = optional.pop(0) if self._channels.temperature else None
         power = optional.pop(0) if self._channels.power else None
         frame = SampleFrame(self._scans, round(self._scans * self._period_s * 1e9), laser, voltage, current,
                             temperature, power)
         self._scans += 1
-        return frame.encode()
+        return self._rig.seal_sample(frame, time.monotonic())
 
     def send(self, frame: bytes) -> None:
         assert self._output is not None, "send on a closed device"
-        self._output.write(CommandFrame.decode(frame).output_v)
+        now_s = time.monotonic()
+        ack, command = self._rig.take(frame, now_s)
+        if ack is not None:
+            self._frames.append(ack)
+        if command is not None:
+            self._output.write(self._rig.output_v(now_s))

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Protocol
 
+from .session import RigSession
+
 if TYPE_CHECKING:
     from .calibration import Calibration
     from .options import BridgeOptions
@@ -41,10 +43,13 @@ def make_device(options: BridgeOptions, calibration: Calibration) -> Device:
     if options.device == "nidaqmx":
         from .daq import DaqChannels, DaqDevice
 
+        assert calibration.key is not None, "the bridge keys a DAQ in its own process"
         return DaqDevice(DaqChannels(options.daq_laser_channel, options.daq_voltage_channel,
                                      options.daq_current_channel, options.daq_temperature_channel,
                                      options.daq_power_channel, options.daq_output_channel,
-                                     calibration.output_range_v), options.sample_time_s)
+                                     calibration.output_range_v), options.sample_time_s,
+                         RigSession(calibration.key, calibration.watchdog_s(options.sample_time_s),
+                                    calibration.output_range_v))
     if options.device == "serial":
         from .serial_line import SerialDevice
 

@@ -2,7 +2,10 @@
 (`protocol`), calibration, the shield and the device back end do the work.
 
 Lifecycle: configure opens the device (and starts reading it), cleanup releases it; only an
-active bridge publishes measurements and drives a non-zero voltage. The rig's samples pace
+active bridge publishes measurements and drives a non-zero voltage. The I/O thread opens an
+authenticated session with the rig (`session.BridgeSession`: a Hello every HELLO_INTERVAL_S until
+the rig's Ack, and while the device is silent, since a rig that restarted has none); frames that are not authentic, of
+another session, or not newer are dropped and counted, never published. The rig's samples pace
 everything: an I/O thread takes each frame, publishes wire_temperature (when the rig has the
 channel), wire_power and tip_deflection stamped with the device's sample time, and gives the
 shield its chance to trip (watchdog, over temperature) on every sample. A voltage_command is
@@ -29,7 +32,9 @@ thread keeps its watchdog whatever the MPC does. Should the MPC's tick raise, th
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import queue
+import secrets
 import threading
 import time
 from collections.abc import Callable
@@ -56,13 +61,16 @@ from .calibration import Calibration, Reading, load_calibration
 from .device import Device, DeviceError, make_device
 from .device_clock import DeviceClock
 from .options import BridgeOptions
-from .protocol import CommandFrame, FrameError, SampleFrame, sequence_after
+from .protocol import FrameError, SampleFrame
+from .session import KEY_BYTES_WRITTEN, BridgeSession
 from .shield import Shield, ShieldLimits, Trip
 
 STATUS_PERIOD_S = 1.0
 POLL_S = 0.05  # the I/O thread's longest wait for a frame (so that it stops promptly)
 ANSWERABLE_SAMPLES = 256  # stamps of recent samples, to tell the rig which sample a command answers
 OUTBOX_MESSAGES = 1000  # what the I/O thread may queue for publishing; when full, the oldest goes
+HELLO_INTERVAL_S = 0.1  # how often the bridge asks a rig that has not answered for a session
+FORGED = ("mac", "session", "watchdog")  # frame faults counted as forged_frames, not malformed ones
 
 
 class HardwareBridgeNode(LifecycleNode):
@@ -81,11 +89,15 @@ class HardwareBridgeNode(LifecycleNode):
                 raise ConfigError("calibration_file", "required: the rig's calibration YAML")
             self.calibration: Calibration = load_calibration(self.options.calibration_file)
             self.options.check_against(self.calibration)
+            if self.calibration.key is None:  # a DAQ card in this process: no link to authenticate
+                self.calibration = dataclasses.replace(self.calibration,
+                                                       key=secrets.token_bytes(KEY_BYTES_WRITTEN))
         except ConfigError as error:
             raise SystemExit(f"hardware_bridge: {error}") from None
         self._lock = threading.Lock()  # the I/O thread and the executor both use shield and device
         self.shield = Shield(self.limits, self.options.sample_time_s)
         self.device: Device | None = None
+        self._session = self._new_session()
         self._active = False
         self._io_thread: threading.Thread | None = None
         self._publisher_thread: threading.Thread | None = None
@@ -103,8 +115,16 @@ class HardwareBridgeNode(LifecycleNode):
         self._reset_counts()
         refuse_impossible_transitions(self)
 
+    def _new_session(self) -> BridgeSession:
+        assert self.calibration.key is not None
+        return BridgeSession(self.calibration.key, self.calibration.watchdog_s(self.options.sample_time_s))
+
     def _reset_counts(self) -> None:
         self.samples = self.malformed_frames = self.sequence_errors = self.stale_samples = self.device_silences = 0
+        self.forged_frames = 0  # frames whose MAC failed, of another session, or an Ack to no Hello
+        self.device_watchdog = True  # the rig's latest sample said its watchdog holds 0 V
+        self.device_watchdog_trips = 0
+        self._hello_sent_s = -HELLO_INTERVAL_S
         self.unpublished = 0  # messages the outbox dropped (the graph took longer than OUTBOX_MESSAGES)
         self.device_silent = False
         self._last_sequence: int | None = None
@@ -139,7 +159,8 @@ class HardwareBridgeNode(LifecycleNode):
         self.shield = Shield(self.limits, options.sample_time_s)
         self._device_clock.reset()
         self._reset_counts()
-        self._write(0.0)
+        self._session = self._new_session()  # a new session: no frame of an earlier one counts
+        self._say_hello()
         self._stop_io.clear()
         self._io_thread = threading.Thread(target=self._io_loop, name="bridge-io", daemon=True)
         self._publisher_thread = threading.Thread(target=self._publish_loop, name="bridge-publish", daemon=True)
@@ -264,6 +285,10 @@ class HardwareBridgeNode(LifecycleNode):
         last_sample_s = time.monotonic()
         while not self._stop_io.is_set():
             try:
+                # A rig that restarted has no session: a silent one is asked again too.
+                if (not self._session.established or self.device_silent) \
+                        and time.monotonic() - self._hello_sent_s >= HELLO_INTERVAL_S:
+                    self._say_hello()
                 if self._take_sample():
                     last_sample_s = time.monotonic()
                 elif time.monotonic() - last_sample_s > timeout_s:
@@ -285,15 +310,8 @@ class HardwareBridgeNode(LifecycleNode):
         now_ns = self._now_ns()
         if data is None:
             return False
-        try:
-            frame = SampleFrame.decode(data)
-        except FrameError as error:
-            self.malformed_frames += 1
-            if self._log.allows("frame dropped"):
-                self.get_logger().warning(f"sample frame dropped: {error}")
-            return False
-        if self._last_sequence is not None and not sequence_after(frame.sequence, self._last_sequence):
-            self.sequence_errors += 1
+        frame = self._open(data)
+        if frame is None:
             return False
         stamp_ns = self._device_clock.host_time_ns(frame.device_time_ns, now_ns)
         if now_ns - stamp_ns > self.options.device_timeout_periods * self.options.sample_time_s * 1e9:
@@ -305,6 +323,8 @@ class HardwareBridgeNode(LifecycleNode):
             self.device_silent = False
             self.get_logger().info("device answering again")
         self._last_sequence = frame.sequence
+        self.device_watchdog_trips += frame.watchdog and not self.device_watchdog
+        self.device_watchdog = frame.watchdog
         reading = self.calibration.reading(frame)
         with self._lock:
             trips_before = self.shield.total_trips()
@@ -328,6 +348,34 @@ class HardwareBridgeNode(LifecycleNode):
             self._publish_later(partial(self._send_status, self._status_message()))
         return True
 
+    def _open(self, data: bytes) -> SampleFrame | None:
+        """The sample in `data` if it is an authentic new one of this session; an Ack opens the session."""
+        try:
+            frame = self._session.open(data)
+        except FrameError as error:
+            if error.reason in FORGED:
+                self.forged_frames += 1
+            elif error.reason == "sequence":
+                self.sequence_errors += 1
+            else:
+                self.malformed_frames += 1
+            if self._log.allows(f"frame dropped: {error.reason}"):
+                self.get_logger().warning(f"frame dropped: {error}")
+            return None
+        if frame is None:
+            self.device_watchdog = True  # a new session starts held at 0 V
+            self.get_logger().info(f"session {self._session.session:#010x} open with the rig "
+                                   f"(its watchdog: {self._session.rig_watchdog_s * 1e3:g} ms)")
+            with self._lock:
+                self._write(0.0)
+        return frame
+
+    def _say_hello(self) -> None:
+        with self._lock:
+            if self.device is not None:
+                self.device.send(self._session.hello())
+        self._hello_sent_s = time.monotonic()
+
     def _on_silence(self) -> None:
         if self._last_sequence is None:  # no sample since configure (a rig not started yet): nothing went stale
             if not self._waiting_reported:
@@ -342,7 +390,7 @@ class HardwareBridgeNode(LifecycleNode):
                     self.shield.trip(Trip.IO_ERROR)
                 self._write(0.0)
             self.get_logger().error(f"device silent: no sample for {self.options.device_timeout_periods} periods; "
-                                    "publishing nothing, 0 V written")
+                                    "publishing nothing, 0 V written, asking the rig for a new session")
             self._publish_later(partial(self._send_status, self._status_message()))
 
     # -- publishing (the publisher thread) -----------------------------------------------------------
@@ -400,11 +448,14 @@ class HardwareBridgeNode(LifecycleNode):
 
     # -- device output (under the lock) --------------------------------------------------------------
     def _write(self, voltage_v: float) -> None:
+        """The command to the rig; without a session none can go, and the rig holds 0 V by itself."""
         if self.device is None:
             return
+        if not self._session.established:
+            self._last_written_v = 0.0
+            return
         self._commands_sent += 1
-        self.device.send(CommandFrame(self._commands_sent, self._answers,
-                                      self.calibration.output_v(voltage_v)).encode())
+        self.device.send(self._session.seal(self._answers, self.calibration.output_v(voltage_v)))
         self._last_written_v = voltage_v
         self._written_since_sample = True
 
@@ -433,7 +484,9 @@ class HardwareBridgeNode(LifecycleNode):
                                samples=self.samples, malformed_frames=self.malformed_frames,
                                sequence_errors=self.sequence_errors, stale_samples=self.stale_samples,
                                device_silences=self.device_silences,
-                               device_silent=self.device_silent,
+                               device_silent=self.device_silent, forged_frames=self.forged_frames,
+                               device_watchdog=self.device_watchdog,
+                               device_watchdog_trips=self.device_watchdog_trips,
                                link_errors=0 if self.device is None else self.device.link_errors)
         now_ns = self._now_ns()
         msg.header.stamp = from_nanoseconds(now_ns)

@@ -46,8 +46,11 @@ class BridgeOptions:
             raise ConfigError("device", f"{self.device!r} is not a device back end (known: {', '.join(DEVICES)})")
 
     def check_against(self, calibration: Calibration) -> None:
-        """A DAQ's optional channels are those its calibration has."""
+        """A link to a rig is authenticated; a DAQ's optional channels are those its calibration has."""
         if self.device != "nidaqmx":
+            if calibration.key is None:
+                raise ConfigError("key_file", f"the calibration names none: a {self.device} rig's link is "
+                                  "authenticated with a pre-shared key (sma rig-key FILE makes one)")
             return
         for field, channel, entry in (("daq_temperature_channel", self.daq_temperature_channel, "temperature"),
                                       ("daq_power_channel", self.daq_power_channel, "power")):

@@ -9,7 +9,7 @@ from collections import deque
 from typing import Any
 
 from .device import DeviceError
-from .protocol import SAMPLE_BYTES, SerialDecoder, encode_serial
+from .protocol import ACK_BYTES, SAMPLE_BYTES, SerialDecoder, encode_serial
 
 
 class SerialDevice:
@@ -19,7 +19,7 @@ class SerialDevice:
     def __init__(self, port: str, baudrate: int) -> None:
         self._port, self._baudrate = port, baudrate
         self._serial: Any = None
-        self._decoder = SerialDecoder((SAMPLE_BYTES,))
+        self._decoder = SerialDecoder((SAMPLE_BYTES, ACK_BYTES))
         self._frames: deque[bytes] = deque()
 
     @property

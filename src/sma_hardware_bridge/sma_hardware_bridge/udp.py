@@ -11,13 +11,13 @@ RECEIVE_BUFFER_BYTES = 1 << 16  # larger than any frame: an oversized datagram i
 
 class UdpDevice:
     """Listens on `local_port` for the rig's samples; sends commands to `rig_host:rig_port`.
-    Datagrams from any other address are not the rig's: they are dropped and counted."""
+    Datagrams from any other address or port are not the rig's: they are dropped and counted."""
 
     def __init__(self, local_host: str, local_port: int, rig_host: str, rig_port: int) -> None:
         self._local = (local_host, local_port)
         self._rig = (rig_host, rig_port)
         self._socket: socket.socket | None = None
-        self.link_errors = 0  # datagrams from another host than the rig's
+        self.link_errors = 0  # datagrams from another address or port than the rig's
 
     def open(self) -> None:
         try:
@@ -46,7 +46,7 @@ class UdpDevice:
             data, sender = self._socket.recvfrom(RECEIVE_BUFFER_BYTES)
         except TimeoutError:
             return None
-        if sender[0] != self._rig[0]:
+        if sender[:2] != self._rig:
             self.link_errors += 1
             return None
         return data

@@ -7,11 +7,15 @@ clock, the plant advances one step under the amplifier voltage held. Between ste
 on its link and takes each command as it comes (malformed or not newer ones counted and dropped;
 the last good one is held, as a DAC holds its output), so its arrival time is measured, not
 rounded up to the next step; every sample period the plant's sensors are read first and sent as raw DAQ volts
-(the calibration inverted, then quantised like a 16-bit ADC over ±10 V). It keeps no
-watchdog of its own: whatever voltage the bridge last wrote stands, so the bridge's shield is what
-a test of it measures. `--log` writes, per period, the sample sent and the voltage applied
-(CSV: sequence, device_time_ns, deflection_m, applied_v, command_sequence, command_answers: the
-sample the held command answers), and every command applied (CSV beside it, `.commands.csv`:
+(the calibration inverted, then quantised like a 16-bit ADC over ±10 V). It is the rig end of
+protocol 2 exactly as a rig builder's must be (`session.RigSession`): it sends nothing until the
+bridge opened a session, applies only authentic new commands from the bridge's address and port,
+clamps them to the calibration's output_range_v, and falls to 0 V by itself (flagging its samples)
+when no valid command came for its watchdog's timeout (device_watchdog_ms, or 3 periods).
+`--log` writes, per period, the sample sent and the voltage applied (CSV: sequence,
+device_time_ns, deflection_m, applied_v, command_sequence, command_answers: the sample the held
+command answers, watchdog: 1 where its watchdog held 0 V), and every command applied (CSV beside
+it, `.commands.csv`:
 command_sequence, answers, output_v, arrived_ns on the host's monotonic clock, and latency_s from
 the sample it answers for the first command answering that sample, else empty). `--stats` writes the run's timing at the
 device as `plant_sim_node`'s stats_file does (JSON): sample-to-command latency, late commands,
@@ -42,7 +46,8 @@ from sma_beam_model.plant import make_plant
 from sma_common.timing import Timing
 
 from .calibration import Calibration, Linear, load_calibration
-from .protocol import COMMAND_BYTES, CommandFrame, FrameError, SampleFrame, SerialDecoder, encode_serial, sequence_after
+from .protocol import COMMAND_BYTES, HELLO_BYTES, SampleFrame, SerialDecoder, encode_serial
+from .session import RigSession
 
 ADC_RANGE_V = 10.0
 ADC_STEP_V = 2 * ADC_RANGE_V / 2**16
@@ -58,12 +63,15 @@ def _raw(channel: Linear, value: float) -> float:
 
 
 class UdpLink:
+    """Datagrams from any other address or port than the bridge's are dropped and counted."""
+
     def __init__(self, listen: tuple[str, int], bridge: tuple[str, int]) -> None:
-        self._bridge = bridge
+        self._bridge = (socket.gethostbyname(bridge[0]), bridge[1])
         self._socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self._socket.bind(listen)
         self._socket.setblocking(False)
         self.name = str(self._socket.getsockname()[1])
+        self.errors: dict[str, int] = {}
 
     def send(self, frame: bytes) -> None:
         self._socket.sendto(frame, self._bridge)
@@ -73,12 +81,16 @@ class UdpLink:
 
     def receive(self) -> list[bytes]:
         """Every datagram that came (without waiting)."""
-        datagrams = []
+        datagrams: list[bytes] = []
         while True:
             try:
-                datagrams.append(self._socket.recv(4096))
+                data, sender = self._socket.recvfrom(4096)
             except BlockingIOError:
                 return datagrams
+            if sender[:2] == self._bridge:
+                datagrams.append(data)
+            else:
+                self.errors["address"] = self.errors.get("address", 0) + 1
 
 
 class PtyLink:
@@ -90,7 +102,7 @@ class PtyLink:
         os.set_blocking(self._master, False)
         self.name = os.ttyname(follower)
         self._follower = follower  # kept open: the pty lives while either end is open
-        self._decoder = SerialDecoder((COMMAND_BYTES,))
+        self._decoder = SerialDecoder((COMMAND_BYTES, HELLO_BYTES))
 
     @property
     def errors(self) -> dict[str, int]:
@@ -126,36 +138,48 @@ class VirtualRig:
         self._steps = 0
         self._calibration = calibration
         self._link = link
+        if calibration.key is None:
+            raise ConfigError("key_file", "required: the rig authenticates its link (sma rig-key FILE makes a key)")
+        self.session = RigSession(calibration.key, calibration.watchdog_s(self.period_s), calibration.output_range_v)
         self.output_v = 0.0  # the DAQ output held
         self.sequence = 0
         self.command_sequence: int | None = None
-        self.command_answers = 0
-        self.bad_commands: dict[str, int] = {}
-        self.periods: list[tuple[int, int, float, float, int, int]] = []  # sequence, time, y, V, command, answers
+        self.watchdog_trips = 0  # times the rig's watchdog took the output to 0 V
+        self._watchdog_held = True
+        # sequence, time, y, V, command, answers, watchdog
+        self.periods: list[tuple[int, int, float, float, int, int, bool]] = []
         self.applied: list[tuple[int, int, float, int, float | None]] = []  # sequence, answers, V, ns, latency
         self._sent_at: dict[int, float] = {}
         self._sample_times_s: list[float] = []
 
+    @property
+    def bad_commands(self) -> dict[str, int]:
+        return self.session.dropped
+
     def _take_commands(self) -> None:
         for data in self._link.receive():
             arrived = time.monotonic()
-            try:
-                command = CommandFrame.decode(data)
-            except FrameError as error:
-                self.bad_commands[error.reason] = self.bad_commands.get(error.reason, 0) + 1
+            ack, command = self.session.take(data, arrived)
+            if ack is not None:
+                self._link.send(ack)
+            if command is None:
                 continue
-            if self.command_sequence is not None and not sequence_after(command.sequence, self.command_sequence):
-                self.bad_commands["sequence"] = self.bad_commands.get("sequence", 0) + 1
-                continue
-            self.command_sequence, self.output_v = command.sequence, command.output_v
-            self.command_answers = command.answers
+            self.command_sequence, self.output_v = command.sequence, self.session.output_v(arrived)
             sent = self._sent_at.pop(command.answers, None)  # the first command answering it: its latency
-            self.applied.append((command.sequence, command.answers, command.output_v, round(arrived * NANOSECONDS),
+            self.applied.append((command.sequence, command.answers, self.output_v, round(arrived * NANOSECONDS),
                                  None if sent is None else arrived - sent))
+
+    def _watchdog(self, now_s: float) -> None:
+        """The output the rig holds now: 0 V once no valid command came for the watchdog's timeout."""
+        self.output_v = self.session.output_v(now_s)
+        held = not self.session.live(now_s)
+        self.watchdog_trips += held and not self._watchdog_held and self.session.session != 0
+        self._watchdog_held = held
 
     def step(self, device_time_ns: int) -> None:
         """One plant step: the commands that came applied at once, a sample sent at each period."""
         self._take_commands()
+        self._watchdog(time.monotonic())
         c = self._calibration
         if self._steps % self._steps_per_period == 0:
             out = self._plant.measure()
@@ -164,12 +188,14 @@ class VirtualRig:
             frame = SampleFrame(self.sequence, device_time_ns, _raw(c.laser, out.deflection_m),
                                 _raw(c.voltage_monitor, out.voltage_v), _raw(c.current_monitor, out.current_a),
                                 temperature, power)
-            self._link.send(frame.encode())
+            sealed = self.session.seal_sample(frame, time.monotonic())
+            if sealed is not None:  # no session, no samples: nobody may read the rig unauthenticated
+                self._link.send(sealed)
             self._sent_at[self.sequence] = sent = time.monotonic()
             self._sample_times_s.append(sent)
             self._sent_at.pop(self.sequence - 1000, None)
             self.periods.append((self.sequence, device_time_ns, out.deflection_m, c.amplifier_gain * self.output_v,
-                                 self.command_sequence or 0, self.command_answers))
+                                 self.command_sequence or 0, self.session.answers, self._watchdog_held))
             self.sequence += 1
         self._plant.advance(c.amplifier_gain * self.output_v, self._plant.step_s)
         self._steps += 1
@@ -205,13 +231,15 @@ class VirtualRig:
                 "late_commands": sum(latency > self.period_s for latency in latencies),
                 "unanswered_samples": self.sequence - len(latencies),
                 "bad_commands": self.bad_commands,
+                "clamped_commands": self.session.clamped,
+                "device_watchdog_trips": self.watchdog_trips,
                 "link_errors": getattr(self._link, "errors", {}),
                 "plant_period_us": Timing.of_seconds(periods).as_dict(),
                 "plant_period_jitter_us": Timing.of_seconds(np.abs(periods - self.period_s)).as_dict()}
 
     def write_log(self, path: Path) -> None:
-        lines = ["sequence,device_time_ns,deflection_m,applied_v,command_sequence,command_answers"]
-        lines += [f"{s},{t},{float(y)!r},{float(v)!r},{c},{a}" for s, t, y, v, c, a in self.periods]
+        lines = ["sequence,device_time_ns,deflection_m,applied_v,command_sequence,command_answers,watchdog"]
+        lines += [f"{s},{t},{float(y)!r},{float(v)!r},{c},{a},{int(w)}" for s, t, y, v, c, a, w in self.periods]
         path.write_text("\n".join(lines) + "\n")
         lines = ["command_sequence,answers,output_v,arrived_ns,latency_s"]
         lines += [f"{c},{a},{float(v)!r},{t},{'' if dt is None else repr(float(dt))}"

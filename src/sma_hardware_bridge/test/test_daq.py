@@ -2,6 +2,7 @@
 the scans become sample frames on the card's clock, commands reach the analog output, timeouts
 are no sample, and without the package selecting it is one clear error."""
 
+import dataclasses
 import subprocess
 import sys
 import types
@@ -14,7 +15,7 @@ from sma_hardware_bridge.calibration import Calibration, Linear
 from sma_hardware_bridge.daq import SAMPLES_NOT_YET_AVAILABLE, DaqChannels, DaqDevice
 from sma_hardware_bridge.device import DeviceError, make_device
 from sma_hardware_bridge.options import BridgeOptions
-from sma_hardware_bridge.protocol import CommandFrame, SampleFrame
+from sma_hardware_bridge.session import BridgeSession, RigSession
 
 TS = 0.001
 
@@ -90,11 +91,20 @@ def channels(temperature="Dev1/ai3", power=""):
     return DaqChannels("Dev1/ai0", "Dev1/ai1", "Dev1/ai2", temperature, power, "Dev1/ao0", 5.0)
 
 
+KEY = bytes(32)
+
+
 def opened(fake, **names):
-    device = DaqDevice(channels(**names), TS)
+    """A card with a session open, as the bridge opens it."""
+    device = DaqDevice(channels(**names), TS, RigSession(KEY, 3 * TS, 5.0))
     device.open()
     inputs, output = fake.tasks
+    device.send(BRIDGE.hello())
+    assert BRIDGE.open(device.receive(0.01)) is None and BRIDGE.established
     return device, inputs, output
+
+
+BRIDGE = BridgeSession(KEY, 3 * TS)
 
 
 def test_the_inputs_are_sampled_on_the_cards_clock_and_the_output_starts_at_zero(fake_nidaqmx):
@@ -108,7 +118,7 @@ def test_each_scan_is_a_sample_frame_numbered_and_timed_by_the_card(fake_nidaqmx
     device, inputs, _output = opened(fake_nidaqmx)
     inputs.scans = [(1.0, 2.0, 0.5, 5.1), (1.5, 2.5, 0.6, 5.2), (2.0, 3.0, 0.7, 5.3)]
     inputs.in_stream.avail_samp_per_chan = 3  # a host that fell behind reads them all, in order
-    frames = [SampleFrame.decode(device.receive(0.01)) for _ in range(3)]
+    frames = [BRIDGE.open(device.receive(0.01)) for _ in range(3)]
     assert [f.sequence for f in frames] == [0, 1, 2]
     assert [f.device_time_ns for f in frames] == [0, 1_000_000, 2_000_000]
     assert (frames[1].laser_v, frames[1].voltage_monitor_v, frames[1].current_monitor_v) == (1.5, 2.5, 0.6)
@@ -119,7 +129,7 @@ def test_the_optional_channels_follow_the_names_given(fake_nidaqmx):
     device, inputs, _output = opened(fake_nidaqmx, temperature="", power="Dev1/ai4")
     assert [name for name, _low, _high in inputs.ai_channels][-1] == "Dev1/ai4"
     inputs.scans = [(1.0, 2.0, 0.5, 0.9)]
-    frame = SampleFrame.decode(device.receive(0.01))
+    frame = BRIDGE.open(device.receive(0.01))
     assert frame.temperature_v is None and frame.power_v == 0.9
 
 
@@ -132,8 +142,9 @@ def test_a_read_timeout_is_no_sample_and_another_daq_error_is_a_link_error(fake_
 
 def test_a_command_is_written_to_the_analog_output_and_close_releases_both_tasks(fake_nidaqmx):
     device, inputs, output = opened(fake_nidaqmx)
-    device.send(CommandFrame(1, 0, 2.5).encode())
-    assert output.written == [0.0, 2.5]
+    device.send(BRIDGE.seal(0, 2.5))
+    device.send(BRIDGE.seal(0, 99.0))  # beyond the card's range: clamped
+    assert output.written == [0.0, 2.5, 5.0]
     device.close()
     assert inputs.closed and output.closed
 
@@ -144,12 +155,12 @@ def test_a_card_that_cannot_be_set_up_is_one_clear_error(fake_nidaqmx, monkeypat
 
     monkeypatch.setattr(Channels, "add_ai_voltage_chan", refuse)
     with pytest.raises(DeviceError, match=r"nidaqmx: cannot set up Dev1/ai0.*Device identifier is invalid"):
-        DaqDevice(channels(), TS).open()
+        DaqDevice(channels(), TS, RigSession(KEY, 3 * TS, 5.0)).open()
 
 
 def calibration(temperature=True, power=False):
     unit = Linear(1.0, 0.0)
-    return Calibration(unit, unit, unit, unit if temperature else None, unit if power else None, 2.0, 5.0)
+    return Calibration(unit, unit, unit, unit if temperature else None, unit if power else None, 2.0, 5.0, KEY)
 
 
 def test_without_the_nidaqmx_package_choosing_it_is_one_clear_error(monkeypatch):
@@ -167,6 +178,8 @@ def test_the_daq_channels_must_match_the_calibration_naming_the_field():
         BridgeOptions(device="nidaqmx", daq_temperature_channel="Dev1/ai3",
                       daq_power_channel="Dev1/ai4").check_against(calibration())
     BridgeOptions(device="udp").check_against(calibration(temperature=False))  # only a DAQ names channels
+    with pytest.raises(ConfigError, match="key_file"):  # and a link to a rig needs a key
+        BridgeOptions(device="udp").check_against(dataclasses.replace(calibration(), key=None))
 
 
 def test_nothing_but_the_nidaqmx_back_end_imports_nidaqmx():

@@ -22,10 +22,12 @@ from sensor_msgs.msg import Temperature
 from sma_common import topics
 from sma_hardware_bridge.hardware_bridge_node import HardwareBridgeNode
 from sma_hardware_bridge.protocol import CommandFrame, SampleFrame
+from sma_hardware_bridge.session import RigSession
 from sma_hardware_bridge.shield import Trip
 from sma_interfaces.msg import ShieldStatus, TipDeflection, VoltageCommand, WirePower
 
 DOMAIN_ID = 23  # this file's graph only
+KEY = bytes(range(32))
 TIMEOUT_S = 30.0
 TS = 0.1  # long enough for a loaded machine to answer within the shield's 3 periods
 CALIBRATION = {"laser": {"gain": 0.002}, "voltage_monitor": {"gain": 2.0}, "current_monitor": {"gain": 1.0},
@@ -33,9 +35,11 @@ CALIBRATION = {"laser": {"gain": 0.002}, "voltage_monitor": {"gain": 2.0}, "curr
 
 
 class ScriptedDevice:
-    """The test puts sample frames in and reads the command frames the bridge wrote."""
+    """A rig's end of the link (`RigSession`): the test puts sample frames in and reads the
+    authentic command frames the bridge wrote."""
 
     def __init__(self) -> None:
+        self.rig = RigSession(KEY, 3 * TS, CALIBRATION["output_range_v"])
         self.incoming: queue.Queue[bytes] = queue.Queue()
         self.written: list[CommandFrame] = []
         self.opened = False
@@ -56,11 +60,15 @@ class ScriptedDevice:
             return None
 
     def send(self, frame):
-        if self.frames_to_lose:
+        if self.frames_to_lose and frame[:4] == b"SMAC":
             self.frames_to_lose -= 1
-            self.lost.append(CommandFrame.decode(frame))
+            self.lost.append(CommandFrame.decode(frame, KEY)[1])
             return
-        self.written.append(CommandFrame.decode(frame))
+        ack, command = self.rig.take(frame, time.monotonic())
+        if ack is not None:
+            self.incoming.put(ack)
+        if command is not None:
+            self.written.append(command)
 
     @property
     def output_v(self):
@@ -128,13 +136,23 @@ class Rig:
         self.sequence += 1
         frame = SampleFrame(self.sequence if sequence is None else sequence, time.monotonic_ns() - int(age_s * 1e9),
                             laser_v, 1.0, 0.5, temperature_v, None)
-        self.device.incoming.put(frame.encode())
+        self.device.incoming.put(self.device.rig.seal_sample(frame, time.monotonic()))
+
+
+def calibration_file(folder, calibration=CALIBRATION):
+    """The calibration YAML, naming a key file beside it that only its owner can read."""
+    key_file = folder / "rig.key"
+    if not key_file.exists():
+        key_file.write_text(KEY.hex())
+        key_file.chmod(0o600)
+    path = folder / "rig.yaml"
+    path.write_text(yaml.safe_dump({"key_file": "rig.key", **calibration}))
+    return path
 
 
 def bridge_on(graph, calibration=CALIBRATION, activate=True, **parameters):
     context, executor, add, tmp_path = graph
-    path = tmp_path / "rig.yaml"
-    path.write_text(yaml.safe_dump(calibration))
+    path = calibration_file(tmp_path, calibration)
     device = ScriptedDevice()
     parameters = {"calibration_file": str(path), "sample_time_s": TS, "device_timeout_periods": 100, **parameters}
     overrides = [Parameter(name, value=value) for name, value in parameters.items()]
@@ -143,6 +161,7 @@ def bridge_on(graph, calibration=CALIBRATION, activate=True, **parameters):
     controller = Controller(context)
     add(controller.node)
     assert bridge.trigger_configure() == TransitionCallbackReturn.SUCCESS and device.opened
+    assert spin_until(executor, lambda: bridge._session.established and device.written)  # the handshake
     assert spin_until(executor, lambda: controller.commands.get_subscription_count() > 0
                       and bridge._deflection.get_subscription_count() > 0)
     if activate:
@@ -234,8 +253,7 @@ def test_every_bad_command_gives_zero_at_the_device_at_once(graph, attack):
 def test_a_bad_command_handed_over_directly_gives_zero_at_the_device_as_on_the_topic(graph, attack):
     """The path of a controller in this process (bridge_mpc): the same shield."""
     context, _executor, add, tmp_path = graph
-    path = tmp_path / "rig.yaml"
-    path.write_text(yaml.safe_dump(CALIBRATION))
+    path = calibration_file(tmp_path)
     device = ScriptedDevice()
     bridge = add(HardwareBridgeNode(device_factory=lambda _options, _calibration: device, context=context,
                                     parameter_overrides=[Parameter("calibration_file", value=str(path)),
@@ -243,6 +261,7 @@ def test_a_bad_command_handed_over_directly_gives_zero_at_the_device_as_on_the_t
                                                          Parameter("device_timeout_periods", value=100)]))
     take_command = bridge.take_commands_directly()
     assert bridge.trigger_configure() == TransitionCallbackReturn.SUCCESS
+    assert spin_until(_executor, lambda: bridge._session.established)
     assert bridge.trigger_activate() == TransitionCallbackReturn.SUCCESS
     assert f"/{topics.VOLTAGE_COMMAND}" not in {s.topic_name for s in bridge.subscriptions}  # the call only
     now = time.time()
@@ -313,10 +332,13 @@ def test_over_temperature_latches_zero_until_below_the_reenable_level(graph):
 def test_malformed_or_repeated_sample_frames_are_counted_dropped_and_the_bridge_keeps_running(graph):
     executor, bridge, controller, rig, device = bridge_on(graph)
     sampled(executor, controller, rig)
-    good = SampleFrame(rig.sequence + 1, 0, 1.0, 1.0, 1.0, 5.0, None).encode()
+    good = device.rig.seal_sample(SampleFrame(rig.sequence + 1, 0, 1.0, 1.0, 1.0, 5.0, None), time.monotonic())
     garbage = [good[:-1], good + b"\0", b"garbage", b"", b"XXXX" + good[4:],
-               good[:20] + struct.pack("<d", math.nan) + good[28:]]
-    for data in garbage:
+               good[:4] + b"\x01" + good[5:]]
+    forged = [good[:24] + struct.pack("<d", math.nan) + good[32:],  # an edit the MAC catches
+              SampleFrame(2**30, 0, 1.0, 1.0, 1.0, 5.0, None).encode(device.rig.session, bytes(32)),
+              SampleFrame(2**30, 0, 1.0, 1.0, 1.0, 5.0, None).encode(device.rig.session ^ 1, KEY)]
+    for data in garbage + forged:
         device.incoming.put(data)
     rig.sample(sequence=rig.sequence)  # repeated
     rig.sample(sequence=rig.sequence - 5)  # older
@@ -325,6 +347,7 @@ def test_malformed_or_repeated_sample_frames_are_counted_dropped_and_the_bridge_
     sampled(executor, controller, rig)  # a good one after all that
     assert len(controller.samples) == count + 1
     assert bridge.malformed_frames == len(garbage) and bridge.sequence_errors == 2
+    assert bridge.forged_frames == len(forged)
 
 
 def test_a_device_that_has_not_started_is_not_silent(graph):
@@ -390,8 +413,7 @@ def test_the_rigs_limits_cannot_be_changed_live(graph):
 def test_an_impossible_transition_is_refused_and_the_bridge_stays_in_its_state(graph):
     """rclpy 7.1.6 raises from the change_state service for it, which would end the process."""
     context, executor, add, tmp_path = graph
-    path = tmp_path / "rig.yaml"
-    path.write_text(yaml.safe_dump(CALIBRATION))
+    path = calibration_file(tmp_path)
     bridge = add(HardwareBridgeNode(device_factory=lambda _options, _calibration: ScriptedDevice(), context=context,
                                     parameter_overrides=[Parameter("calibration_file", value=str(path))]))
     caller = add(rclpy.create_node("caller", context=context))

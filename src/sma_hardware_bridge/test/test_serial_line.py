@@ -9,6 +9,8 @@ from sma_hardware_bridge.device import DeviceError
 from sma_hardware_bridge.protocol import COMMAND_BYTES, CommandFrame, SampleFrame, SerialDecoder, encode_serial
 from sma_hardware_bridge.serial_line import SerialDevice
 
+KEY, SESSION = bytes(32), 7
+
 
 @pytest.fixture
 def line():
@@ -24,7 +26,7 @@ def line():
 
 def test_samples_come_whole_through_garbage_and_a_corrupt_frame(line):
     rig, device = line
-    first, second = (SampleFrame(k, k * 1000, 0.1 * k, 0.2, 0.3, None, 0.5).encode() for k in (1, 2))
+    first, second = (SampleFrame(k, k * 1000, 0.1 * k, 0.2, 0.3, None, 0.5).encode(SESSION, KEY) for k in (1, 2))
     corrupt = bytearray(encode_serial(first))
     corrupt[20] ^= 0x01
     os.write(rig, b"\x00noise" + encode_serial(first) + bytes(corrupt) + encode_serial(second)[:17])
@@ -37,7 +39,7 @@ def test_samples_come_whole_through_garbage_and_a_corrupt_frame(line):
 
 def test_commands_go_out_framed(line):
     rig, device = line
-    command = CommandFrame(3, 2, -1.25).encode()
+    command = CommandFrame(3, 2, -1.25).encode(SESSION, KEY)
     device.send(command)
     assert SerialDecoder((COMMAND_BYTES,)).feed(os.read(rig, 4096)) == [command]
 

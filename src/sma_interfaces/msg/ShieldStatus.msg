@@ -41,6 +41,13 @@ uint32 stale_samples
 uint32 device_silences
 # True while the device is silent: no measurement is published then [-].
 bool device_silent
-# What the link dropped before it made a frame [-]: datagrams from another host than the rig's,
-# serial bytes that failed framing or the CRC.
+# What the link dropped before it made a frame [-]: datagrams from another address or port than
+# the rig's, serial bytes that failed framing or the CRC.
 uint32 link_errors
+# Frames that are not the rig's [-]: a wrong MAC, another session, an Ack to no Hello of this
+# bridge's, or a rig whose watchdog is longer than the calibration allows. Never published.
+uint32 forged_frames
+# True while the rig's latest sample says its own watchdog holds 0 V (no valid command came within
+# its timeout), and how often that began since configure [-].
+bool device_watchdog
+uint32 device_watchdog_trips

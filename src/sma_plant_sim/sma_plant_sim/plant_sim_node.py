@@ -281,6 +281,7 @@ class PlantSimNode(Node):
             stats["command_latency_us"] = {**latency, "count": len(self._latencies_s)}
             stats["late_commands"] = self._late_commands
             stats["command_timeouts"] = self._hold.timeouts
+        stats["clipped_commands"] = self.sim.clipped_commands
         if len(self._step_times_s) > 1:
             periods = np.diff(self._step_times_s)
             stats["plant_period_us"] = Timing.of_seconds(periods).as_dict()

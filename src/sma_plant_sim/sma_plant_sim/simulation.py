@@ -24,7 +24,9 @@ class Sample:
 
 
 class Simulation:
-    """A scenario's plant, sampled `ticks` times; `apply` holds a voltage until the next sample."""
+    """A scenario's plant, sampled `ticks` times; `apply` holds a voltage until the next sample.
+    Every voltage goes through the simulated amplifier, which clips it to the scenario's
+    amplifier_limit_v as a real one does, whoever commanded it."""
 
     def __init__(self, scenario: Scenario, models: BeamModels, open_loop: bool = False) -> None:
         self.scenario = scenario
@@ -35,6 +37,14 @@ class Simulation:
         self._steps_per_period = round(scenario.sample_time_s / self._plant.step_s)
         self._steps_in_period = 0
         self.tick = 0
+        self.amplifier_limit_v = scenario.amplifier_limit_v
+        self.clipped_commands = 0  # voltages beyond the amplifier's range, clipped
+
+    def amplifier(self, voltage_v: float) -> float:
+        """What the amplifier gives for `voltage_v`."""
+        clipped = min(max(voltage_v, -self.amplifier_limit_v), self.amplifier_limit_v)
+        self.clipped_commands += clipped != voltage_v
+        return clipped
 
     @property
     def done(self) -> bool:
@@ -58,7 +68,7 @@ class Simulation:
         """Hold `voltage_v` over the period after the current sample, then move to the next one."""
         if self.done:
             raise RuntimeError("the simulation has finished")
-        self._plant.advance(voltage_v, self.scenario.sample_time_s)
+        self._plant.advance(self.amplifier(voltage_v), self.scenario.sample_time_s)
         self.tick += 1
 
     @property
@@ -70,7 +80,7 @@ class Simulation:
         completes a period, so the next sample is due."""
         if self.done:
             raise RuntimeError("the simulation has finished")
-        self._plant.advance(voltage_v, self._plant.step_s)
+        self._plant.advance(self.amplifier(voltage_v), self._plant.step_s)
         self._steps_in_period += 1
         if self._steps_in_period < self._steps_per_period:
             return False

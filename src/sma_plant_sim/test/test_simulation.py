@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from sma_beam_model.catalog import load_scenario
+from sma_beam_model.errors import ConfigError
 from sma_plant_sim.simulation import CommandHold, Simulation
 
 
@@ -59,3 +60,19 @@ def test_the_held_command_falls_to_zero_when_commands_stop_and_refuses_non_finit
     assert hold.voltage(2.01) == -3.0
     hold.command(math.nan, now_s=2.02)
     assert hold.voltage(2.02) == 0.0
+
+
+def test_the_simulated_amplifier_clips_any_command_to_its_range_as_a_real_one_does():
+    """A rogue 100 V command reaches the plant as the amplifier's limit (the scenario's ±8 V by
+    default, or plant.amplifier_limit_v), exactly as if that limit had been commanded."""
+    loaded = load_scenario("paper-simulation")
+    clipped, reference = Simulation(loaded.scenario, loaded.models), Simulation(loaded.scenario, loaded.models)
+    assert clipped.amplifier_limit_v == 8.0
+    for _ in range(20):
+        clipped.apply(100.0)
+        reference.apply(8.0)
+    assert clipped.sample().output == reference.sample().output and clipped.clipped_commands == 20
+    narrow = load_scenario("paper-simulation", {"plant.amplifier_limit_v": 2.0}).scenario
+    assert Simulation(narrow, loaded.models).amplifier(-5.0) == -2.0
+    with pytest.raises(ConfigError, match=r"plant\.amplifier_limit_v: must be a positive voltage"):
+        load_scenario("paper-simulation", {"plant.amplifier_limit_v": 0.0})
