@@ -140,3 +140,34 @@ def test_an_output_on_a_read_only_file_system_is_a_one_line_error(ros_env, tmp_p
         result = sma("run", "paper-simulation", "--out", str(read_only / "run"), env=ros_env)
     assert result.returncode == 2 and result.stderr.count("\n") == 1, result.stderr
     assert "Read-only file system" in result.stderr and str(read_only / "run") in result.stderr
+
+
+def test_a_strangers_clock_in_a_lockstep_run_ends_it_with_exit_1_and_a_one_line_reason(ros_env, tmp_path):
+    """A foreign /clock at 0 holds the lockstep loop: the run notices that the simulator makes no
+    progress, stops every node (the MPC's 0 V) and names the stranger, instead of hanging."""
+    import rclpy
+    from rosgraph_msgs.msg import Clock
+
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=int(ros_env["ROS_DOMAIN_ID"]))
+    stranger = rclpy.create_node("stranger_clock", context=context)
+    clock = stranger.create_publisher(Clock, "/clock", 10)
+    stranger.create_timer(0.005, lambda: clock.publish(Clock()))
+    executor = rclpy.executors.SingleThreadedExecutor(context=context)
+    executor.add_node(stranger)
+    out = tmp_path / "stalled"
+    process = subprocess.Popen(["sma", "run", "paper-simulation", "--stall-timeout", "5", "--out", str(out)],
+                               env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        while process.poll() is None:
+            executor.spin_once(timeout_sec=0.01)
+    finally:
+        executor.shutdown()
+        stranger.destroy_node()
+        rclpy.shutdown(context=context)
+    _stdout, stderr = process.communicate(timeout=START_TIMEOUT_S)
+    assert process.returncode == 1, stderr
+    reason = stderr.strip().splitlines()[-1]
+    assert reason.startswith("sma run: closed_loop: stalled: ") and "no progress for 5 s" in reason, stderr
+    assert "/stranger_clock" in reason and "/plant_sim" in reason, reason
+    assert_finalised_bag(out / "closed_loop")  # stopped cleanly: the recording is kept

@@ -114,8 +114,10 @@ def _run(args: argparse.Namespace) -> int:
     from .run import RunOptions, run
 
     parameters = dict(_raw_assignment(text) for text in args.mpc_parameters)
+    if not args.stall_timeout > 0:
+        raise ConfigError("--stall-timeout", f"must be a positive number of seconds, got {args.stall_timeout}")
     run(RunOptions(args.scenario, _overrides(args.overrides), args.out, args.realtime, parameters, args.compression,
-                   args.rig, args.calibration, args.rt_priority, args.compose))
+                   args.rig, args.calibration, args.rt_priority, args.compose, args.stall_timeout))
     return 0
 
 
@@ -264,6 +266,9 @@ def build_parser() -> argparse.ArgumentParser:
                             help="the closed loop's simulator (or, with --rig, the bridge) and MPC in one "
                             "process, on one executor (lockstep about twice as fast; the MPC is then not a "
                             "process of its own)")
+    run_parser.add_argument("--stall-timeout", type=float, default=30.0, metavar="SECONDS",
+                            help="a simulator whose tick does not move this long ends the run: every node "
+                            "stopped (0 V), exit 1, naming a stranger's /clock (default: %(default)s)")
     run_parser.set_defaults(handler=_run)
 
     report_parser = commands.add_parser("report", help="recompute report.json and report.png from a run's bags")

@@ -100,6 +100,7 @@ class RunOptions:
     calibration: Path | None = None  # the rig's calibration YAML (a virtual rig has its own)
     rt_priority: int | None = None  # SCHED_FIFO priority of the control path in real time (scheduling.py)
     compose: bool = False  # the closed loop's simulator and MPC in one process (sim_mpc.py)
+    stall_timeout_s: float = 30.0  # a simulator that makes no progress this long: stopped, exit 1
 
 
 def virtual_rig_calibration() -> Path:
@@ -157,9 +158,9 @@ class Orchestrator:
 
     def __init__(self, out: Path, realtime: bool, progress: Callable[[str], None],
                  mpc_parameters: dict[str, str], compression: str, rig: tuple[Rig, Path] | None = None,
-                 rt_priority: int | None = None, compose: bool = False) -> None:
+                 rt_priority: int | None = None, compose: bool = False, stall_timeout_s: float = 30.0) -> None:
         self.out, self.realtime, self.progress = out, realtime or rig is not None, progress
-        self.compose = compose
+        self.compose, self.stall_timeout_s = compose, stall_timeout_s
         self.scheduling = Scheduling(self.realtime, rt_priority)
         self.mpc_parameters, self.compression = mpc_parameters, compression
         self.rig: Rig | None = None if rig is None else rig[0]
@@ -379,9 +380,12 @@ class Orchestrator:
                 self.progress(f"{phase}: {min(elapsed / duration_s, 1.0):6.1%} of {duration_s:g} s on {self.rig.text}")
 
     def _wait_for(self, sim: Process, ticks: int, phase: str) -> None:
-        """Until the simulator has finished (it exits), with a progress line a second."""
+        """Until the simulator has finished (it exits), with a progress line a second. A
+        simulator whose tick has not moved for stall_timeout_s is a stalled run: RunError (the
+        nodes are then stopped, so the wire gets 0 V), naming any stranger's /clock."""
         client = self.node.create_client(Trigger, "/plant_sim/progress")
         start, pending, asked = time.monotonic(), None, 0.0
+        done, moved = -1, start
         while sim.popen.poll() is None:
             if pending is not None and not pending.done() and time.monotonic() - asked > ANSWER_TIMEOUT_S:
                 client.remove_pending_request(pending)  # lost: ask again
@@ -392,15 +396,31 @@ class Orchestrator:
             self.check_alive(finished_ok=sim)
             if pending.done():
                 response = pending.result()
-                done = int(response.message.split("/")[0]) if response is not None else 0
+                now_done = int(response.message.split("/")[0]) if response is not None else 0
+                done, moved = now_done, time.monotonic() if now_done != done else moved
                 self.progress(f"{phase}: {done / ticks:6.1%} of {ticks} ticks ({time.monotonic() - start:5.1f} s)")
                 with contextlib.suppress(subprocess.TimeoutExpired):  # a progress line a second, not a
                     sim.popen.wait(timeout=1.0)  # busy poll; on at once when the simulator is done
                 pending = None
+            self._check_progress(phase, sim, done, ticks, moved)
         self.check_alive(finished_ok=sim)
         self.node.destroy_client(client)
         elapsed = time.monotonic() - start
         self.progress(f"{phase}: {ticks} ticks in {elapsed:.1f} s ({ticks / elapsed:.0f} ticks/s)")
+
+
+    def _check_progress(self, phase: str, sim: Process, done: int, ticks: int, moved_s: float) -> None:
+        """RunError once the simulator's tick has stood still for stall_timeout_s."""
+        stalled_s = time.monotonic() - moved_s
+        if stalled_s < self.stall_timeout_s:
+            return
+        clocks = [f"{info.node_namespace.rstrip('/')}/{info.node_name}"
+                  for info in self.node.get_publishers_info_by_topic("/clock")]
+        strangers = [name for name in clocks if name != "/plant_sim"]  # the simulator's own clock
+        cause = (f"; /clock has {len(clocks)} publishers ({', '.join(sorted(clocks))}): a stranger's clock "
+                 "holds the lockstep loop") if not self.realtime and strangers else ""
+        raise RunError(f"{phase}: stalled: {sim.name} made no progress for {stalled_s:.0f} s at tick "
+                       f"{max(done, 0)}/{ticks}{cause}; every node stopped (0 V)")
 
 
 def _ros_args(parameters: dict[str, str]) -> list[str]:
@@ -416,7 +436,7 @@ def run(options: RunOptions, progress: Callable[[str], None] | None = None) -> d
     # SIGINT and SIGTERM interrupt the run: the nodes are stopped (0 V, bags finalised), then it leaves.
     with ros_process(interrupt=True):
         orchestrator = Orchestrator(out, options.realtime, show, options.mpc_parameters, options.compression,
-                                    rig, options.rt_priority, options.compose)
+                                    rig, options.rt_priority, options.compose, options.stall_timeout_s)
         try:
             for phase in (OPEN,) if identification else (CLOSED, OPEN):
                 orchestrator.run_phase(phase, scenario)

@@ -4,8 +4,9 @@
 Lifecycle: configure opens the device (and starts reading it), cleanup releases it; only an
 active bridge publishes measurements and drives a non-zero voltage. The I/O thread opens an
 authenticated session with the rig (`session.BridgeSession`: a Hello every HELLO_INTERVAL_S until
-the rig's Ack, and while the device is silent, since a rig that restarted has none); frames that are not authentic, of
-another session, or not newer are dropped and counted, never published. The rig's samples pace
+the rig's Ack, and while the device is silent that long, since a rig that restarted has none);
+frames that are not authentic, of another session, or not newer are dropped and counted, never
+published. While more than one node publishes voltage_command, none is obeyed (SEVERAL_SOURCES). The rig's samples pace
 everything: an I/O thread takes each frame, publishes wire_temperature (when the rig has the
 channel), wire_power and tip_deflection stamped with the device's sample time, and gives the
 shield its chance to trip (watchdog, over temperature) on every sample. A voltage_command is
@@ -48,6 +49,7 @@ from sma_beam_model.errors import ConfigError
 from sma_beam_model.settings import parameter_specs_of
 from sma_common import topics
 from sma_common.cdr import stamped_value
+from sma_common.command_sources import CommandSources
 from sma_common.lifecycle import refuse_impossible_transitions
 from sma_common.log_throttle import LogThrottle
 from sma_common.node_main import run_node
@@ -110,6 +112,7 @@ class HardwareBridgeNode(LifecycleNode):
         self._status: Any = None  # the shield_status publisher, once configured
         self._commands: Any = None  # the voltage_command subscription, unless a controller hands them over
         self._commands_direct = False
+        self._sources: CommandSources | None = None  # who publishes voltage_command (not with a direct controller)
         self._sample_sinks: list[SampleSink] = []  # replaced whole: the control thread reads it
         self._log = LogThrottle()  # for the warnings that may come with every sample
         self._reset_counts()
@@ -154,8 +157,10 @@ class HardwareBridgeNode(LifecycleNode):
         self._status = self.create_publisher(ShieldStatus, topics.SHIELD_STATUS, qos)
         self._messages = SensorMessages()
         if not self._commands_direct:
+            self._sources = CommandSources(self, self._on_command_sources)
             self._commands = self.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND, self._on_command,
-                                                      topics.SUBSCRIBER_QOS, raw=True)
+                                                      topics.SUBSCRIBER_QOS, raw=True,
+                                                      event_callbacks=self._sources.event_callbacks())
         self.shield = Shield(self.limits, options.sample_time_s)
         self._device_clock.reset()
         self._reset_counts()
@@ -260,6 +265,21 @@ class HardwareBridgeNode(LifecycleNode):
         return take_command
 
     # -- commands (executor thread, or the thread a controller in this process ticks on) -------------
+    def _on_command_sources(self, several: bool) -> None:
+        assert self._sources is not None
+        with self._lock:
+            self.shield.command_sources(several)
+            if several:
+                self._write(0.0)
+        names = ", ".join(self._sources.names(topics.VOLTAGE_COMMAND))
+        if several:
+            self.get_logger().error(f"several publishers of {topics.VOLTAGE_COMMAND} ({names}): none is obeyed, "
+                                    "0 V until one is left")
+        else:
+            self.get_logger().info(f"one publisher of {topics.VOLTAGE_COMMAND} again ({names}): its next valid "
+                                   "command drives")
+        self._publish_status()
+
     def _on_command(self, data: bytes) -> None:
         self._apply_command(stamped_value(data))
 
@@ -285,9 +305,7 @@ class HardwareBridgeNode(LifecycleNode):
         last_sample_s = time.monotonic()
         while not self._stop_io.is_set():
             try:
-                # A rig that restarted has no session: a silent one is asked again too.
-                if (not self._session.established or self.device_silent) \
-                        and time.monotonic() - self._hello_sent_s >= HELLO_INTERVAL_S:
+                if self._needs_session(last_sample_s):
                     self._say_hello()
                 if self._take_sample():
                     last_sample_s = time.monotonic()
@@ -370,6 +388,15 @@ class HardwareBridgeNode(LifecycleNode):
                 self._write(0.0)
         return frame
 
+    def _needs_session(self, last_sample_s: float) -> bool:
+        """Whether to say Hello now: before the first session, and when the rig has been silent for
+        HELLO_INTERVAL_S (it may have restarted, with no session); a shorter stall goes on in the
+        session it had. At most one Hello every HELLO_INTERVAL_S."""
+        now = time.monotonic()
+        if now - self._hello_sent_s < HELLO_INTERVAL_S:
+            return False
+        return not self._session.established or (self.device_silent and now - last_sample_s >= HELLO_INTERVAL_S)
+
     def _say_hello(self) -> None:
         with self._lock:
             if self.device is not None:
@@ -390,7 +417,7 @@ class HardwareBridgeNode(LifecycleNode):
                     self.shield.trip(Trip.IO_ERROR)
                 self._write(0.0)
             self.get_logger().error(f"device silent: no sample for {self.options.device_timeout_periods} periods; "
-                                    "publishing nothing, 0 V written, asking the rig for a new session")
+                                    "publishing nothing, 0 V written")
             self._publish_later(partial(self._send_status, self._status_message()))
 
     # -- publishing (the publisher thread) -----------------------------------------------------------
@@ -487,6 +514,8 @@ class HardwareBridgeNode(LifecycleNode):
                                device_silent=self.device_silent, forged_frames=self.forged_frames,
                                device_watchdog=self.device_watchdog,
                                device_watchdog_trips=self.device_watchdog_trips,
+                               command_sources=(self._sources.names(topics.VOLTAGE_COMMAND)
+                                                if shield.several_sources and self._sources is not None else []),
                                link_errors=0 if self.device is None else self.device.link_errors)
         now_ns = self._now_ns()
         msg.header.stamp = from_nanoseconds(now_ns)

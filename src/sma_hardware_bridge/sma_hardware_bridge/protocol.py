@@ -15,6 +15,8 @@ Which session a frame belongs to and whether its sequence is new are the session
 
 from __future__ import annotations
 
+import functools
+import hashlib
 import hmac
 import math
 import struct
@@ -32,6 +34,7 @@ SAMPLE_FLAGS = FLAG_TEMPERATURE | FLAG_POWER | FLAG_WATCHDOG
 # rig's samples must still fit a 921,600 baud line with room (79 of 92 kB/s with the framing).
 MAC_BYTES = 8
 NONCE_BYTES = 16
+_SHA256_BLOCK = 64
 _SAMPLE = struct.Struct(f"<4sBBHIIqddddd{MAC_BYTES}s")  # 72 bytes
 _COMMAND = struct.Struct(f"<4sBBHIIId{MAC_BYTES}s")  # 36 bytes
 _HELLO = struct.Struct(f"<4sBBHI{NONCE_BYTES}s{MAC_BYTES}s")  # 36 bytes
@@ -53,8 +56,22 @@ class FrameError(ValueError):
 
 
 def mac(key: bytes, body: bytes) -> bytes:
-    """The frame's authentication code: HMAC-SHA256 of `body` under `key`, truncated."""
-    return hmac.digest(key, body, "sha256")[:MAC_BYTES]
+    """The frame's authentication code: HMAC-SHA256 of `body` under `key` (RFC 2104), truncated.
+    The key's two padded blocks are hashed once per key (`_keyed`), not once per frame: 1.9
+    instead of 4.6 µs a frame (docs/performance.md)."""
+    inner_start, outer_start = _keyed(key)
+    inner = inner_start.copy()
+    inner.update(body)
+    outer = outer_start.copy()
+    outer.update(inner.digest())
+    return outer.digest()[:MAC_BYTES]
+
+
+@functools.lru_cache(maxsize=8)
+def _keyed(key: bytes) -> tuple[hashlib._Hash, hashlib._Hash]:
+    """SHA-256 after the key's inner and outer pad blocks (HMAC's first compression of each)."""
+    block = (hashlib.sha256(key).digest() if len(key) > _SHA256_BLOCK else key).ljust(_SHA256_BLOCK, b"\0")
+    return (hashlib.sha256(bytes(b ^ 0x36 for b in block)), hashlib.sha256(bytes(b ^ 0x5C for b in block)))
 
 
 def magic_of(data: bytes) -> bytes:

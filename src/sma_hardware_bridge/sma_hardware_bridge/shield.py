@@ -7,6 +7,7 @@ the rig's own limits (which may be tighter than the MPC's), and trips to 0 V:
   `future_tolerance_periods`; the next valid command drives again;
 - when no valid command has come for `watchdog_periods` (a dead, stalled or flooded controller);
 - above the measured temperature cutoff, latched until the temperature is below `reenable_c`;
+- while more than one publisher of voltage_command is matched (`several_sources`), until one is left;
 - on request (`trip`): deactivation, shutdown, a signal, an I/O error.
 Every trip is counted by reason; `trips` is the running total the node publishes.
 """
@@ -32,6 +33,7 @@ class Trip(IntEnum):
     OVER_TEMPERATURE = 7
     STOPPED = 8  # deactivate, cleanup, shutdown, a signal
     IO_ERROR = 9  # the device failed or fell silent, or the controller in this process failed
+    SEVERAL_SOURCES = 10  # more than one publisher of voltage_command: none is obeyed
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -64,6 +66,7 @@ class Shield:
         self.clamped = 0  # commands clamped to the rig's limits
         self.last_trip = Trip.NONE
         self.latched = False  # over temperature
+        self.several_sources = False
         self._voltage_v = 0.0
         self._last_stamp_s = -math.inf
         self._last_command_s = -math.inf  # when the last valid command came (the shield's clock)
@@ -71,6 +74,8 @@ class Shield:
     def command(self, voltage_v: float, stamp_s: float, now_s: float) -> Trip:
         """A command from the controller, answering the sample stamped `stamp_s`: Trip.NONE when
         accepted, else the trip it caused (0 V held)."""
+        if self.several_sources:
+            return Trip.SEVERAL_SOURCES  # counted once, when the second source came
         reason = self._refusal(voltage_v, stamp_s, now_s)
         if reason is not Trip.NONE:
             return self.trip(reason)
@@ -102,11 +107,17 @@ class Shield:
         elif self.latched and temperature_c < self.limits.reenable_c:
             self.latched = False
 
+    def command_sources(self, several: bool) -> None:
+        """More than one command publisher: 0 V, held until one is left."""
+        if several and not self.several_sources:
+            self.trip(Trip.SEVERAL_SOURCES)
+        self.several_sources = several
+
     def output(self, now_s: float) -> float:
         """The voltage the wire may have now."""
         if self._voltage_v != 0.0 and now_s - self._last_command_s > self.limits.watchdog_periods * self.period_s:
             self.trip(Trip.WATCHDOG)
-        return 0.0 if self.latched else self._voltage_v
+        return 0.0 if self.latched or self.several_sources else self._voltage_v
 
     def trip(self, reason: Trip) -> Trip:
         """0 V until the next valid command (or, over temperature, until the latch opens)."""

@@ -285,6 +285,34 @@ def test_a_bad_command_handed_over_directly_gives_zero_at_the_device_as_on_the_t
     assert bridge.shield.last_trip == expected
 
 
+def test_a_second_command_publisher_gives_zero_is_reported_by_name_and_control_resumes_when_it_leaves(graph):
+    """A rogue process publishing 100 V on voltage_command: neither it nor the controller is
+    obeyed while both are there; once it is gone, the controller's next command drives."""
+    executor, bridge, controller, rig, device = driving(graph, voltage=4.0)
+    context = graph[0]
+    rogue = rclpy.create_node("rogue", context=context)
+    rogue_commands = rogue.create_publisher(VoltageCommand, topics.VOLTAGE_COMMAND, topics.STREAM_QOS)
+    executor.add_node(rogue)
+    assert spin_until(executor, lambda: device.output_v == 0.0 and bridge.shield.several_sources)
+    assert spin_until(executor, lambda: controller.status and controller.status[-1].last_trip == Trip.SEVERAL_SOURCES)
+    assert controller.status[-1].command_sources == ["/controller", "/rogue"]
+    for _ in range(3):
+        sampled(executor, controller, rig)
+        msg = VoltageCommand(voltage=100.0)
+        msg.header.stamp = controller.samples[-1].header.stamp
+        rogue_commands.publish(msg)
+        controller.command(4.0)
+        spin_until(executor, lambda: False, timeout=TS)
+        assert device.output_v == 0.0
+    executor.remove_node(rogue)
+    rogue.destroy_node()
+    assert spin_until(executor, lambda: not bridge.shield.several_sources)
+    sampled(executor, controller, rig)
+    controller.command(4.0)
+    assert spin_until(executor, lambda: device.output_v == 2.0)
+    assert bridge.shield.trips[Trip.SEVERAL_SOURCES] == 1
+
+
 def test_the_watchdog_gives_zero_within_its_periods_when_commands_stop(graph):
     executor, _bridge, controller, rig, device = driving(graph)
     last_command = time.monotonic()

@@ -15,6 +15,7 @@ uint8 TRIP_WATCHDOG=6
 uint8 TRIP_OVER_TEMPERATURE=7
 uint8 TRIP_STOPPED=8
 uint8 TRIP_IO_ERROR=9
+uint8 TRIP_SEVERAL_SOURCES=10
 # The latest trip, and its name, e.g. "WATCHDOG" [-].
 uint8 last_trip
 string last_trip_name
@@ -51,3 +52,5 @@ uint32 forged_frames
 # its timeout), and how often that began since configure [-].
 bool device_watchdog
 uint32 device_watchdog_trips
+# While more than one node publishes voltage_command (none is obeyed, 0 V): their names [-].
+string[] command_sources

@@ -43,6 +43,7 @@ from sma_beam_model.errors import ConfigError
 from sma_beam_model.settings import parameter_specs_of
 from sma_common import topics
 from sma_common.cdr import MessageWriter
+from sma_common.command_sources import CommandSources
 from sma_common.log_throttle import LogThrottle
 from sma_common.node_main import run_node
 from sma_common.parameters import declare
@@ -86,8 +87,10 @@ class PlantSimNode(Node):
         self._temperature = self.create_publisher(Temperature, topics.WIRE_TEMPERATURE, qos)
         self._power = self.create_publisher(WirePower, topics.WIRE_POWER, qos)
         self._messages, self._write_clock = SensorMessages(), MessageWriter(Clock)
+        self._sources = CommandSources(self, self._on_command_sources)
         self._command_subscription = self.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND,
-                                                              self._on_command, topics.SUBSCRIBER_QOS)
+                                                              self._on_command, topics.SUBSCRIBER_QOS,
+                                                              event_callbacks=self._sources.event_callbacks())
         self._log = LogThrottle()  # a flood of bad commands gets one error a second
         self._sample_sinks: list[SampleSink] = []
         self._applying = False  # lockstep: a command from a controller in this process is being applied
@@ -204,10 +207,20 @@ class PlantSimNode(Node):
         else:
             self._publish(self.sim.sample())
 
+    def _on_command_sources(self, several: bool) -> None:
+        """A second voltage_command publisher: 0 V (held in real time, applied in lockstep) until one is left."""
+        names = ", ".join(self._sources.names(topics.VOLTAGE_COMMAND))
+        if several:
+            self._hold.command(0.0, time.monotonic())
+            self.get_logger().error(f"SEVERAL_SOURCES: several publishers of {topics.VOLTAGE_COMMAND} ({names}): "
+                                    "none is obeyed, 0 V until one is left")
+        else:
+            self.get_logger().info(f"one publisher of {topics.VOLTAGE_COMMAND} again ({names})")
+
     def _on_command(self, msg: VoltageCommand) -> None:
         if not self._started or self._finished or self.sim.open_loop:
             return
-        voltage = msg.voltage if math.isfinite(msg.voltage) else 0.0
+        voltage = msg.voltage if math.isfinite(msg.voltage) and not self._sources.several else 0.0
         if not math.isfinite(msg.voltage) and self._log.allows("non-finite command"):
             self.get_logger().error(f"non-finite command {msg.voltage}: applying 0 V")
         if not self.lockstep:
@@ -282,6 +295,7 @@ class PlantSimNode(Node):
             stats["late_commands"] = self._late_commands
             stats["command_timeouts"] = self._hold.timeouts
         stats["clipped_commands"] = self.sim.clipped_commands
+        stats["several_sources_trips"] = self._sources.several_times
         if len(self._step_times_s) > 1:
             periods = np.diff(self._step_times_s)
             stats["plant_period_us"] = Timing.of_seconds(periods).as_dict()

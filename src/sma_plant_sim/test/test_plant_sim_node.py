@@ -1,0 +1,79 @@
+"""plant_sim_node on a real graph: one command source only, as the actuator side of the safety contract."""
+
+import os
+import time
+
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+
+from sma_common import topics
+from sma_interfaces.msg import TipDeflection, VoltageCommand, WirePower
+from sma_plant_sim.plant_sim_node import PlantSimNode
+
+DOMAIN_ID = 24  # this file's graph only
+TIMEOUT_S = 30.0
+CONTROLLER_V = 2.0
+
+
+@pytest.fixture
+def graph():
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=DOMAIN_ID)
+    executor = SingleThreadedExecutor(context=context)
+    nodes = []
+
+    def add(node):
+        nodes.append(node)
+        executor.add_node(node)
+        return node
+
+    yield context, executor, add
+    for node in nodes:
+        executor.remove_node(node)
+        node.destroy_node()
+    executor.shutdown()
+    rclpy.shutdown(context=context)
+
+
+def spin_until(executor, condition, timeout=TIMEOUT_S):
+    deadline = time.monotonic() + timeout
+    while not condition() and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.01)
+    return condition()
+
+
+def test_a_second_command_publisher_gives_zero_until_it_leaves(graph):
+    """Real time: a controller answering every sample with 2 V, then a rogue publisher of 100 V:
+    the plant applies 0 V while both publish, and the controller's 2 V again once the rogue is gone."""
+    context, executor, add = graph
+    plant = add(PlantSimNode(context=context, parameter_overrides=[
+        Parameter("lockstep", value=False), Parameter("autostart", value=True)]))
+    controller = add(rclpy.create_node("controller", context=context))
+    commands = controller.create_publisher(VoltageCommand, topics.VOLTAGE_COMMAND, topics.STREAM_QOS)
+
+    def answer(sample):
+        commands.publish(VoltageCommand(header=sample.header, voltage=CONTROLLER_V))
+
+    controller.create_subscription(TipDeflection, topics.TIP_DEFLECTION, answer, topics.SUBSCRIBER_QOS)
+    applied: list[float] = []
+    controller.create_subscription(WirePower, topics.WIRE_POWER, lambda msg: applied.append(msg.voltage),
+                                   topics.SUBSCRIBER_QOS)
+    assert spin_until(executor, lambda: applied and applied[-1] == CONTROLLER_V)
+
+    rogue = rclpy.create_node("rogue", context=context)
+    executor.add_node(rogue)
+    rogue_commands = rogue.create_publisher(VoltageCommand, topics.VOLTAGE_COMMAND, topics.STREAM_QOS)
+    rogue.create_timer(0.001, lambda: rogue_commands.publish(VoltageCommand(voltage=100.0)))
+    assert spin_until(executor, lambda: plant._sources.several)
+    seen = len(applied)
+    assert spin_until(executor, lambda: len(applied) > seen + 20)
+    assert all(voltage == 0.0 for voltage in applied[seen + 1:])  # the sample in flight may carry 2 V
+    assert plant._sources.names(topics.VOLTAGE_COMMAND) == ["/controller", "/rogue"]
+
+    executor.remove_node(rogue)
+    rogue.destroy_node()
+    assert spin_until(executor, lambda: not plant._sources.several)
+    assert spin_until(executor, lambda: applied[-1] == CONTROLLER_V) and max(applied) <= 8.0
