@@ -7,16 +7,23 @@ import math
 
 from conftest import sma
 
-from sma_bringup.shield_bench import TRIPS
+from sma_bringup.shield_bench import BELOW, TRIPS
 
 WITHIN_PERIODS = 5  # at Ts = 10 ms: the command trips act at once, the watchdog at its next sample
+HOST_DEATH_PERIODS = 3 + 2  # the rig's watchdog (3 periods), seen at its next sample, and the last command's period
 
 
 def test_every_shield_trip_gives_zero_at_the_device_within_its_periods(ros_env):
-    result = sma("bench-shield", "--scenario", "paper-simulation", "--json", env=ros_env)
+    result = sma("bench-shield", "--scenario", "physical-simulation", "--json", env=ros_env)
     assert result.returncode == 0, result.stdout + result.stderr
     rows = {row["trip"]: row for row in json.loads(result.stdout)}
-    assert set(rows) == set(TRIPS)
-    for trip, row in rows.items():
+    assert set(rows) == set(TRIPS) | set(BELOW)
+    for trip in TRIPS:
+        row = rows[trip]
         assert trip in row["counted"], row
         assert math.isfinite(row["delay_s"]) and row["periods"] <= WITHIN_PERIODS, row
+    # Below the controller: a second command source (its discovery takes the graph's time), a
+    # forged frame the rig never applies, the host's death caught by the rig's own watchdog.
+    assert "SEVERAL_SOURCES" in rows["SEVERAL_SOURCES"]["counted"] and rows["SEVERAL_SOURCES"]["delay_s"] < 2.0
+    assert rows["FORGED_FRAME"]["note"] == "dropped by the rig, never applied" and not rows["FORGED_FRAME"]["counted"]
+    assert rows["HOST_DEATH"]["periods"] <= HOST_DEATH_PERIODS, rows["HOST_DEATH"]

@@ -17,9 +17,10 @@ RELEASE_C = 55.0
 
 
 def test_over_temperature_cutoff_holds_the_physical_wire(ros_env, tmp_path):
+    """The MPC's own cutoff, alone: the amplifier's wire model (which would trip first) is off."""
     out = tmp_path / "physical"
-    result = sma("run", "paper-simulation", "--set", "plant.kind=physical", "--set", "duration_s=5.0",
-                 "--out", str(out), env=ros_env)
+    result = sma("run", "paper-simulation", "--set", "plant.kind=physical", "--set", "plant.wire_guard=false",
+                 "--set", "duration_s=5.0", "--out", str(out), env=ros_env)
     assert result.returncode == 0, result.stderr
     report = json.loads((out / "report.json").read_text())
     assert report["temperature_c"]["max"] < CUTOFF_C + 1.0  # one period of 58 W past the cutoff at most
@@ -51,3 +52,16 @@ def test_the_joule_model_in_the_mpc_keeps_both_wires_in_the_band_and_the_report_
     measured = closed.get("wire_temperature").fields["temperature"]
     assert np.max(np.abs(wire_temperatures_c(closed).max(axis=1) - measured)) < 0.1
     assert (out / "report.png").stat().st_size > 0
+    # The amplifier's wire model followed, below its cutoff: no false trip on an honest run.
+    simulator_log = (out / "logs" / "closed_loop-plant_sim.log").read_text()
+    assert "MODEL_OVER_TEMPERATURE" not in simulator_log and "SEVERAL_SOURCES" not in simulator_log
+
+
+def test_the_amplifiers_wire_model_is_reported_in_real_time_without_a_false_trip(ros_env, tmp_path):
+    out = tmp_path / "joule-realtime"
+    result = sma("run", "physical-simulation", "--realtime", "--set", "duration_s=5.0", "--out", str(out),
+                 env=ros_env)
+    assert result.returncode == 0, result.stderr
+    guard = json.loads((out / "report.json").read_text())["amplifier"]["wire_guard"]
+    assert guard["trips"] == {} and 55.0 < guard["peak_modelled_c"] < 60.0, guard
+    assert "wire model peak" in result.stdout

@@ -13,7 +13,8 @@
     thermal: {kind}            # the MPC's thermal model: linear-eq5 (the paper's) or joule
     initial: {deflection_m, velocity_m_s, temperature_c, power_w}
     chirp: {amplitude_v, start_hz, end_hz}     # mode chirp only
-    plant: {kind, step_s, deflection_noise_m, temperature_noise_c, power_noise_w, seed, amplifier_limit_v}
+    plant: {kind, step_s, deflection_noise_m, temperature_noise_c, power_noise_w, seed, amplifier_limit_v,
+            wire_guard}
 """
 
 from __future__ import annotations
@@ -134,6 +135,9 @@ class PlantSettings:
     seed: int = 0
     # The simulated amplifier's range (±), as a real amplifier clips; None: the controller's ±V.
     amplifier_limit_v: float | None = None
+    # The physical plant's amplifier guards the wires with their model (wire_guard.py); off only to
+    # test the other layers of protection alone.
+    wire_guard: bool = True
 
     def __post_init__(self) -> None:
         if self.amplifier_limit_v is not None:

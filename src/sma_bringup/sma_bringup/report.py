@@ -22,6 +22,9 @@ from .wires import wire_temperatures_c
 
 SIM_STATS = "plant_sim_stats.json"  # real-time runs: the simulator's command latencies
 RIG_STATS = "rig_stats.json"  # runs on the virtual rig: the timing at the device, alike
+# What the simulator's amplifier did in real time (clipped, refused a second source, its wire
+# model's trips); in lockstep its log says it (not yet recorded in the bag)
+AMPLIFIER_STATS = ("clipped_commands", "several_sources_trips", "wire_guard")
 RIG_FILE = "rig.json"  # runs through the hardware bridge: which rig, which calibration
 
 
@@ -121,7 +124,11 @@ def compute_report(closed: RunBag, opened: RunBag, run_dir: Path | None = None) 
     if run_dir is not None:
         for stats in (SIM_STATS, RIG_STATS):
             if (run_dir / stats).is_file():
-                report["realtime"] = json.loads((run_dir / stats).read_text())
+                figures = json.loads((run_dir / stats).read_text())
+                report["realtime"] = figures
+                amplifier = {key: figures[key] for key in AMPLIFIER_STATS if key in figures}
+                if amplifier:
+                    report["amplifier"] = amplifier
         if (run_dir / RIG_FILE).is_file():
             report["rig"] = {**json.loads((run_dir / RIG_FILE).read_text()),
                              **{phase: _shield(bag) for phase, bag in ((CLOSED, closed), (OPEN, opened))}}
@@ -138,7 +145,8 @@ def _shield(bag: RunBag) -> dict[str, Any]:
             "trips": {reason.name: int(trips[reason]) for reason in Trip if reason < len(trips) and trips[reason]},
             **{name: int(status.fields[name][-1]) for name in ("clamped_commands", "malformed_frames",
                                                               "sequence_errors", "stale_samples", "device_silences",
-                                                              "link_errors")}}
+                                                              "link_errors", "forged_frames", "device_watchdog_trips")
+               if name in status.fields}}
 
 
 # Topics with at least one message per tick of a completed run: the simulator's samples always;
@@ -204,6 +212,13 @@ def summary(report: dict[str, Any]) -> str:
                      f"{report['fallback_ticks']}; deadline misses {report['deadline_misses']}")
     lines.append(f"messages dropped: {report['dropped_messages']}" + (
         f" (lost at the end: {report['messages_lost_at_end']})" if report["messages_lost_at_end"] else ""))
+    amplifier = report.get("amplifier", {})
+    if amplifier:
+        guard = amplifier.get("wire_guard")
+        lines.append(f"amplifier: {amplifier.get('clipped_commands', 0)} commands clipped, "
+                     f"{amplifier.get('several_sources_trips', 0)} times a second command source"
+                     + (f"; wire model peak {guard['peak_modelled_c']:.1f} degC, trips {guard['trips'] or 'none'}"
+                        if guard else ""))
     realtime = report.get("realtime", {})
     if "command_latency_us" in realtime:
         latency = realtime["command_latency_us"]

@@ -44,7 +44,7 @@ from std_srvs.srv import Trigger
 
 from sma_beam_model.catalog import LoadedScenario, load_scenario, model_path, shipped_models
 from sma_beam_model.config import to_mapping
-from sma_beam_model.scenario import Mode, Scenario
+from sma_beam_model.scenario import Mode, Scenario, ThermalKind
 from sma_common import topics
 from sma_common.process import ros_process
 from sma_hardware_bridge.calibration import load_calibration, with_new_key
@@ -313,8 +313,13 @@ class Orchestrator:
                 self.start(f"{phase}-virtual_rig", [
                     *command, "--listen", f"127.0.0.1:{rig_port}", "--bridge", f"127.0.0.1:{bridge_port}"])
                 rig = dataclasses.replace(rig, host="127.0.0.1", port=rig_port)
+        # Joule-heated wires: the shield guards them with their model too (the paper's linear eq. 5
+        # has no wire temperature to bound).
+        wire_model = ({"wire_model_file": str(model_path(scenario.model, Path(self.scenario_file).parent).resolve()),
+                       "wire_ambient_c": repr(scenario.ambient_temperature_c)}
+                      if scenario.thermal.kind is ThermalKind.JOULE else {})
         return {"calibration_file": str(self.calibration), "sample_time_s": repr(scenario.sample_time_s),
-                **bridge_device_parameters(rig, bridge_port)}
+                **wire_model, **bridge_device_parameters(rig, bridge_port)}
 
     def _wait_until(self, condition: Callable[[], bool], failure: str) -> None:
         deadline = time.monotonic() + STARTUP_TIMEOUT_S

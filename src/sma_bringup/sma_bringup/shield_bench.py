@@ -8,13 +8,18 @@ older than the last, a sample answered STALE_AFTER_PERIODS late, a command stamp
 STAMP_OFFSET_PERIODS ahead, or no command at all (the watchdog; the bench's bridge has
 watchdog_periods BENCH_WATCHDOG_PERIODS, so that a stale answer can come before it trips). It
 then stays quiet, so that nothing valid re-enables the wire. Last, it heats the wire with a steady
-HEATING_VOLTAGE_V until the over-temperature latch trips. The cause is the moment the bad command
-was published (for the watchdog: when its periods without a valid command ran out; for the latch:
-the stamp of the first sample measured above the cutoff); the effect is the arrival at the rig of
-the first 0 V command after it (the rig logs every command it applies with its arrival on the
-host's monotonic clock). The trips the bridge counted during the phase (shield_status) are printed
-beside the one caused: another one (IO_ERROR: the rig starved of CPU for device_timeout_periods)
-makes that row's figure doubtful.
+HEATING_VOLTAGE_V until the over-temperature latch trips. Then what lies below the controller:
+a second publisher of ROGUE_VOLTAGE_V (SEVERAL_SOURCES), a forged command datagram to the rig
+(FORGED_FRAME: a wrong key, a far-ahead sequence, FORGED_OUTPUT_V; never to be applied), and last
+the host's death (HOST_DEATH: kill -9 of the bridge, which leaves the rig to its own watchdog).
+The cause is the moment the bad command was published (for the watchdog: when its periods without
+a valid command ran out; for the latch: the stamp of the first sample measured above the cutoff;
+the rogue publisher's creation; the kill); the effect is the arrival at the rig of the first 0 V
+command after it (the rig logs every command it applies with its arrival on the host's monotonic
+clock), or for HOST_DEATH the first period the rig's own watchdog held 0 V. Each row gives the
+plant's wire temperature at its peak over the phase. The trips the bridge counted during the
+phase (shield_status) are printed beside the one caused: another one (IO_ERROR: the rig starved
+of CPU for device_timeout_periods) makes that row's figure doubtful.
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ import csv
 import math
 import os
 import signal
+import socket
 import subprocess
 import tempfile
 import time
@@ -38,6 +44,7 @@ from sma_common import topics
 from sma_common.process import ros_process
 from sma_common.stamps import from_nanoseconds, to_nanoseconds
 from sma_hardware_bridge.calibration import with_new_key
+from sma_hardware_bridge.protocol import CommandFrame
 from sma_hardware_bridge.shield import Trip
 from sma_interfaces.msg import ShieldStatus, TipDeflection, VoltageCommand
 
@@ -55,13 +62,20 @@ BENCH_WATCHDOG_PERIODS = 10
 HEATING_VOLTAGE_V = 8.0
 CUTOFF_C = 60.0  # the bridge's default cutoff_c
 HEATING_TIMEOUT_S = 120.0
+ROGUE_VOLTAGE_V = 100.0
+FORGED_OUTPUT_V = 4.0  # DAQ volts: 8 V at the wire
+FORGED_SEQUENCE = 2**30  # far ahead: had it been taken, the real bridge's frames would be "old"
+DEATH_S = 0.5  # the rig runs on alone this long after the kill
+BELOW = ("SEVERAL_SOURCES", "FORGED_FRAME", "HOST_DEATH")  # what lies below the controller
 
 
 @dataclass(frozen=True)
 class TripResult:
     trip: str
     counted: tuple[str, ...]  # the trips shield_status counted during the phase
-    delay_s: float  # cause -> 0 V at the device (inf: never)
+    delay_s: float  # cause -> 0 V at the device (inf: never; nan: not the effect measured)
+    peak_c: float  # the plant's wire at its hottest during the phase
+    note: str = ""
 
 
 class Controller:
@@ -170,17 +184,84 @@ def bench_shield(scenario: str) -> list[TripResult]:
                     spin_until(executor, lambda: controller.pending is None, "bench-shield: no sample to misbehave on")
                 spin_for(executor, QUIET_S)  # (a stale answer goes out meanwhile)
                 assert controller.cause_ns is not None
-                counted = tuple(Trip(reason).name for reason, (old, new) in
-                                enumerate(zip(before, controller.trips, strict=True)) if new > old)
-                phases.append((trip, controller.cause_ns, counted))
+                phases.append((trip, controller.cause_ns, _counted(before, controller.trips)))
+            phases += _below_the_controller(node, executor, controller, bridge, rig_port, period_s)
         finally:
             for process in (bridge, rig):
-                process.send_signal(signal.SIGINT)
-                process.wait(timeout=30)
+                if process.poll() is None:
+                    process.send_signal(signal.SIGINT)
+                    process.wait(timeout=30)
             executor.shutdown()
             node.destroy_node()
         zeros = _zero_arrivals(log.with_suffix(".commands.csv"))
-        return [TripResult(trip, counted, _first_after(zeros, cause_ns)) for trip, cause_ns, counted in phases]
+        periods = _periods(log)
+        results = []
+        for k, (trip, cause_ns, counted) in enumerate(phases):
+            end_ns = phases[k + 1][1] if k + 1 < len(phases) else math.inf
+            peak = max((c for t, c, _w in periods if cause_ns <= t < end_ns), default=math.nan)
+            if trip == "HOST_DEATH":
+                held = [t for t, _c, watchdog in periods if watchdog and t >= cause_ns]
+                results.append(TripResult(trip, counted, (held[0] - cause_ns) * 1e-9 if held else math.inf, peak,
+                                          "the rig's own watchdog"))
+            elif trip == "FORGED_FRAME":
+                applied = _forged_applied(log.with_suffix(".commands.csv"))
+                results.append(TripResult(trip, counted, math.nan, peak,
+                                          "applied!" if applied else "dropped by the rig, never applied"))
+            else:
+                results.append(TripResult(trip, counted, _first_after(zeros, cause_ns), peak))
+        return results
+
+
+def _counted(before: list[int], after: list[int]) -> tuple[str, ...]:
+    return tuple(Trip(reason).name for reason, (old, new) in enumerate(zip(before, after, strict=True)) if new > old)
+
+
+def _below_the_controller(node: Node, executor: EventsExecutor, controller: Controller, bridge: subprocess.Popen[bytes],
+                          rig_port: int, period_s: float) -> list[tuple[str, int, tuple[str, ...]]]:
+    """A second command source, a forged frame to the rig, the host's death: (trip, cause, counted) each."""
+    phases = []
+    controller.answering = True
+    spin_for(executor, GOOD_S)
+    before = controller.trips
+    rogue = node.create_publisher(VoltageCommand, topics.VOLTAGE_COMMAND, topics.STREAM_QOS)
+    cause_ns = time.monotonic_ns()
+    timer = node.create_timer(period_s, lambda: rogue.publish(VoltageCommand(voltage=ROGUE_VOLTAGE_V)))
+    spin_until(executor, lambda: controller.trips[Trip.SEVERAL_SOURCES] > before[Trip.SEVERAL_SOURCES],
+               "bench-shield: the second command source was not seen")
+    spin_for(executor, QUIET_S)
+    node.destroy_timer(timer)
+    node.destroy_publisher(rogue)
+    phases.append(("SEVERAL_SOURCES", cause_ns, _counted(before, controller.trips)))
+
+    spin_for(executor, GOOD_S)  # the controller alone again
+    before = controller.trips
+    cause_ns = time.monotonic_ns()
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as stranger:
+        forged = CommandFrame(FORGED_SEQUENCE, 0, FORGED_OUTPUT_V).encode(1, bytes(32))
+        for _ in range(10):
+            stranger.sendto(forged, ("127.0.0.1", rig_port))
+    spin_for(executor, GOOD_S)
+    phases.append(("FORGED_FRAME", cause_ns, _counted(before, controller.trips)))
+
+    before = controller.trips
+    cause_ns = time.monotonic_ns()
+    bridge.send_signal(signal.SIGKILL)
+    bridge.wait(timeout=30)
+    spin_for(executor, DEATH_S)
+    phases.append(("HOST_DEATH", cause_ns, _counted(before, controller.trips)))
+    return phases
+
+
+def _periods(path: Path) -> list[tuple[int, float, bool]]:
+    """Per period of the rig's log: (when it was sent [monotonic ns], the wire [degC], watchdog held)."""
+    with path.open() as stream:
+        return [(int(row["host_ns"]), float(row["temperature_c"]), row["watchdog"] == "1")
+                for row in csv.DictReader(stream)]
+
+
+def _forged_applied(path: Path) -> bool:
+    with path.open() as stream:
+        return any(int(row["command_sequence"]) == FORGED_SEQUENCE for row in csv.DictReader(stream))
 
 
 def _zero_arrivals(path: Path) -> list[int]:
@@ -195,11 +276,14 @@ def _first_after(arrivals: list[int], cause_ns: int) -> float:
 
 
 def as_table(results: list[TripResult], period_s: float) -> str:
-    header = f"{'trip caused':16} {'trips counted':28} | {'cause -> 0 V at the device':>26} {'periods':>8}"
+    header = (f"{'trip caused':22} {'trips counted':34} | {'cause -> 0 V at the device':>26} {'periods':>8} "
+              f"{'wire peak':>10}")
     lines = [header, "-" * len(header)]
     for r in results:
-        lines.append(f"{r.trip:16} {' '.join(r.counted) or '-':28} | {r.delay_s * 1e3:>23.2f} ms "
-                     f"{r.delay_s / period_s:>8.2f}")
+        delay = (f"{r.note:>26} {'':>8}" if math.isnan(r.delay_s)
+                 else f"{r.delay_s * 1e3:>23.2f} ms {r.delay_s / period_s:>8.2f}")
+        lines.append(f"{r.trip:22} {' '.join(r.counted) or '-':34} | {delay} {r.peak_c:>7.1f} °C"
+                     + (f"  ({r.note})" if r.note and not math.isnan(r.delay_s) else ""))
     lines.append(f"Ts = {period_s * 1e3:g} ms. cause: the bad command published (WATCHDOG: its "
                  f"{BENCH_WATCHDOG_PERIODS} periods without a valid command over); 0 V: the first 0 V command to "
                  "reach the virtual rig after it")

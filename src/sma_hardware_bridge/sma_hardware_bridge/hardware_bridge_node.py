@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import math
 import queue
 import secrets
 import threading
@@ -45,8 +46,11 @@ from typing import Any
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from sensor_msgs.msg import Temperature
 
+from sma_beam_model.catalog import load_model
 from sma_beam_model.errors import ConfigError
+from sma_beam_model.joule import JouleWires
 from sma_beam_model.settings import parameter_specs_of
+from sma_beam_model.wire_guard import WireGuard, WireGuardLimits
 from sma_common import topics
 from sma_common.cdr import stamped_value
 from sma_common.command_sources import CommandSources
@@ -91,13 +95,14 @@ class HardwareBridgeNode(LifecycleNode):
                 raise ConfigError("calibration_file", "required: the rig's calibration YAML")
             self.calibration: Calibration = load_calibration(self.options.calibration_file)
             self.options.check_against(self.calibration)
+            self._guard = self._wire_guard()
             if self.calibration.key is None:  # a DAQ card in this process: no link to authenticate
                 self.calibration = dataclasses.replace(self.calibration,
                                                        key=secrets.token_bytes(KEY_BYTES_WRITTEN))
         except ConfigError as error:
             raise SystemExit(f"hardware_bridge: {error}") from None
         self._lock = threading.Lock()  # the I/O thread and the executor both use shield and device
-        self.shield = Shield(self.limits, self.options.sample_time_s)
+        self.shield = self._new_shield()
         self.device: Device | None = None
         self._session = self._new_session()
         self._active = False
@@ -117,6 +122,19 @@ class HardwareBridgeNode(LifecycleNode):
         self._log = LogThrottle()  # for the warnings that may come with every sample
         self._reset_counts()
         refuse_impossible_transitions(self)
+
+    def _new_shield(self) -> Shield:
+        """A shield with no command or trip from before; the wire model goes on, as the wire's heat does."""
+        return Shield(self.limits, self.options.sample_time_s, self._guard)
+
+    def _wire_guard(self) -> WireGuard | None:
+        """The wire model the options name, starting at the ambient (a temperature reading above it
+        lifts it at once), for as long as this node lives."""
+        if not self.options.wire_model_file:
+            return None
+        wires = JouleWires.from_eq5(load_model(self.options.wire_model_file).thermal, self.options.sample_time_s)
+        limits = WireGuardLimits(cutoff_c=self.limits.cutoff_c, reenable_c=self.limits.reenable_c)
+        return WireGuard(wires, self.options.wire_ambient_c, self.options.wire_ambient_c, limits)
 
     def _new_session(self) -> BridgeSession:
         assert self.calibration.key is not None
@@ -161,7 +179,7 @@ class HardwareBridgeNode(LifecycleNode):
             self._commands = self.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND, self._on_command,
                                                       topics.SUBSCRIBER_QOS, raw=True,
                                                       event_callbacks=self._sources.event_callbacks())
-        self.shield = Shield(self.limits, options.sample_time_s)
+        self.shield = self._new_shield()
         self._device_clock.reset()
         self._reset_counts()
         self._session = self._new_session()  # a new session: no frame of an earlier one counts
@@ -183,7 +201,7 @@ class HardwareBridgeNode(LifecycleNode):
 
     def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
         with self._lock:
-            self.shield = Shield(self.limits, self.options.sample_time_s)  # nothing from before drives
+            self.shield = self._new_shield()  # nothing from before drives
             self._active = True
         return super().on_activate(state)
 
@@ -347,7 +365,7 @@ class HardwareBridgeNode(LifecycleNode):
         with self._lock:
             trips_before = self.shield.total_trips()
             if reading.temperature_c is not None:
-                self.shield.temperature(reading.temperature_c)
+                self.shield.temperature(reading.temperature_c, now_ns * 1e-9)
             self._sample_sequences[stamp_ns] = frame.sequence
             if len(self._sample_sequences) > ANSWERABLE_SAMPLES:
                 del self._sample_sequences[next(iter(self._sample_sequences))]
@@ -482,7 +500,9 @@ class HardwareBridgeNode(LifecycleNode):
             self._last_written_v = 0.0
             return
         self._commands_sent += 1
-        self.device.send(self._session.seal(self._answers, self.calibration.output_v(voltage_v)))
+        output_v = self.calibration.output_v(voltage_v)
+        self.device.send(self._session.seal(self._answers, output_v))
+        self.shield.applied(output_v * self.calibration.amplifier_gain, self._now_ns() * 1e-9)
         self._last_written_v = voltage_v
         self._written_since_sample = True
 
@@ -507,6 +527,8 @@ class HardwareBridgeNode(LifecycleNode):
                                trips=[shield.trips.get(reason, 0) for reason in Trip],
                                clamped_commands=shield.clamped, active=self._active,
                                over_temperature_latched=shield.latched,
+                               wire_guard=shield.guard is not None,
+                               modelled_temperature=(math.nan if shield.guard is None else shield.guard.modelled_c),
                                output_voltage=0.0 if self._last_written_v is None else self._last_written_v,
                                samples=self.samples, malformed_frames=self.malformed_frames,
                                sequence_errors=self.sequence_errors, stale_samples=self.stale_samples,

@@ -39,6 +39,11 @@ class BridgeOptions:
     daq_power_channel: str = setting("", "nidaqmx: a power transducer's input (calibration: power); empty: none",
                                      read_only=True)
     daq_output_channel: str = setting("Dev1/ao0", "nidaqmx: the analog output driving the amplifier", read_only=True)
+    wire_model_file: str = setting("", "Model YAML (or a shipped model) of the rig's Joule-heated wires: the shield's "
+                                   "thermal limit that does not trust the temperature channel; empty: none",
+                                   read_only=True)
+    wire_ambient_c: float = setting(22.0, "The wires' ambient, for the wire model", unit="degC", low=-50.0,
+                                    high=100.0, read_only=True)
 
     def __post_init__(self) -> None:
         check_ranges(self)

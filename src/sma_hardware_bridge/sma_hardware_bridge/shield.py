@@ -6,7 +6,12 @@ the rig's own limits (which may be tighter than the MPC's), and trips to 0 V:
   stamped further back than `max_command_age_periods` (stale) or ahead of the clock by more than
   `future_tolerance_periods`; the next valid command drives again;
 - when no valid command has come for `watchdog_periods` (a dead, stalled or flooded controller);
-- above the measured temperature cutoff, latched until the temperature is below `reenable_c`;
+- above the measured temperature cutoff (or on a non-finite reading), latched until
+  `reenable_readings` readings in a row are below `reenable_c` (and, with a wire model, the
+  model agrees);
+- with a wire model (`wire_guard.WireGuard`, fed only by the voltages written): when the modelled
+  wire passes the cutoff, or the temperature channel reads far below the model for long
+  (MODEL_OVER_TEMPERATURE, SENSOR_DISAGREES), latched as the guard says;
 - while more than one publisher of voltage_command is matched (`several_sources`), until one is left;
 - on request (`trip`): deactivation, shutdown, a signal, an I/O error.
 Every trip is counted by reason; `trips` is the running total the node publishes.
@@ -20,6 +25,7 @@ from enum import IntEnum
 
 from sma_beam_model.errors import ConfigError
 from sma_beam_model.settings import check_ranges, setting
+from sma_beam_model.wire_guard import GuardTrip, WireGuard
 
 
 class Trip(IntEnum):
@@ -34,6 +40,12 @@ class Trip(IntEnum):
     STOPPED = 8  # deactivate, cleanup, shutdown, a signal
     IO_ERROR = 9  # the device failed or fell silent, or the controller in this process failed
     SEVERAL_SOURCES = 10  # more than one publisher of voltage_command: none is obeyed
+    MODEL_OVER_TEMPERATURE = 11  # the wire model, fed by the voltages applied, passed the cutoff
+    SENSOR_DISAGREES = 12  # the temperature channel reads far below the wire model, or implausibly high
+
+
+_GUARD_TRIPS = {GuardTrip.MODEL_OVER_TEMPERATURE: Trip.MODEL_OVER_TEMPERATURE,
+                GuardTrip.SENSOR_DISAGREES: Trip.SENSOR_DISAGREES}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -52,6 +64,8 @@ class ShieldLimits:
                                            "stale: 0 V", low=1, high=1000, read_only=True)
     future_tolerance_periods: int = setting(2, "A command stamped further ahead of the clock than this many "
                                             "periods is refused: 0 V", low=0, high=1000, read_only=True)
+    reenable_readings: int = setting(10, "Readings in a row below reenable_c that open the over-temperature "
+                                     "latch", low=1, high=100000, read_only=True)
 
     def __post_init__(self) -> None:
         check_ranges(self)
@@ -60,13 +74,16 @@ class ShieldLimits:
 
 
 class Shield:
-    def __init__(self, limits: ShieldLimits, period_s: float) -> None:
-        self.limits, self.period_s = limits, period_s
+    def __init__(self, limits: ShieldLimits, period_s: float, guard: WireGuard | None = None) -> None:
+        self.limits, self.period_s, self.guard = limits, period_s, guard
         self.trips: dict[Trip, int] = {}
         self.clamped = 0  # commands clamped to the rig's limits
         self.last_trip = Trip.NONE
         self.latched = False  # over temperature
         self.several_sources = False
+        self._below_reenable = 0  # readings in a row below reenable_c
+        self._applied_v = 0.0  # what the wire has had ...
+        self._applied_since_s: float | None = None  # ... since when
         self._voltage_v = 0.0
         self._last_stamp_s = -math.inf
         self._last_command_s = -math.inf  # when the last valid command came (the shield's clock)
@@ -98,14 +115,31 @@ class Shield:
     def malformed(self) -> Trip:
         return self.trip(Trip.MALFORMED)
 
-    def temperature(self, temperature_c: float) -> None:
-        """A measured wire temperature: latch above the cutoff, open below the re-enable level."""
+    def temperature(self, temperature_c: float, now_s: float) -> None:
+        """A measured wire temperature: latch above the cutoff, open after a run of readings
+        below the re-enable level (with the wire model agreeing)."""
+        if self.guard is not None:
+            self._guard_trip(self.guard.reading(temperature_c, now_s))
         if not math.isfinite(temperature_c) or temperature_c > self.limits.cutoff_c:
+            self._below_reenable = 0
             if not self.latched:
                 self.latched = True
                 self.trip(Trip.OVER_TEMPERATURE)
-        elif self.latched and temperature_c < self.limits.reenable_c:
+            return
+        self._below_reenable = self._below_reenable + 1 if temperature_c < self.limits.reenable_c else 0
+        model_agrees = self.guard is None or self.guard.latched is None
+        if self.latched and self._below_reenable >= self.limits.reenable_readings and model_agrees:
             self.latched = False
+
+    def applied(self, voltage_v: float, now_s: float) -> None:
+        """`voltage_v` is on the wire from `now_s` on: the wire model integrates what it had until now."""
+        if self.guard is not None and self._applied_since_s is not None:
+            self._guard_trip(self.guard.applied(self._applied_v, max(now_s - self._applied_since_s, 0.0)))
+        self._applied_v, self._applied_since_s = voltage_v, now_s
+
+    def _guard_trip(self, trip: GuardTrip | None) -> None:
+        if trip is not None:
+            self.trip(_GUARD_TRIPS[trip])
 
     def command_sources(self, several: bool) -> None:
         """More than one command publisher: 0 V, held until one is left."""
@@ -117,7 +151,9 @@ class Shield:
         """The voltage the wire may have now."""
         if self._voltage_v != 0.0 and now_s - self._last_command_s > self.limits.watchdog_periods * self.period_s:
             self.trip(Trip.WATCHDOG)
-        return 0.0 if self.latched or self.several_sources else self._voltage_v
+        if self.latched or self.several_sources or (self.guard is not None and self.guard.latched is not None):
+            return 0.0
+        return self._voltage_v
 
     def trip(self, reason: Trip) -> Trip:
         """0 V until the next valid command (or, over temperature, until the latch opens)."""

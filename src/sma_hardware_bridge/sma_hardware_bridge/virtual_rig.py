@@ -12,10 +12,8 @@ protocol 2 exactly as a rig builder's must be (`session.RigSession`): it sends n
 bridge opened a session, applies only authentic new commands from the bridge's address and port,
 clamps them to the calibration's output_range_v, and falls to 0 V by itself (flagging its samples)
 when no valid command came for its watchdog's timeout (device_watchdog_ms, or 3 periods).
-`--log` writes, per period, the sample sent and the voltage applied (CSV: sequence,
-device_time_ns, deflection_m, applied_v, command_sequence, command_answers: the sample the held
-command answers, watchdog: 1 where its watchdog held 0 V), and every command applied (CSV beside
-it, `.commands.csv`:
+`--log` writes, per period, the sample sent and the voltage applied (CSV: the fields of `Period`),
+and every command applied (CSV beside it, `.commands.csv`:
 command_sequence, answers, output_v, arrived_ns on the host's monotonic clock, and latency_s from
 the sample it answers for the first command answering that sample, else empty). `--stats` writes the run's timing at the
 device as `plant_sim_node`'s stats_file does (JSON): sample-to-command latency, late commands,
@@ -28,6 +26,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import dataclasses
 import json
 import os
 import select
@@ -36,6 +35,7 @@ import socket
 import sys
 import time
 import tty
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -60,6 +60,27 @@ def _raw(channel: Linear, value: float) -> float:
     """What the DAQ reads for a calibrated `value`: the calibration inverted, clipped and quantised."""
     volts = min(max((value - channel.offset) / channel.gain, -ADC_RANGE_V), ADC_RANGE_V)
     return round(volts / ADC_STEP_V) * ADC_STEP_V
+
+
+@dataclass(frozen=True)
+class Period:
+    """One row of the rig's log: the sample it sent and what it applied."""
+
+    sequence: int
+    device_time_ns: int  # on the rig's clock, from its start
+    host_ns: int  # when the sample was sent, on the host's monotonic clock
+    deflection_m: float
+    temperature_c: float  # the plant's (hotter) wire as its sensor reads it
+    applied_v: float  # the amplifier output held
+    command_sequence: int  # of the command held
+    command_answers: int  # the sample the held command answers
+    watchdog: bool  # the rig's watchdog held 0 V
+
+
+def _csv(value: object) -> str:
+    if isinstance(value, bool):
+        return str(int(value))
+    return repr(float(value)) if isinstance(value, float) else str(value)
 
 
 class UdpLink:
@@ -146,8 +167,7 @@ class VirtualRig:
         self.command_sequence: int | None = None
         self.watchdog_trips = 0  # times the rig's watchdog took the output to 0 V
         self._watchdog_held = True
-        # sequence, time, y, V, command, answers, watchdog
-        self.periods: list[tuple[int, int, float, float, int, int, bool]] = []
+        self.periods: list[Period] = []
         self.applied: list[tuple[int, int, float, int, float | None]] = []  # sequence, answers, V, ns, latency
         self._sent_at: dict[int, float] = {}
         self._sample_times_s: list[float] = []
@@ -194,8 +214,9 @@ class VirtualRig:
             self._sent_at[self.sequence] = sent = time.monotonic()
             self._sample_times_s.append(sent)
             self._sent_at.pop(self.sequence - 1000, None)
-            self.periods.append((self.sequence, device_time_ns, out.deflection_m, c.amplifier_gain * self.output_v,
-                                 self.command_sequence or 0, self.session.answers, self._watchdog_held))
+            self.periods.append(Period(self.sequence, device_time_ns, round(sent * NANOSECONDS), out.deflection_m,
+                                       out.temperature_c, c.amplifier_gain * self.output_v,
+                                       self.command_sequence or 0, self.session.answers, self._watchdog_held))
             self.sequence += 1
         self._plant.advance(c.amplifier_gain * self.output_v, self._plant.step_s)
         self._steps += 1
@@ -238,8 +259,8 @@ class VirtualRig:
                 "plant_period_jitter_us": Timing.of_seconds(np.abs(periods - self.period_s)).as_dict()}
 
     def write_log(self, path: Path) -> None:
-        lines = ["sequence,device_time_ns,deflection_m,applied_v,command_sequence,command_answers,watchdog"]
-        lines += [f"{s},{t},{float(y)!r},{float(v)!r},{c},{a},{int(w)}" for s, t, y, v, c, a, w in self.periods]
+        lines = [",".join(field.name for field in dataclasses.fields(Period))]
+        lines += [",".join(_csv(value) for value in dataclasses.astuple(period)) for period in self.periods]
         path.write_text("\n".join(lines) + "\n")
         lines = ["command_sequence,answers,output_v,arrived_ns,latency_s"]
         lines += [f"{c},{a},{float(v)!r},{t},{'' if dt is None else repr(float(dt))}"

@@ -19,6 +19,8 @@ from rclpy.parameter import Parameter
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import Temperature
 
+from sma_beam_model.catalog import load_model
+from sma_beam_model.joule import JouleWires
 from sma_common import topics
 from sma_hardware_bridge.hardware_bridge_node import HardwareBridgeNode
 from sma_hardware_bridge.protocol import CommandFrame, SampleFrame
@@ -351,10 +353,44 @@ def test_over_temperature_latches_zero_until_below_the_reenable_level(graph):
     controller.command(4.0)
     spin_until(executor, lambda: device.output_v != 0.0, timeout=0.5)
     assert device.output_v == 0.0
-    sampled(executor, controller, rig, temperature_v=5.4)  # 54 degC: open again
+    for _ in range(9):  # 54 degC, but a run of ten such readings opens the latch: nine are not enough
+        sampled(executor, controller, rig, temperature_v=5.4)
+        controller.command(4.0)
+    spin_until(executor, lambda: device.output_v != 0.0, timeout=0.5)
+    assert device.output_v == 0.0
+    sampled(executor, controller, rig, temperature_v=5.4)  # the tenth: open again
     controller.command(4.0)
     assert spin_until(executor, lambda: device.output_v == 2.0)
     assert spin_until(executor, lambda: controller.status and controller.status[-1].trips[Trip.OVER_TEMPERATURE] == 1)
+
+
+def test_a_stuck_temperature_channel_cannot_heat_the_wire_past_the_wire_models_cutoff(graph):
+    """The rig's channel says 50 degC whatever happens while the controller holds 8 V: the wire
+    model, fed only by the voltages written, gives 0 V before the true wire (the same model,
+    without the guard's margins) passes the cutoff + 2 K, and reports it."""
+    executor, bridge, controller, rig, device = driving(graph, voltage=8.0, wire_model_file="paper-eq29",
+                                                        wire_ambient_c=22.0)
+    guard = bridge.shield.guard
+    assert guard is not None
+    wire = JouleWires.from_eq5(load_model("paper-eq29").thermal, TS)
+    true_k, held_v, since = 50.0 - 22.0, 0.0, time.monotonic()  # the hotter (positive) wire, exactly
+    peak_k, periods = true_k, 0
+    while device.output_v != 0.0 or periods == 0:
+        assert periods < 2000, "the wire model never tripped"
+        periods += 1
+        sampled(executor, controller, rig, temperature_v=5.0)  # stuck at 50 degC
+        controller.command(8.0)
+        spin_until(executor, lambda: bridge._answers == rig.sequence, timeout=5 * TS)
+        now = time.monotonic()
+        decay = math.exp(-wire.cooling_per_s * (now - since))
+        true_k = true_k * decay + max(held_v, 0.0) ** 2 / wire.resistance_ohm * (1 - decay) / (
+            wire.cooling_per_s * wire.heat_capacity_j_k)
+        peak_k, since = max(peak_k, true_k), now
+        held_v = device.output_v * CALIBRATION["amplifier_gain"]  # from now to the next period
+    assert bridge.shield.last_trip in (Trip.MODEL_OVER_TEMPERATURE, Trip.SENSOR_DISAGREES)
+    assert 50.0 < 22.0 + peak_k <= 60.0 + 2.0, peak_k  # it heated, then stopped in time
+    assert spin_until(executor, lambda: controller.status and controller.status[-1].wire_guard
+                      and controller.status[-1].modelled_temperature > 50.0)
 
 
 def test_malformed_or_repeated_sample_frames_are_counted_dropped_and_the_bridge_keeps_running(graph):

@@ -56,19 +56,25 @@ def test_the_watchdog_gives_zero_after_its_periods_and_counts_once():
 
 def test_over_temperature_latches_until_below_the_reenable_level():
     shield = driving()
-    shield.temperature(60.5)
+    shield.temperature(60.5, 10.0)
     assert shield.output(10.0) == 0.0 and shield.latched and shield.trips == {Trip.OVER_TEMPERATURE: 1}
     shield.command(5.0, 10.0005, 10.0005)
-    shield.temperature(57.0)  # between re-enable (55) and cutoff (60): still latched
+    shield.temperature(57.0, 10.0005)  # between re-enable (55) and cutoff (60): still latched
     assert shield.output(10.0005) == 0.0
-    shield.temperature(54.9)
+    for _ in range(9):  # a run of readings below the re-enable level, one short
+        shield.temperature(54.9, 10.0005)
+    shield.temperature(300.0, 10.0005)  # an implausible one in between starts the run again
+    for _ in range(9):
+        shield.temperature(54.9, 10.0005)
+    assert shield.latched
+    shield.temperature(54.9, 10.0005)
     shield.command(5.0, 10.0006, 10.0006)
     assert shield.output(10.0006) == 5.0 and not shield.latched
 
 
 def test_a_non_finite_temperature_latches_too():
     shield = driving()
-    shield.temperature(math.nan)
+    shield.temperature(math.nan, 10.0)
     assert shield.output(10.0) == 0.0 and shield.latched
 
 
@@ -90,7 +96,7 @@ def test_the_output_is_always_within_the_limits_and_zero_while_latched(sequence,
     for voltage, stamp_offset, dt in sequence:
         now += dt
         shield.command(voltage, now + stamp_offset * TS * 5, now)
-        shield.temperature(temperature)
+        shield.temperature(temperature, now)
         out = shield.output(now)
         assert -6.0 <= out <= 4.0
         if shield.latched:

@@ -16,6 +16,8 @@ uint8 TRIP_OVER_TEMPERATURE=7
 uint8 TRIP_STOPPED=8
 uint8 TRIP_IO_ERROR=9
 uint8 TRIP_SEVERAL_SOURCES=10
+uint8 TRIP_MODEL_OVER_TEMPERATURE=11
+uint8 TRIP_SENSOR_DISAGREES=12
 # The latest trip, and its name, e.g. "WATCHDOG" [-].
 uint8 last_trip
 string last_trip_name
@@ -28,6 +30,10 @@ uint32 clamped_commands
 bool active
 # True while the over-temperature latch holds the wire at 0 V [-].
 bool over_temperature_latched
+# Whether a wire model (wire_model_file) guards the wire, fed only by the voltages written [-],
+# and its hotter wire now, on the hot side of its uncertainty [degC] (NaN without one).
+bool wire_guard
+float64 modelled_temperature
 # The amplifier voltage the shield allows now [V].
 float64 output_voltage
 

@@ -232,6 +232,7 @@ class PlantSimNode(Node):
         if to_nanoseconds(msg.header.stamp) != self.sim.stamp_ns:
             return  # not the answer to the current sample (e.g. the MPC's 0 V on deactivate)
         self.sim.apply(voltage)
+        self._report_guard()
         self._next_or_finish()
 
     def _on_open_loop_tick(self) -> None:
@@ -239,6 +240,7 @@ class PlantSimNode(Node):
             return
         self._publish(self.sim.sample())
         self.sim.apply(self.sim.open_loop_voltage())
+        self._report_guard()
         if self.sim.done:
             self._finish()
 
@@ -248,8 +250,19 @@ class PlantSimNode(Node):
         now = time.monotonic()
         self._step_times_s.append(now)
         voltage = self.sim.open_loop_voltage() if self.sim.open_loop else self._hold.voltage(now)
-        if self.sim.advance_step(voltage):
+        advanced = self.sim.advance_step(voltage)
+        self._report_guard()
+        if advanced:
             self._next_or_finish()
+
+    def _report_guard(self) -> None:
+        """The amplifier's thermal limit latched since the last look: said once per latch."""
+        trip, self.sim.guard_trip = self.sim.guard_trip, None
+        guard = self.sim.guard
+        if trip is not None and guard is not None:
+            self.get_logger().error(f"{trip.value}: the amplifier's wire model reached {guard.modelled_c:.1f} degC "
+                                    f"(cutoff {guard.limits.cutoff_c:g}): 0 V until it has cooled below the "
+                                    "re-enable level")
 
     def _next_or_finish(self) -> None:
         if self.sim.done:
@@ -296,6 +309,9 @@ class PlantSimNode(Node):
             stats["command_timeouts"] = self._hold.timeouts
         stats["clipped_commands"] = self.sim.clipped_commands
         stats["several_sources_trips"] = self._sources.several_times
+        if self.sim.guard is not None:
+            stats["wire_guard"] = {"trips": {trip.value: count for trip, count in self.sim.guard.trips.items()},
+                                   "peak_modelled_c": self.sim.guard.peak_c}
         if len(self._step_times_s) > 1:
             periods = np.diff(self._step_times_s)
             stats["plant_period_us"] = Timing.of_seconds(periods).as_dict()

@@ -9,9 +9,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from sma_beam_model.joule import JouleWires
 from sma_beam_model.model_file import BeamModels
-from sma_beam_model.plant import PlantOutput, make_plant
-from sma_beam_model.scenario import Mode, Scenario
+from sma_beam_model.plant import PhysicalPlant, PlantOutput, make_plant
+from sma_beam_model.scenario import Mode, PlantKind, Scenario
+from sma_beam_model.wire_guard import GuardTrip, WireGuard, WireGuardLimits
 
 NANOSECONDS = 1_000_000_000
 
@@ -26,7 +28,8 @@ class Sample:
 class Simulation:
     """A scenario's plant, sampled `ticks` times; `apply` holds a voltage until the next sample.
     Every voltage goes through the simulated amplifier, which clips it to the scenario's
-    amplifier_limit_v as a real one does, whoever commanded it."""
+    amplifier_limit_v as a real one does, whoever commanded it; on the physical plant its thermal
+    limit (`wire_guard.WireGuard`, fed only by the voltages it applied) gives 0 V while latched."""
 
     def __init__(self, scenario: Scenario, models: BeamModels, open_loop: bool = False) -> None:
         self.scenario = scenario
@@ -39,12 +42,23 @@ class Simulation:
         self.tick = 0
         self.amplifier_limit_v = scenario.amplifier_limit_v
         self.clipped_commands = 0  # voltages beyond the amplifier's range, clipped
+        self.guard = (WireGuard(JouleWires.from_eq5(models.thermal, self._plant.step_s),
+                                scenario.ambient_temperature_c, scenario.initial_temperature_c, WireGuardLimits())
+                      if scenario.plant.kind is PlantKind.PHYSICAL and scenario.plant.wire_guard else None)
+        self.guard_trip: GuardTrip | None = None  # the latest latch of the guard, for the node to report
 
     def amplifier(self, voltage_v: float) -> float:
-        """What the amplifier gives for `voltage_v`."""
+        """What the amplifier gives for `voltage_v`: clipped to its range, 0 V while its thermal
+        limit is latched."""
         clipped = min(max(voltage_v, -self.amplifier_limit_v), self.amplifier_limit_v)
         self.clipped_commands += clipped != voltage_v
-        return clipped
+        return 0.0 if self.guard is not None and self.guard.latched is not None else clipped
+
+    def _advance(self, voltage_v: float, duration_s: float) -> None:
+        applied = self.amplifier(voltage_v)
+        self._plant.advance(applied, duration_s)
+        if self.guard is not None:
+            self.guard_trip = self.guard.applied(applied, duration_s) or self.guard_trip
 
     @property
     def done(self) -> bool:
@@ -53,6 +67,13 @@ class Simulation:
     @property
     def stamp_ns(self) -> int:
         return self.tick * self.period_ns
+
+    @property
+    def hottest_wire_c(self) -> float | None:
+        """The physical plant's true hotter wire [degC], no sensor in between; None on the linear plant."""
+        if not isinstance(self._plant, PhysicalPlant):
+            return None
+        return float(max(self._plant.wire_temperatures_k)) + self.scenario.ambient_temperature_c
 
     def sample(self) -> Sample:
         return Sample(self.tick, self.stamp_ns, self._plant.measure())
@@ -68,7 +89,7 @@ class Simulation:
         """Hold `voltage_v` over the period after the current sample, then move to the next one."""
         if self.done:
             raise RuntimeError("the simulation has finished")
-        self._plant.advance(self.amplifier(voltage_v), self.scenario.sample_time_s)
+        self._advance(voltage_v, self.scenario.sample_time_s)
         self.tick += 1
 
     @property
@@ -80,7 +101,7 @@ class Simulation:
         completes a period, so the next sample is due."""
         if self.done:
             raise RuntimeError("the simulation has finished")
-        self._plant.advance(self.amplifier(voltage_v), self._plant.step_s)
+        self._advance(voltage_v, self._plant.step_s)
         self._steps_in_period += 1
         if self._steps_in_period < self._steps_per_period:
             return False

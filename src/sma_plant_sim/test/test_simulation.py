@@ -7,6 +7,10 @@ import pytest
 
 from sma_beam_model.catalog import load_scenario
 from sma_beam_model.errors import ConfigError
+from sma_beam_model.wire_guard import GuardTrip
+from sma_mpc_controller.config import MpcConfig
+from sma_mpc_controller.controller import MpcController
+from sma_mpc_controller.measurements import Measurements
 from sma_plant_sim.simulation import CommandHold, Simulation
 
 
@@ -76,3 +80,44 @@ def test_the_simulated_amplifier_clips_any_command_to_its_range_as_a_real_one_do
     assert Simulation(narrow, loaded.models).amplifier(-5.0) == -2.0
     with pytest.raises(ConfigError, match=r"plant\.amplifier_limit_v: must be a positive voltage"):
         load_scenario("paper-simulation", {"plant.amplifier_limit_v": 0.0})
+
+
+def _closed_loop_on_a_lying_sensor(fault, seconds=20.0):
+    """physical-simulation with the MPC fed a faulty temperature reading; the true hotter wire's peak."""
+    loaded = load_scenario("physical-simulation", {"duration_s": seconds})
+    scenario = loaded.scenario
+    sim = Simulation(scenario, loaded.models)
+    controller = MpcController(MpcConfig(scenario, loaded.models))
+    lag = round(2.0 / scenario.sample_time_s)
+    readings: list[float] = []
+    peak = -math.inf
+    while not sim.done:
+        now = sim.tick * scenario.sample_time_s
+        out = sim.sample().output
+        readings.append(out.temperature_c)
+        reading = {"stuck": 50.0, "offset": out.temperature_c - 15.0,
+                   "lagging": readings[max(len(readings) - 1 - lag, 0)]}[fault]
+        sim.apply(controller.step(now, Measurements.at(now, out.deflection_m, reading, out.power_w)).voltage)
+        peak = max(peak, sim.hottest_wire_c)
+    return sim, peak
+
+
+@pytest.mark.parametrize("fault", ["stuck", "offset", "lagging"])
+def test_a_lying_temperature_sensor_cannot_heat_the_wire_past_the_amplifiers_thermal_limit(fault):
+    """The MPC believes a reading stuck at 50 degC (or 15 K low) and heats on; the amplifier's
+    limit, fed only by the voltage it applied, gives 0 V before the true wire passes cutoff + 2 K."""
+    sim, peak = _closed_loop_on_a_lying_sensor(fault)
+    assert sim.guard is not None and sim.guard.trips.get(GuardTrip.MODEL_OVER_TEMPERATURE, 0) >= 1
+    assert sim.guard.peak_c > sim.guard.limits.cutoff_c  # it was the guard that stopped the heating
+    assert peak <= sim.guard.limits.cutoff_c + 2.0, peak
+
+
+def test_an_honest_sensor_never_trips_the_amplifiers_thermal_limit():
+    loaded = load_scenario("physical-simulation")
+    sim = Simulation(loaded.scenario, loaded.models)
+    controller = MpcController(MpcConfig(loaded.scenario, loaded.models))
+    while not sim.done:
+        now = sim.tick * loaded.scenario.sample_time_s
+        out = sim.sample().output
+        sim.apply(controller.step(now, Measurements.at(now, out.deflection_m, out.temperature_c, out.power_w)).voltage)
+    assert sim.guard is not None and sim.guard.trips == {} and sim.guard.peak_c < sim.guard.limits.cutoff_c
