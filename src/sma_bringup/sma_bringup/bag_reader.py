@@ -67,7 +67,8 @@ FIELDS: dict[str, tuple[str, ...]] = {
                              "status_name", "solver_name"),
     topics.MPC_SETTINGS: ("parameters_json",),
     topics.SHIELD_STATUS: ("samples", "trips", "clamped_commands", "malformed_frames", "sequence_errors",
-                           "stale_samples",                           "device_silences", "link_errors"),
+                           "stale_samples", "device_silences", "link_errors", "forged_frames",
+                           "device_watchdog_trips"),
 }
 
 

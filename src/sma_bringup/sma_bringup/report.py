@@ -145,8 +145,8 @@ def _shield(bag: RunBag) -> dict[str, Any]:
             "trips": {reason.name: int(trips[reason]) for reason in Trip if reason < len(trips) and trips[reason]},
             **{name: int(status.fields[name][-1]) for name in ("clamped_commands", "malformed_frames",
                                                               "sequence_errors", "stale_samples", "device_silences",
-                                                              "link_errors", "forged_frames", "device_watchdog_trips")
-               if name in status.fields}}
+                                                              "link_errors", "forged_frames",
+                                                              "device_watchdog_trips")}}
 
 
 # Topics with at least one message per tick of a completed run: the simulator's samples always;
@@ -240,4 +240,6 @@ def _rig_line(rig: dict[str, Any]) -> str:
     trips = {name: n for name, n in closed.get("trips", {}).items() if name != "STOPPED"}
     return (f"plant: rig {rig['rig']} through the hardware bridge; closed loop: {closed.get('samples', 0)} samples, "
             f"shield trips {trips or 'none'} (besides the stop), {closed.get('clamped_commands', 0)} commands clamped, "
-            f"{closed.get('malformed_frames', 0)} malformed frames, {closed.get('link_errors', 0)} link errors")
+            f"{closed.get('malformed_frames', 0)} malformed frames, {closed.get('link_errors', 0)} link errors, "
+            f"{closed.get('forged_frames', 0)} forged frames, the rig's own watchdog "
+            f"{closed.get('device_watchdog_trips', 0)} times")

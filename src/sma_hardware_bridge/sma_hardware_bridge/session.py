@@ -24,6 +24,7 @@ import hmac
 import os
 import secrets
 import stat
+from collections import deque
 from collections.abc import Callable
 from pathlib import Path
 
@@ -45,6 +46,7 @@ from .protocol import (
 KEY_BYTES_MIN = 16  # 128 bits
 KEY_BYTES_WRITTEN = 32
 MICROSECONDS = 1_000_000
+EARLIER_HELLOS = 64  # 6 s of Hellos, at the bridge's 100 ms
 Nonces = Callable[[], bytes]
 
 
@@ -158,6 +160,8 @@ class BridgeSession:
         self.session = 0
         self.rig_watchdog_s = 0.0
         self._nonce = b""
+        # Hellos said before the latest: a rig that starts late answers each that waited for it
+        self._earlier_nonces: deque[bytes] = deque(maxlen=EARLIER_HELLOS)
         self._last_sample: int | None = None
         self._commands = 0
 
@@ -168,6 +172,8 @@ class BridgeSession:
     def hello(self) -> bytes:
         """A new Hello: only an Ack to this one opens the next session (the current one holds
         until then, so a rig that only stalled goes on in it)."""
+        if self._nonce:
+            self._earlier_nonces.append(self._nonce)
         self._nonce = self._nonces()
         return Hello(self._nonce).encode(self._key)
 
@@ -186,6 +192,8 @@ class BridgeSession:
         return frame
 
     def _ack(self, ack: Ack) -> None:
+        if ack.bridge_nonce in self._earlier_nonces:
+            raise FrameError("sequence", "an Ack to an earlier Hello of this bridge's (the rig answered late)")
         if not self._nonce or not hmac.compare_digest(ack.bridge_nonce, self._nonce) \
                 or ack.session != session_id(self._key, self._nonce, ack.rig_nonce):
             raise FrameError("session", "an Ack to no Hello of this bridge's (replayed, or for another bridge)")

@@ -133,6 +133,19 @@ def test_an_ack_to_no_hello_of_the_bridges_opens_nothing(link):
         fresh.open(Ack(1, b"x" * 16, b"y" * 16, 3000).encode(OTHER_KEY))
 
 
+def test_a_rig_that_answers_every_hello_that_waited_for_it_opens_the_latest_and_the_rest_are_old():
+    """A rig that starts after the bridge finds several Hellos queued: each is answered, and the
+    Acks to the earlier ones are old news (counted as sequence), not forgeries."""
+    bridge, rig = BridgeSession(KEY, WATCHDOG_S, nonces()), RigSession(KEY, WATCHDOG_S, RANGE_V, nonces())
+    hellos = [bridge.hello() for _ in range(3)]
+    acks = [rig.take(hello, 0.0)[0] for hello in hellos]
+    for ack in acks[:2]:
+        with pytest.raises(FrameError) as refused:
+            bridge.open(ack)
+        assert refused.value.reason == "sequence" and not bridge.established
+    assert bridge.open(acks[2]) is None and bridge.session == rig.session
+
+
 def test_a_rig_whose_watchdog_is_longer_than_the_calibration_allows_is_not_driven():
     bridge = BridgeSession(KEY, WATCHDOG_S)
     rig = RigSession(KEY, 1.0, RANGE_V)
