@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import rclpy
+import yaml
 from conftest import sma
 from lifecycle_msgs.msg import Transition
 from lifecycle_msgs.srv import ChangeState
@@ -158,9 +159,10 @@ class Listener:
 
 
 @contextlib.contextmanager
-def rig_bridge_and_mpc(ros_env, tmp_path, link):
-    """The virtual rig (its clock not started), the bridge and the MPC as three processes over a
-    real UDP socket or a real pseudo-terminal, brought up; yields the processes and a listener."""
+def rig_bridge_and_mpc(ros_env, tmp_path, link, composed=False):
+    """The virtual rig (its clock not started), the bridge and the MPC as three processes (or,
+    `composed`, the bridge and the MPC as one: `bridge_mpc`, under the key "bridge") over a real
+    UDP socket or a real pseudo-terminal, brought up; yields the processes and a listener."""
     period_s = load_scenario(SCENARIO).scenario.sample_time_s
     calibration = str(calibration_file(tmp_path))
     log, port_file, start_file = tmp_path / "rig.csv", tmp_path / "rig.port", tmp_path / "rig.start"
@@ -175,11 +177,20 @@ def rig_bridge_and_mpc(ros_env, tmp_path, link):
     processes = {"rig": subprocess.Popen([*rig_command, *(["--serial"] if link == "serial" else [])], env=ros_env)}
     if link == "serial":
         device = ["-p", "device:=serial", "-p", f"serial_port:={wait_for_file(port_file)}"]
-    processes["bridge"] = subprocess.Popen([
-        executable("sma_hardware_bridge", "hardware_bridge_node"), "--ros-args",
-        "-p", f"calibration_file:={calibration}", "-p", f"sample_time_s:={period_s}", *device], env=ros_env)
-    processes["mpc"] = subprocess.Popen([executable("sma_mpc_controller", "mpc_node"), "--ros-args",
-                                         "-p", f"scenario:={SCENARIO}"], env=ros_env)
+    if composed:
+        bridge = {"calibration_file": calibration, "sample_time_s": period_s,
+                  **{name: yaml.safe_load(text) for name, text in (a.split(":=") for a in device[1::2])}}
+        parameters = tmp_path / "bridge_mpc.yaml"
+        parameters.write_text(yaml.safe_dump({"hardware_bridge": {"ros__parameters": bridge},
+                                              "mpc_node": {"ros__parameters": {"scenario": SCENARIO}}}))
+        processes["bridge"] = subprocess.Popen([executable("sma_bringup", "bridge_mpc"), "--ros-args",
+                                                "--params-file", str(parameters)], env=ros_env)
+    else:
+        processes["bridge"] = subprocess.Popen([
+            executable("sma_hardware_bridge", "hardware_bridge_node"), "--ros-args",
+            "-p", f"calibration_file:={calibration}", "-p", f"sample_time_s:={period_s}", *device], env=ros_env)
+        processes["mpc"] = subprocess.Popen([executable("sma_mpc_controller", "mpc_node"), "--ros-args",
+                                             "-p", f"scenario:={SCENARIO}"], env=ros_env)
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=int(ros_env["ROS_DOMAIN_ID"]))
     listener = Listener(context)
@@ -246,14 +257,15 @@ def watchdog_holds(held):
     return list(zip(edges[::2], edges[1::2], strict=True))
 
 
-@pytest.mark.parametrize("link", ["udp", "serial"])
-def test_the_rig_falls_to_zero_by_itself_when_the_bridge_is_stopped_or_killed(ros_env, tmp_path, link):
-    """The host gone (SIGSTOP for a second, then kill -9 of the bridge): the rig's own watchdog
-    gives 0 V within its timeout (3 periods) of the last command, measured at the device, and
-    flags its samples; after SIGCONT the bridge opens a new session and control resumes."""
+@pytest.mark.parametrize(("link", "composed"), [("udp", False), ("serial", False), ("udp", True), ("serial", True)])
+def test_the_rig_falls_to_zero_by_itself_when_the_bridge_is_stopped_or_killed(ros_env, tmp_path, link, composed):
+    """The host gone (SIGSTOP for a second, then kill -9 of the bridge, or of bridge_mpc): the
+    rig's own watchdog gives 0 V within its timeout (3 periods) of the last command, measured at
+    the device, and flags its samples; after SIGCONT the bridge opens a new session and control
+    resumes."""
     period_s = load_scenario(SCENARIO).scenario.sample_time_s
     log = tmp_path / "rig.csv"
-    with rig_bridge_and_mpc(ros_env, tmp_path, link) as (processes, listener):
+    with rig_bridge_and_mpc(ros_env, tmp_path, link, composed) as (processes, listener):
         processes["bridge"].send_signal(signal.SIGSTOP)
         stopped_at = time.monotonic()
         listener.spin_until(lambda: time.monotonic() > stopped_at + 1.0, "a second with the bridge stopped")

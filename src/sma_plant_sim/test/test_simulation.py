@@ -96,13 +96,15 @@ def _closed_loop_on_a_lying_sensor(fault, seconds=20.0):
         out = sim.sample().output
         readings.append(out.temperature_c)
         reading = {"stuck": 50.0, "offset": out.temperature_c - 15.0,
-                   "lagging": readings[max(len(readings) - 1 - lag, 0)]}[fault]
+                   "lagging": readings[max(len(readings) - 1 - lag, 0)],
+                   # a competing publisher's 50 degC wins the MPC's sample gate every other tick
+                   "competing": 50.0 if sim.tick % 2 else out.temperature_c}[fault]
         sim.apply(controller.step(now, Measurements.at(now, out.deflection_m, reading, out.power_w)).voltage)
         peak = max(peak, sim.hottest_wire_c)
     return sim, peak
 
 
-@pytest.mark.parametrize("fault", ["stuck", "offset", "lagging"])
+@pytest.mark.parametrize("fault", ["stuck", "offset", "lagging", "competing"])
 def test_a_lying_temperature_sensor_cannot_heat_the_wire_past_the_amplifiers_thermal_limit(fault):
     """The MPC believes a reading stuck at 50 degC (or 15 K low) and heats on; the amplifier's
     limit, fed only by the voltage it applied, gives 0 V before the true wire passes cutoff + 2 K."""
