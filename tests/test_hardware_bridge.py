@@ -27,6 +27,7 @@ from sma_bringup.rig import free_udp_port
 from sma_bringup.run import executable
 from sma_common import topics
 from sma_hardware_bridge.calibration import with_new_key
+from sma_hardware_bridge.shield import Trip
 from sma_interfaces.msg import ShieldStatus, TipDeflection, VoltageCommand
 from sma_mpc_controller.closed_loop import run_closed_loop
 from sma_mpc_controller.config import MpcConfig
@@ -159,16 +160,17 @@ class Listener:
 
 
 @contextlib.contextmanager
-def rig_bridge_and_mpc(ros_env, tmp_path, link, composed=False):
+def rig_bridge_and_mpc(ros_env, tmp_path, link, composed=False, scenario=SCENARIO, rig_args=(), bridge_parameters=()):
     """The virtual rig (its clock not started), the bridge and the MPC as three processes (or,
     `composed`, the bridge and the MPC as one: `bridge_mpc`, under the key "bridge") over a real
-    UDP socket or a real pseudo-terminal, brought up; yields the processes and a listener."""
-    period_s = load_scenario(SCENARIO).scenario.sample_time_s
+    UDP socket or a real pseudo-terminal, brought up; yields the processes and a listener.
+    `rig_args` go to the virtual rig, `bridge_parameters` (NAME:=VALUE) to the bridge."""
+    period_s = load_scenario(scenario).scenario.sample_time_s
     calibration = str(calibration_file(tmp_path))
     log, port_file, start_file = tmp_path / "rig.csv", tmp_path / "rig.port", tmp_path / "rig.start"
-    rig_command = [executable("sma_hardware_bridge", "virtual_rig"), "--scenario", SCENARIO,
+    rig_command = [executable("sma_hardware_bridge", "virtual_rig"), "--scenario", scenario,
                    "--calibration", calibration, "--log", str(log), "--port-file", str(port_file),
-                   "--start-file", str(start_file), "--stats", str(tmp_path / "rig.json")]
+                   "--start-file", str(start_file), "--stats", str(tmp_path / "rig.json"), *rig_args]
     if link == "udp":
         rig_port, bridge_port = free_udp_port(), free_udp_port()
         rig_command += ["--listen", f"127.0.0.1:{rig_port}", "--bridge", f"127.0.0.1:{bridge_port}"]
@@ -177,12 +179,13 @@ def rig_bridge_and_mpc(ros_env, tmp_path, link, composed=False):
     processes = {"rig": subprocess.Popen([*rig_command, *(["--serial"] if link == "serial" else [])], env=ros_env)}
     if link == "serial":
         device = ["-p", "device:=serial", "-p", f"serial_port:={wait_for_file(port_file)}"]
+    device += [a for parameter in bridge_parameters for a in ("-p", parameter)]
     if composed:
         bridge = {"calibration_file": calibration, "sample_time_s": period_s,
                   **{name: yaml.safe_load(text) for name, text in (a.split(":=") for a in device[1::2])}}
         parameters = tmp_path / "bridge_mpc.yaml"
         parameters.write_text(yaml.safe_dump({"hardware_bridge": {"ros__parameters": bridge},
-                                              "mpc_node": {"ros__parameters": {"scenario": SCENARIO}}}))
+                                              "mpc_node": {"ros__parameters": {"scenario": scenario}}}))
         processes["bridge"] = subprocess.Popen([executable("sma_bringup", "bridge_mpc"), "--ros-args",
                                                 "--params-file", str(parameters)], env=ros_env)
     else:
@@ -190,7 +193,7 @@ def rig_bridge_and_mpc(ros_env, tmp_path, link, composed=False):
             executable("sma_hardware_bridge", "hardware_bridge_node"), "--ros-args",
             "-p", f"calibration_file:={calibration}", "-p", f"sample_time_s:={period_s}", *device], env=ros_env)
         processes["mpc"] = subprocess.Popen([executable("sma_mpc_controller", "mpc_node"), "--ros-args",
-                                             "-p", f"scenario:={SCENARIO}"], env=ros_env)
+                                             "-p", f"scenario:={scenario}"], env=ros_env)
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=int(ros_env["ROS_DOMAIN_ID"]))
     listener = Listener(context)
@@ -293,3 +296,26 @@ def test_the_rig_falls_to_zero_by_itself_when_the_bridge_is_stopped_or_killed(ro
     stopped_end, killed_first = long_holds[0][1], long_holds[1][0]
     assert np.count_nonzero(applied[stopped_end:killed_first]) > DRIVE_S / period_s / 2  # control resumed
     assert np.all(applied[long_holds[1][0]:] == 0.0)
+
+
+@pytest.mark.parametrize("fault", ["stuck:50", "offset:-15"])
+def test_a_lying_temperature_channel_through_the_rig_cannot_heat_the_wire_past_the_cutoff(ros_env, tmp_path, fault):
+    """physical-simulation through the virtual rig, its temperature channel stuck at 50 degC or
+    15 K low: the MPC believes it and heats on; the shield's wire model, fed only by the voltages
+    the bridge wrote, gives 0 V before the true wire (the rig's plant) passes cutoff + 2 K, and
+    says why on shield_status."""
+    guard_trips = (Trip.MODEL_OVER_TEMPERATURE, Trip.SENSOR_DISAGREES)
+    with rig_bridge_and_mpc(ros_env, tmp_path, "udp", scenario="physical-simulation",
+                            rig_args=("--temperature-fault", fault),
+                            bridge_parameters=("wire_model_file:=paper-eq29", "wire_ambient_c:=22.0",
+                                               "wire_start_c:=50.0")) as (
+            processes, listener):
+        listener.spin_until(lambda: listener.status and any(listener.status[-1].trips[t] for t in guard_trips),
+                            "the wire model's trip on shield_status")
+        assert listener.status[-1].wire_guard and listener.status[-1].modelled_temperature >= 55.0
+        listener.spin_until(lambda: len(listener.status) > 5, "the status after the trip")  # a second more
+        processes["rig"].send_signal(signal.SIGINT)
+        assert processes["rig"].wait(timeout=TIMEOUT_S) == 0
+    with (tmp_path / "rig.csv").open() as stream:
+        wire_c = np.array([float(row["temperature_c"]) for row in csv.DictReader(stream)])
+    assert 55.0 < wire_c.max() <= 60.0 + 2.0, wire_c.max()  # it heated past the band, then stopped in time

@@ -1,6 +1,11 @@
 """kill -9 of the recorder in the middle of a real-time run at 1 kHz (paper-experiment), at several
 moments: `sma recover` rebuilds a finalised bag holding all but at most the last 100 ms before the
-kill, read back by two independent readers (rosbags, through read_run, and the mcap library)."""
+kill, read back by two independent readers (rosbags, through read_run, and the mcap library).
+
+The simulator and the MPC run composed (one process): with them as two processes a 2-core machine
+at half its usual speed has no core left for the (niced) recorder, which then falls 0.1-1.4 s
+behind the loop, and a kill loses that much (seen on the code before and after the rig protocol
+2, 2 of 3 and 1 of 3 runs; the recorder's lag under starvation is issue 28's)."""
 
 import signal
 import subprocess
@@ -17,9 +22,10 @@ LOSS_BOUND_MS = 100.0
 
 
 def run_and_kill_the_recorder(out, env, after_s):
-    """`sma run paper-experiment --realtime`, its recorder killed `after_s` into the closed loop;
+    """`sma run paper-experiment --realtime --compose`, its recorder killed `after_s` into the closed loop;
     the kill's wall time [ns]."""
-    process = subprocess.Popen(["sma", "run", "paper-experiment", "--realtime", "--out", str(out)], env=env,
+    process = subprocess.Popen(["sma", "run", "paper-experiment", "--realtime", "--compose", "--out", str(out)],
+                               env=env,
                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True)
     for line in process.stdout:  # progress lines; waits on the run's own output
         if line.startswith("closed_loop:") and "ticks" in line:

@@ -316,7 +316,8 @@ class Orchestrator:
         # Joule-heated wires: the shield guards them with their model too (the paper's linear eq. 5
         # has no wire temperature to bound).
         wire_model = ({"wire_model_file": str(model_path(scenario.model, Path(self.scenario_file).parent).resolve()),
-                       "wire_ambient_c": repr(scenario.ambient_temperature_c)}
+                       "wire_ambient_c": repr(scenario.ambient_temperature_c),
+                       "wire_start_c": repr(scenario.initial_temperature_c)}
                       if scenario.thermal.kind is ThermalKind.JOULE else {})
         return {"calibration_file": str(self.calibration), "sample_time_s": repr(scenario.sample_time_s),
                 **wire_model, **bridge_device_parameters(rig, bridge_port)}

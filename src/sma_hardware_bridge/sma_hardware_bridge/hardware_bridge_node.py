@@ -128,13 +128,13 @@ class HardwareBridgeNode(LifecycleNode):
         return Shield(self.limits, self.options.sample_time_s, self._guard)
 
     def _wire_guard(self) -> WireGuard | None:
-        """The wire model the options name, starting at the ambient (a temperature reading above it
-        lifts it at once), for as long as this node lives."""
+        """The wire model the options name, starting at wire_start_c (a temperature reading above it
+        lifts it at once; a sensor reading low cannot lower it), for as long as this node lives."""
         if not self.options.wire_model_file:
             return None
         wires = JouleWires.from_eq5(load_model(self.options.wire_model_file).thermal, self.options.sample_time_s)
         limits = WireGuardLimits(cutoff_c=self.limits.cutoff_c, reenable_c=self.limits.reenable_c)
-        return WireGuard(wires, self.options.wire_ambient_c, self.options.wire_ambient_c, limits)
+        return WireGuard(wires, self.options.wire_ambient_c, self.options.wire_start_c, limits)
 
     def _new_session(self) -> BridgeSession:
         assert self.calibration.key is not None

@@ -44,6 +44,9 @@ class BridgeOptions:
                                    read_only=True)
     wire_ambient_c: float = setting(22.0, "The wires' ambient, for the wire model", unit="degC", low=-50.0,
                                     high=100.0, read_only=True)
+    wire_start_c: float = setting(22.0, "The wires' temperature when the bridge starts (cold: the ambient), where "
+                                  "the wire model starts; a hotter reading lifts it, a colder one cannot lower it",
+                                  unit="degC", low=-50.0, high=200.0, read_only=True)
 
     def __post_init__(self) -> None:
         check_ranges(self)

@@ -19,7 +19,8 @@ the sample it answers for the first command answering that sample, else empty). 
 device as `plant_sim_node`'s stats_file does (JSON): sample-to-command latency, late commands,
 samples no command answered, and the jitter of the rig's own sample period.
 The plant's power sensor (eq. 5's P for the linear plant, u^2/R for the physical one) goes on the
-power channel when the calibration has one.
+power channel when the calibration has one. `--temperature-fault` makes the temperature channel
+lie (stuck, offset or late) as a faulty sensor would, to test what guards the wire without it.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ import argparse
 import contextlib
 import dataclasses
 import json
+import math
 import os
 import select
 import signal
@@ -35,6 +37,7 @@ import socket
 import sys
 import time
 import tty
+from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -75,6 +78,39 @@ class Period:
     command_sequence: int  # of the command held
     command_answers: int  # the sample the held command answers
     watchdog: bool  # the rig's watchdog held 0 V
+
+
+@dataclass
+class TemperatureFault:
+    """What a faulty temperature channel reads instead of the wire: `stuck` at `value` degC, the
+    wire `offset` by `value` K, or the wire `lag` `value` seconds late."""
+
+    kind: str
+    value: float
+    _history: deque[tuple[float, float]] = dataclasses.field(default_factory=deque)
+
+    KINDS = ("stuck", "offset", "lag")
+
+    @classmethod
+    def parse(cls, text: str) -> TemperatureFault:
+        kind, _, value = text.partition(":")
+        try:
+            number = float(value)
+        except ValueError:
+            number = math.nan
+        if kind not in cls.KINDS or not math.isfinite(number) or (kind == "lag" and number <= 0):
+            raise ConfigError("--temperature-fault", f"{text!r}: give stuck:DEGC, offset:K or lag:SECONDS")
+        return cls(kind, number)
+
+    def reading(self, wire_c: float, time_s: float) -> float:
+        if self.kind == "stuck":
+            return self.value
+        if self.kind == "offset":
+            return wire_c + self.value
+        self._history.append((time_s, wire_c))
+        while len(self._history) > 1 and self._history[1][0] <= time_s - self.value:
+            self._history.popleft()
+        return self._history[0][1]
 
 
 def _csv(value: object) -> str:
@@ -151,7 +187,7 @@ class PtyLink:
 
 class VirtualRig:
     def __init__(self, scenario: str, plant_kind: str | None, calibration: Calibration,
-                 link: UdpLink | PtyLink) -> None:
+                 link: UdpLink | PtyLink, temperature_fault: TemperatureFault | None = None) -> None:
         loaded = load_scenario(scenario, {"plant.kind": plant_kind} if plant_kind else None)
         self.period_s = loaded.scenario.sample_time_s
         self._plant = make_plant(loaded.scenario, loaded.models)
@@ -159,6 +195,7 @@ class VirtualRig:
         self._steps = 0
         self._calibration = calibration
         self._link = link
+        self._temperature_fault = temperature_fault
         if calibration.key is None:
             raise ConfigError("key_file", "required: the rig authenticates its link (sma rig-key FILE makes a key)")
         self.session = RigSession(calibration.key, calibration.watchdog_s(self.period_s), calibration.output_range_v)
@@ -203,7 +240,9 @@ class VirtualRig:
         c = self._calibration
         if self._steps % self._steps_per_period == 0:
             out = self._plant.measure()
-            temperature = None if c.temperature is None else _raw(c.temperature, out.temperature_c)
+            channel_c = (out.temperature_c if self._temperature_fault is None
+                         else self._temperature_fault.reading(out.temperature_c, device_time_ns * 1e-9))
+            temperature = None if c.temperature is None else _raw(c.temperature, channel_c)
             power = None if c.power is None else _raw(c.power, out.power_w)
             frame = SampleFrame(self.sequence, device_time_ns, _raw(c.laser, out.deflection_m),
                                 _raw(c.voltage_monitor, out.voltage_v), _raw(c.current_monitor, out.current_a),
@@ -285,10 +324,13 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--serial", action="store_true", help="a serial line (a pseudo-terminal) instead of UDP")
     parser.add_argument("--port-file", type=Path, default=None,
                         help="write the UDP port it listens on, or the serial device name, here")
+    parser.add_argument("--temperature-fault", metavar="KIND:VALUE", default=None,
+                        help="the temperature channel lies: stuck:DEGC, offset:K or lag:SECONDS")
     options = parser.parse_args(argv)
     try:
+        fault = None if options.temperature_fault is None else TemperatureFault.parse(options.temperature_fault)
         link = PtyLink() if options.serial else UdpLink(_address(options.listen), _address(options.bridge))
-        rig = VirtualRig(options.scenario, options.plant_kind, load_calibration(options.calibration), link)
+        rig = VirtualRig(options.scenario, options.plant_kind, load_calibration(options.calibration), link, fault)
     except (ConfigError, OSError) as error:
         sys.exit(f"virtual_rig: {error}")
     stop = [False]
