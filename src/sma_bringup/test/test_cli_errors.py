@@ -150,3 +150,10 @@ def test_rig_key_writes_a_private_key_the_bridge_reads_and_never_overwrites_one(
     before = key_file.read_text()
     code, err = run_cli(capsys, "rig-key", str(key_file))
     assert code == 2 and "exists already" in err and err.count("\n") == 0 and key_file.read_text() == before
+
+
+@pytest.mark.parametrize("value", ["0", "-5", "nan"])
+def test_a_bad_stall_timeout_is_a_one_line_usage_error_before_anything_runs(capsys, tmp_path, value):
+    code, err = run_cli(capsys, "run", "paper-simulation", "--stall-timeout", value, "--out", str(tmp_path / "r"))
+    assert code == 2 and err.count("\n") == 0 and "--stall-timeout: must be a positive number" in err
+    assert not (tmp_path / "r").exists()

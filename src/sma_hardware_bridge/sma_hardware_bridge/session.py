@@ -20,6 +20,7 @@ comes), refuses a rig whose watchdog is longer than the calibration allows, and 
 
 from __future__ import annotations
 
+import dataclasses
 import hmac
 import os
 import secrets
@@ -144,11 +145,7 @@ class RigSession:
         without a session: a rig nobody opened a session with sends nothing."""
         if not self.session:
             return None
-        watchdog = not self.live(now_s)
-        stamped = frame if frame.watchdog == watchdog else SampleFrame(
-            frame.sequence, frame.device_time_ns, frame.laser_v, frame.voltage_monitor_v, frame.current_monitor_v,
-            frame.temperature_v, frame.power_v, watchdog)
-        return stamped.encode(self.session, self._key)
+        return dataclasses.replace(frame, watchdog=not self.live(now_s)).encode(self.session, self._key)
 
 
 class BridgeSession:

@@ -467,6 +467,15 @@ def test_a_bad_calibration_file_is_refused_naming_the_field(graph, tmp_path: Pat
         HardwareBridgeNode(context=context)
 
 
+def test_a_wire_model_file_that_is_no_model_is_refused_in_one_line(graph):
+    context, _executor, _add, tmp_path = graph
+    overrides = [Parameter("calibration_file", value=str(calibration_file(tmp_path))),
+                 Parameter("wire_model_file", value=str(tmp_path / "no-such-model.yaml"))]
+    with pytest.raises(SystemExit, match="hardware_bridge: .*no-such-model") as refused:
+        HardwareBridgeNode(context=context, parameter_overrides=overrides)
+    assert "\n" not in str(refused.value)
+
+
 def test_the_rigs_limits_cannot_be_changed_live(graph):
     _executor, bridge, _controller, _rig, _device = bridge_on(graph)
     for name, value in (("voltage_max_v", 100.0), ("cutoff_c", 200.0), ("watchdog_periods", 1000)):

@@ -172,3 +172,20 @@ def test_a_key_file_others_can_read_or_that_holds_no_key_is_refused(tmp_path, mo
     with pytest.raises(ConfigError, match=problem) as refused:
         load_key(path)
     assert refused.value.field == "key_file" and str(path) in str(refused.value)
+
+
+@pytest.mark.parametrize("text", ["stuck", "stuck:hot", "lag:0", "lag:-1", "drift:1", "offset:nan"])
+def test_a_bad_temperature_fault_for_the_virtual_rig_is_refused_naming_the_option(text):
+    from sma_hardware_bridge.virtual_rig import TemperatureFault
+
+    with pytest.raises(ConfigError, match="--temperature-fault"):
+        TemperatureFault.parse(text)
+
+
+def test_a_late_temperature_fault_reads_the_wire_as_it_was():
+    from sma_hardware_bridge.virtual_rig import TemperatureFault
+
+    fault = TemperatureFault.parse("lag:2")
+    readings = [fault.reading(20.0 + t, float(t)) for t in range(6)]
+    assert readings == [20.0, 20.0, 20.0, 21.0, 22.0, 23.0]
+    assert TemperatureFault.parse("offset:-15").reading(50.0, 0.0) == 35.0
