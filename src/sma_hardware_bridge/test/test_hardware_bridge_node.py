@@ -471,7 +471,7 @@ def test_a_wire_model_file_that_is_no_model_is_refused_in_one_line(graph):
     context, _executor, _add, tmp_path = graph
     overrides = [Parameter("calibration_file", value=str(calibration_file(tmp_path))),
                  Parameter("wire_model_file", value=str(tmp_path / "no-such-model.yaml"))]
-    with pytest.raises(SystemExit, match="hardware_bridge: .*no-such-model") as refused:
+    with pytest.raises(SystemExit, match=r"hardware_bridge: .*no-such-model") as refused:
         HardwareBridgeNode(context=context, parameter_overrides=overrides)
     assert "\n" not in str(refused.value)
 
