@@ -10,6 +10,8 @@
   <test_depend>sma_interfaces</test_depend>
   <test_depend>sma_beam_model</test_depend>
   <test_depend>sma_bringup</test_depend>
+  <test_depend>sma_recording</test_depend>
+  <test_depend>sma_cli</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>sma_common</test_depend>
   <test_depend>sma_mpc_controller</test_depend>

@@ -22,9 +22,9 @@ from rclpy.executors import SingleThreadedExecutor
 
 from sma_beam_model.catalog import load_scenario
 from sma_beam_model.plant import make_plant
-from sma_bringup.report import settling_time_5pct_s
-from sma_bringup.rig import free_udp_port
-from sma_bringup.run import executable
+from sma_cli.reporting.report import settling_time_5pct_s
+from sma_cli.running.rig import free_udp_port
+from sma_cli.running.run import executable
 from sma_common import topics
 from sma_hardware_bridge.calibration import with_new_key
 from sma_hardware_bridge.shield import Trip

@@ -14,7 +14,7 @@ import pytest
 from conftest import RUN_TIMEOUT_S, sma
 
 from sma_beam_model.catalog import scenario_path
-from sma_bringup.bag_reader import read_run
+from sma_recording.reader import read_run
 
 pytestmark = pytest.mark.skipif(shutil.which("ros2") is None or shutil.which("sma") is None,
                                 reason="ros2 (launch, ros2cli) is not installed here")

@@ -4,7 +4,7 @@ import pytest
 from conftest import sma
 from rosbags.rosbag2 import Reader
 
-from sma_bringup.bag_format import typestore
+from sma_recording.bag_format import typestore
 
 
 def commands(bag):
@@ -83,8 +83,8 @@ TUNED = ["--param", "horizon=7", "--param", "soft_penalty=1.0e+5", "--param", "p
 def test_a_run_with_non_default_node_parameters_is_replayed_exactly_from_its_bag(ros_env, tmp_path):
     """The bag records the MPC's whole configuration (mpc_settings): replay rebuilds that one, not
     the defaults."""
-    from sma_bringup.bag_reader import read_run
     from sma_common import topics
+    from sma_recording.reader import read_run
 
     out = tmp_path / "tuned"
     result = sma("run", "paper-simulation", "--set", "duration_s=5.0", *TUNED, "--out", str(out), env=ros_env)

@@ -8,9 +8,9 @@ import numpy as np
 from conftest import sma
 from rosbags.rosbag2 import Reader
 
-from sma_bringup.bag_format import typestore
-from sma_bringup.bag_reader import read_run
-from sma_bringup.wires import wire_temperatures_c
+from sma_cli.reporting.wire_temperatures import wire_temperatures_c
+from sma_recording.bag_format import typestore
+from sma_recording.reader import read_run
 
 CUTOFF_C = 60.0  # paper-simulation: upper limit 55 degC + 5 K
 RELEASE_C = 55.0

@@ -16,7 +16,7 @@ import pytest
 from conftest import RUN_TIMEOUT_S, sma
 from mcap.reader import make_reader
 
-from sma_bringup.bag_reader import read_run
+from sma_recording.reader import read_run
 
 LOSS_BOUND_MS = 100.0
 

@@ -40,7 +40,7 @@ def assert_finalised_bag(bag):
 def test_sigterm_to_the_whole_process_group_records_the_mpcs_final_zero_volts(ros_env, tmp_path):
     """Every process stops at once (a terminal closed, a supervisor's SIGTERM to the group): the
     recorder still takes the MPC's 0 V on stopping before it closes the bag."""
-    from sma_bringup.bag_reader import read_run
+    from sma_recording.reader import read_run
 
     out = tmp_path / "terminated"
     process = start_run(out, ros_env, own_group=True)

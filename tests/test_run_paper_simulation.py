@@ -7,7 +7,7 @@ import pytest
 import yaml
 from rosbags.rosbag2 import Reader
 
-from sma_bringup.bag_format import CLOSED, OPEN, typestore
+from sma_recording.bag_format import CLOSED, OPEN, typestore
 
 TICKS = 3000
 

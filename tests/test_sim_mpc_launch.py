@@ -18,7 +18,7 @@ from launch import LaunchDescription
 from launch.actions import IncludeLaunchDescription, SetEnvironmentVariable
 from launch.launch_description_sources import PythonLaunchDescriptionSource
 
-from sma_bringup.bag_reader import read_run
+from sma_recording.reader import read_run
 
 DOMAIN_ID = "39"  # this file's graph only (conftest's graphs use 40 and up)
 RUN_DIR = Path(tempfile.mkdtemp(prefix="sma-launch-test-")) / "run"

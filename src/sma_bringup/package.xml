@@ -3,7 +3,7 @@
 <package format="3">
   <name>sma_bringup</name>
   <version>0.1.0</version>
-  <description>Scenario files, launch files, the `sma` command line (describe, run, report, play, bench) and the recorder of the SMA beam vibration controller.</description>
+  <description>Launch files and the composed executables (simulator or hardware bridge with the MPC in one process) of the SMA beam vibration controller.</description>
   <maintainer email="maintainers@sma-beam-mpc.org">sma-beam-mpc maintainers</maintainer>
   <license>Apache-2.0</license>
 
@@ -13,19 +13,13 @@
   <exec_depend>sma_interfaces</exec_depend>
   <exec_depend>sma_plant_sim</exec_depend>
   <exec_depend>sma_hardware_bridge</exec_depend>
+  <exec_depend>sma_recording</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>lifecycle_msgs</exec_depend>
-  <exec_depend>std_srvs</exec_depend>
-  <exec_depend>rosgraph_msgs</exec_depend>
-  <exec_depend>python3-matplotlib</exec_depend>
-  <!-- rosbags, mcap: from requirements/python.txt (pip) -->
-  <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
 
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>
-  <exec_depend>ros2cli</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -59,7 +59,7 @@ def _beam(context: LaunchContext) -> list:
                      "expected_subscribers": 2 if record else 1}],  # the MPC, and the recorder
         remappings=clock, output="screen")
     recorder = Node(
-        package="sma_bringup", executable="recorder", name="recorder", namespace=namespace,
+        package="sma_recording", executable="recorder", name="recorder", namespace=namespace,
         # The plant's topics last: the simulator, waiting for its two subscribers, then starts only
         # once the recorder hears the MPC too (else its first commands can go unrecorded).
         arguments=[os.path.join(bag, "closed_loop"), "--scenario", scenario, "--run", "closed_loop",

@@ -1,1 +1,1 @@
-"""Scenario files, launch files, the `sma` command line and the recorder."""
+"""What a ROS user brings up: the launch files and the composed executables (sim_mpc, bridge_mpc)."""

@@ -10,11 +10,10 @@ published. A rig's sample then reaches the device's answer without crossing the 
 
 from __future__ import annotations
 
+from sma_bringup.composition import connect
 from sma_common.node_main import run_nodes
 from sma_hardware_bridge.hardware_bridge_node import HardwareBridgeNode
 from sma_mpc_controller.mpc_node import MpcNode
-
-from .composition import connect
 
 
 def main(args: list[str] | None = None) -> None:

@@ -16,11 +16,10 @@ published: command latency median 98-99 us, p99 181-237 us, 0.12-0.14 % late, ag
 
 from __future__ import annotations
 
+from sma_bringup.composition import connect
 from sma_common.node_main import run_nodes
 from sma_mpc_controller.mpc_node import MpcNode
 from sma_plant_sim.plant_sim_node import PlantSimNode
-
-from .composition import connect
 
 
 def main(args: list[str] | None = None) -> None:

@@ -14,7 +14,7 @@ from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.parameter import Parameter
 
 from sma_bringup.composition import connect
-from sma_bringup.rig import free_udp_port
+from sma_cli.running.rig import free_udp_port
 from sma_common import topics
 from sma_hardware_bridge.calibration import load_calibration, with_new_key
 from sma_hardware_bridge.hardware_bridge_node import HardwareBridgeNode

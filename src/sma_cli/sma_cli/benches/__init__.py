@@ -1,0 +1,1 @@
+"""Benchmarks through real ROS graphs (`sma bench-graph`, `bench-flood`, `bench-shield`)."""

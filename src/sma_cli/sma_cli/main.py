@@ -1,0 +1,45 @@
+"""The `sma` command line: the verbs of `sma_cli.verbs`, and how their errors reach the user."""
+
+from __future__ import annotations
+
+import argparse
+import errno
+import sys
+from collections.abc import Sequence
+
+from sma_beam_model.errors import ConfigError, DataError, SmaError
+from sma_cli.verbs import VERBS
+from sma_recording.errors import BagError
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="sma", description="SMA beam vibration control with MPC.")
+    commands = parser.add_subparsers(dest="command", required=True)
+    for verb in VERBS:
+        verb_parser = commands.add_parser(verb.NAME, help=verb.HELP)
+        verb.add_arguments(verb_parser)
+        verb_parser.set_defaults(handler=verb.main)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.handler(args))
+    except ConfigError as error:  # the user's settings: usage
+        print(f"sma: error: {error}", file=sys.stderr)
+        return 2
+    except (BagError, DataError) as error:  # the user's bag or its data: usage
+        print(f"sma {args.command}: error: {error}", file=sys.stderr)
+        return 2
+    except SmaError as error:  # the work itself failed (a node died, ...)
+        print(f"sma {args.command}: {error}", file=sys.stderr)
+        return 1
+    except OSError as error:  # a file or directory the user named
+        cause = f"disk full: {error.filename}" if error.errno == errno.ENOSPC else str(error)
+        print(f"sma {args.command}: error: {cause}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

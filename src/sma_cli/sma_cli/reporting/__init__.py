@@ -1,0 +1,1 @@
+"""A run's report (report.json and report.png) from its bags."""

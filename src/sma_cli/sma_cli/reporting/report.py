@@ -1,0 +1,245 @@
+"""The run report (design: `report.json` beside the bags, and `report.png`), from the bags alone."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from collections import Counter
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sma_beam_model.joule import WIRE_NAMES
+from sma_beam_model.statespace import Matrix
+from sma_cli.replay import recorded_configs
+from sma_cli.reporting.wire_temperatures import wire_temperatures_c
+from sma_common import topics
+from sma_common.timing import Timing
+from sma_hardware_bridge.shield import Trip
+from sma_recording.bag_format import CLOSED, OPEN
+from sma_recording.reader import RunBag, read_run
+
+SIM_STATS = "plant_sim_stats.json"  # real-time runs: the simulator's command latencies
+RIG_STATS = "rig_stats.json"  # runs on the virtual rig: the timing at the device, alike
+# What the simulator's amplifier did in real time (clipped, refused a second source, its wire
+# model's trips); in lockstep its log says it (not yet recorded in the bag)
+AMPLIFIER_STATS = ("clipped_commands", "several_sources_trips", "wire_guard")
+RIG_FILE = "rig.json"  # runs through the hardware bridge: which rig, which calibration
+
+
+def settling_time_5pct_s(time_s: Matrix, deflection_m: Matrix) -> float:
+    """Last time |y| exceeds 5 % of its initial value (0 if it never does)."""
+    over = np.nonzero(np.abs(deflection_m) > 0.05 * abs(deflection_m[0]))[0]
+    return float(time_s[over[-1]]) if over.size else 0.0
+
+
+def iae(deflection_m: Matrix, sample_time_s: float) -> float:
+    """Integral of the absolute deflection, sum |y| Ts [m s]."""
+    return float(np.sum(np.abs(deflection_m)) * sample_time_s)
+
+
+def excess_integral(values: Matrix, limit: float | None, upper: bool, sample_time_s: float) -> float:
+    """Integral of the excess over a limit [unit s]; 0 without a limit."""
+    if limit is None:
+        return 0.0
+    excess = values - limit if upper else limit - values
+    return float(np.sum(np.clip(excess, 0.0, None)) * sample_time_s)
+
+
+def _extent(values: Matrix) -> dict[str, float | None]:
+    """min and max; None for a series with no samples."""
+    if values.size == 0:
+        return {"min": None, "max": None}
+    return {"min": float(values.min()), "max": float(values.max())}
+
+
+def _response(bag: RunBag) -> dict[str, float]:
+    deflection = bag.get(topics.TIP_DEFLECTION)
+    assert deflection is not None, f"{bag.path}: no tip_deflection"
+    ts = bag.scenario.sample_time_s
+    y = deflection.fields["deflection"]
+    time_s = (deflection.stamp_ns - deflection.stamp_ns[0]) * 1e-9
+    return {"settling_time_5pct_s": settling_time_5pct_s(time_s, y), "iae": iae(y, ts)}
+
+
+def compute_report(closed: RunBag, opened: RunBag, run_dir: Path | None = None) -> dict[str, Any]:
+    """Every figure of the design's run report, from the two bags of a run: the limits are those
+    the MPC ran with (its recorded settings, where the bag has them)."""
+    scenario = recorded_configs(closed)[0][1].scenario
+    c = scenario.controller
+    settings = closed.get(topics.MPC_SETTINGS)
+    configuration = closed.scenario_text + ("" if settings is None else str(settings.fields["parameters_json"][0]))
+    ts = scenario.sample_time_s
+    temperature = closed.get(topics.WIRE_TEMPERATURE)
+    power = closed.get(topics.WIRE_POWER)
+    commands = closed.get(topics.VOLTAGE_COMMAND)
+    diagnostics = closed.get(topics.MPC_DIAGNOSTICS)
+    # A damaged run (a recorder that lost a topic) still gets its report, with those figures empty.
+    t_c = np.empty(0) if temperature is None else temperature.fields["temperature"]
+    p_w = np.empty(0) if power is None else power.fields["power"]
+    closed_response, open_response = _response(closed), _response(opened)
+    report: dict[str, Any] = {
+        "scenario": scenario.name,
+        "config_hash": hashlib.sha256(configuration.encode()).hexdigest()[:16],
+        "Ts": ts,
+        "duration_s": scenario.duration_s,
+        "ticks": len(closed.get(topics.TIP_DEFLECTION) or ()),
+        CLOSED: closed_response,
+        OPEN: open_response,
+        "iae_ratio": closed_response["iae"] / open_response["iae"] if open_response["iae"] else float("nan"),
+        "max_abs_voltage_v": float(np.max(np.abs(commands.fields["voltage"]))) if commands else 0.0,
+        "temperature_c": _extent(t_c),
+        "power_w": _extent(p_w),
+        "constraint_violation": {
+            "temperature_upper_k_s": excess_integral(t_c, c.temperature_max_c, True, ts),
+            "temperature_lower_k_s": excess_integral(t_c, c.temperature_min_c, False, ts),
+            "power_upper_w_s": excess_integral(p_w, c.power_max_w, True, ts),
+            "power_lower_w_s": excess_integral(p_w, c.power_min_w, False, ts),
+        },
+        "messages": {CLOSED: closed.message_counts, OPEN: opened.message_counts},
+    }
+    # Against the ticks the run was to make, not those recorded: a tail lost on every topic alike
+    # (a recorder stalled at the end) leaves the recorded counts agreeing with each other.
+    lost_at_end = {phase: missing for phase, bag in ((CLOSED, closed), (OPEN, opened))
+                   if (missing := messages_lost_at_end(bag, bag.scenario.ticks))}
+    report["messages_lost_at_end"] = lost_at_end
+    report["dropped_messages"] = (sum(t["dropped"] for bag in (closed, opened) for t in bag.recorder.values())
+                                  + sum(n for missing in lost_at_end.values() for n in missing.values()))
+    wires = wire_temperatures_c(closed)
+    if wires is not None:
+        report["wire_temperatures_c"] = {
+            name: {**_extent(wires[:, i]),
+                   "upper_excess_k_s": excess_integral(wires[:, i], c.temperature_max_c, True, ts),
+                   "lower_excess_k_s": excess_integral(wires[:, i], c.temperature_min_c, False, ts)}
+            for i, name in enumerate(WIRE_NAMES)}
+    if diagnostics is not None:
+        statuses = Counter(diagnostics.fields["status_name"].tolist())
+        solved = diagnostics.fields["status"] == 0
+        report["solver"] = {"name": str(diagnostics.fields["solver_name"][-1]), "status_counts": dict(statuses),
+                            "solve_time_us": Timing.of_seconds(diagnostics.fields["solve_time"][solved]).as_dict()}
+        report["tick_time_us"] = Timing.of_seconds(diagnostics.fields["tick_time"]).as_dict()
+        report["deadline_misses"] = int(diagnostics.fields["deadline_misses"].max())
+        report["fallback_ticks"] = int(np.sum(diagnostics.fields["fallback_active"]))
+    if run_dir is not None:
+        for stats in (SIM_STATS, RIG_STATS):
+            if (run_dir / stats).is_file():
+                figures = json.loads((run_dir / stats).read_text())
+                report["realtime"] = figures
+                amplifier = {key: figures[key] for key in AMPLIFIER_STATS if key in figures}
+                if amplifier:
+                    report["amplifier"] = amplifier
+        if (run_dir / RIG_FILE).is_file():
+            report["rig"] = {**json.loads((run_dir / RIG_FILE).read_text()),
+                             **{phase: _shield(bag) for phase, bag in ((CLOSED, closed), (OPEN, opened))}}
+    return report
+
+
+def _shield(bag: RunBag) -> dict[str, Any]:
+    """What the bridge's shield and device did in a phase, from its last status (sent as it stopped)."""
+    status = bag.get(topics.SHIELD_STATUS)
+    if status is None:
+        return {}
+    trips = status.fields["trips"][-1]
+    return {"samples": int(status.fields["samples"][-1]),
+            "trips": {reason.name: int(trips[reason]) for reason in Trip if reason < len(trips) and trips[reason]},
+            **{name: int(status.fields[name][-1]) for name in ("clamped_commands", "malformed_frames",
+                                                              "sequence_errors", "stale_samples", "device_silences",
+                                                              "link_errors", "forged_frames",
+                                                              "device_watchdog_trips")}}
+
+
+# Topics with at least one message per tick of a completed run: the simulator's samples always;
+# the MPC's answers in lockstep (with /clock), where it answers every sample exactly once (in real
+# time it may skip a late sample, or tick on silence).
+SAMPLE_TOPICS = (topics.TIP_DEFLECTION, topics.WIRE_TEMPERATURE, topics.WIRE_POWER)
+LOCKSTEP_TOPICS = (topics.CLOCK, topics.MPC_DIAGNOSTICS, topics.VOLTAGE_COMMAND)
+
+
+def messages_lost_at_end(bag: RunBag, ticks: int) -> dict[str, int]:
+    """Per recorded topic, how many of a completed run's messages the bag lacks. Sequence numbers
+    cannot show a missing tail (nothing after it arrives), the count of ticks can. Through a rig
+    the ticks are the samples the bridge published (its last status says, sent as it stopped)."""
+    status = bag.get(topics.SHIELD_STATUS)
+    if status is not None:
+        ticks = int(status.fields["samples"][-1])
+    recorded = {topic.rsplit("/", 1)[-1]: topic for topic in bag.recorder}
+    expected = SAMPLE_TOPICS + (LOCKSTEP_TOPICS if topics.CLOCK.lstrip("/") in recorded else ())
+    lost = {}
+    for name in expected:
+        topic = recorded.get(name.lstrip("/"))
+        if topic is not None and bag.recorder[topic]["received"] < ticks:
+            lost[topic] = ticks - bag.recorder[topic]["received"]
+    return lost
+
+
+def report_from_run_dir(run_dir: Path) -> tuple[dict[str, Any], RunBag, RunBag]:
+    closed, opened = read_run(run_dir / CLOSED), read_run(run_dir / OPEN)
+    return compute_report(closed, opened, run_dir), closed, opened
+
+
+def write_report(run_dir: Path) -> dict[str, Any]:
+    """report.json and report.png in `run_dir`, from its two bags."""
+    from sma_cli.reporting.plot import plot_run
+
+    report, closed, opened = report_from_run_dir(run_dir)
+    (run_dir / "report.json").write_text(json.dumps(report, indent=2))
+    plot_run(closed, opened, run_dir / "report.png")
+    return report
+
+
+def _range(extent: dict[str, float | None], decimals: int) -> str:
+    low, high = extent["min"], extent["max"]
+    return "none recorded" if low is None or high is None else f"{low:.{decimals}f} .. {high:.{decimals}f}"
+
+
+def summary(report: dict[str, Any]) -> str:
+    """A few lines for the terminal."""
+    lines = [
+        f"scenario {report['scenario']} ({report['ticks']} ticks at Ts = {report['Ts']} s)",
+        *([_rig_line(report["rig"])] if "rig" in report else []),
+        f"settling time (5 %): closed loop {report[CLOSED]['settling_time_5pct_s']:.2f} s, "
+        f"open loop {report[OPEN]['settling_time_5pct_s']:.2f} s",
+        f"IAE: closed/open = {report['iae_ratio']:.3f}; max |u| = {report['max_abs_voltage_v']:.2f} V",
+        f"temperature {_range(report['temperature_c'], 2)} degC, power {_range(report['power_w'], 3)} W",
+        *[f"{name} wire (from the voltage applied): {_range(extent, 2)} degC"
+          for name, extent in report.get("wire_temperatures_c", {}).items()],
+    ]
+    if "solver" in report:
+        solve = report["solver"]["solve_time_us"]
+        lines.append(f"solver {report['solver']['name']}: {report['solver']['status_counts']}, solve median "
+                     f"{solve['median']:.1f} us, p99 {solve['p99']:.1f} us; fallback ticks "
+                     f"{report['fallback_ticks']}; deadline misses {report['deadline_misses']}")
+    lines.append(f"messages dropped: {report['dropped_messages']}" + (
+        f" (lost at the end: {report['messages_lost_at_end']})" if report["messages_lost_at_end"] else ""))
+    amplifier = report.get("amplifier", {})
+    if amplifier:
+        guard = amplifier.get("wire_guard")
+        lines.append(f"amplifier: {amplifier.get('clipped_commands', 0)} commands clipped, "
+                     f"{amplifier.get('several_sources_trips', 0)} times a second command source"
+                     + (f"; wire model peak {guard['peak_modelled_c']:.1f} degC, trips {guard['trips'] or 'none'}"
+                        if guard else ""))
+    realtime = report.get("realtime", {})
+    if "command_latency_us" in realtime:
+        latency = realtime["command_latency_us"]
+        where = " at the device" if "rig" in report else ""
+        unanswered = (f"; samples unanswered {realtime['unanswered_samples']}" if "unanswered_samples" in realtime
+                      else "")
+        lines.append(f"command latency{where}: median {latency['median']:.0f} us, p99 {latency['p99']:.0f} us, max "
+                     f"{latency['max']:.0f} us; late commands {realtime['late_commands']} of {latency['count']}"
+                     + unanswered)
+    if "plant_period_jitter_us" in realtime:  # the simulator's timer, or the rig's sample clock
+        jitter = realtime["plant_period_jitter_us"]
+        lines.append(f"plant timer jitter: median {jitter['median']:.0f} us, p99 {jitter['p99']:.0f} us, max "
+                     f"{jitter['max']:.0f} us")
+    return "\n".join(lines)
+
+
+def _rig_line(rig: dict[str, Any]) -> str:
+    closed = rig.get(CLOSED, {})
+    trips = {name: n for name, n in closed.get("trips", {}).items() if name != "STOPPED"}
+    return (f"plant: rig {rig['rig']} through the hardware bridge; closed loop: {closed.get('samples', 0)} samples, "
+            f"shield trips {trips or 'none'} (besides the stop), {closed.get('clamped_commands', 0)} commands clamped, "
+            f"{closed.get('malformed_frames', 0)} malformed frames, {closed.get('link_errors', 0)} link errors, "
+            f"{closed.get('forged_frames', 0)} forged frames, the rig's own watchdog "
+            f"{closed.get('device_watchdog_trips', 0)} times")

@@ -1,0 +1,1 @@
+"""`sma run`: the orchestrator, its rig and its scheduling."""

@@ -1,0 +1,23 @@
+"""One module per `sma` verb (as ros2cli has one per verb): each names itself, adds its arguments to
+a parser and carries the verb out."""
+
+from types import ModuleType
+
+from sma_cli.verbs import (
+                           bench,
+                           bench_flood,
+                           bench_graph,
+                           bench_shield,
+                           describe,
+                           identify,
+                           parameters,
+                           play,
+                           recover,
+                           replay_controller,
+                           report,
+                           rig_key,
+                           run,
+)
+
+VERBS: tuple[ModuleType, ...] = (describe, bench, bench_flood, bench_shield, bench_graph, parameters, run, report, play,
+                                 identify, recover, replay_controller, rig_key)

@@ -1,0 +1,24 @@
+"""`sma bench-flood`: the worst gap between the MPC's commands while an input is flooded."""
+
+from __future__ import annotations
+
+import argparse
+
+from sma_beam_model import catalog
+
+NAME = "bench-flood"
+HELP = "worst gap between the MPC's commands while an input is flooded (real mpc_node process)"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--scenario", default="paper-simulation", help="scenario of the MPC (default: %(default)s)")
+    parser.add_argument("--rate", type=float, default=20_000.0, help="flood messages per second (default: 20000)")
+    parser.add_argument("--seconds", type=float, default=10.0, help="seconds per phase (default: 10)")
+
+
+def main(args: argparse.Namespace) -> int:
+    from sma_cli.benches.flood import as_table, bench_flood
+
+    results = bench_flood(args.scenario, args.rate, args.seconds)
+    print(as_table(results, catalog.load_scenario(args.scenario).scenario.sample_time_s))
+    return 0

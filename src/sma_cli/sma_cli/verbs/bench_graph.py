@@ -1,0 +1,24 @@
+"""`sma bench-graph`: the loop through the graph beside the floor of two bare rclpy processes."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from sma_cli.arguments import add_json_argument
+
+NAME = "bench-graph"
+HELP = "the loop through the graph beside the floor of two bare rclpy processes, measured together"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--seconds", type=float, default=10.0, help="seconds per measurement (default: 10)")
+    add_json_argument(parser)
+
+
+def main(args: argparse.Namespace) -> int:
+    from sma_cli.benches.graph import as_table, bench_graph
+
+    result = bench_graph(args.seconds)
+    print(json.dumps(result, indent=2) if args.json else as_table(result))
+    return 0

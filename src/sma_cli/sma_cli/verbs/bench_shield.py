@@ -1,0 +1,29 @@
+"""`sma bench-shield`: from each shield trip's cause to 0 V at the device."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+
+from sma_beam_model import catalog
+from sma_cli.arguments import add_json_argument
+
+NAME = "bench-shield"
+HELP = "from each shield trip's cause to 0 V at the device (hardware bridge and virtual rig over UDP)"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--scenario", default="paper-experiment",
+                        help="the virtual rig's scenario, and its period (default: %(default)s)")
+    add_json_argument(parser)
+
+
+def main(args: argparse.Namespace) -> int:
+    from sma_cli.benches.shield import as_table, bench_shield
+
+    results = bench_shield(args.scenario)
+    period_s = catalog.load_scenario(args.scenario).scenario.sample_time_s
+    print(json.dumps([{**dataclasses.asdict(r), "periods": r.delay_s / period_s} for r in results], indent=2)
+          if args.json else as_table(results, period_s))
+    return 0

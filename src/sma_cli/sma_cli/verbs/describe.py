@@ -1,0 +1,24 @@
+"""`sma describe`: a scenario's settings and controller design."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from sma_beam_model import catalog
+from sma_cli.arguments import add_json_argument, add_scenario_arguments, overrides
+from sma_cli.describe import describe, render_text
+
+NAME = "describe"
+HELP = "print a scenario's settings and controller design"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_scenario_arguments(parser)
+    add_json_argument(parser)
+
+
+def main(args: argparse.Namespace) -> int:
+    description = describe(catalog.load_scenario(args.scenario, overrides(args.overrides)))
+    print(json.dumps(description, indent=2) if args.json else render_text(description))
+    return 0

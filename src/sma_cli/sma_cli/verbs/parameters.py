@@ -1,0 +1,20 @@
+"""`sma parameters`: every node parameter, as a Markdown table."""
+
+from __future__ import annotations
+
+import argparse
+
+NAME = "parameters"
+HELP = "every node parameter, as a Markdown table"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--scenario", default="paper-simulation",
+                        help="scenario whose values are the defaults (default: %(default)s)")
+
+
+def main(args: argparse.Namespace) -> int:
+    from sma_cli.parameter_docs import parameter_table
+
+    print(parameter_table(args.scenario), end="")
+    return 0

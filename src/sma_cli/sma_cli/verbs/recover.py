@@ -1,0 +1,26 @@
+"""`sma recover`: the bags a killed recorder never finalised, rebuilt."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+NAME = "recover"
+HELP = "rebuild the bags a killed recorder never finalised"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("source", type=Path, help="a run directory or a bag directory")
+
+
+def main(args: argparse.Namespace) -> int:
+    from sma_recording.recover import bags_of, needs_recovery, recover
+
+    for bag in bags_of(args.source):
+        if not needs_recovery(bag):
+            print(f"{bag}: finalised and intact, nothing to do")
+            continue
+        result = recover(bag)
+        print(f"{bag}: recovered {result.messages} messages up to stamp {result.last_stamp_ns * 1e-9:.3f} s; "
+              f"the unfinished file is kept as {result.partial_file.name}")
+    return 0

@@ -1,0 +1,25 @@
+"""`sma report`: report.json and report.png recomputed from a run's bags."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from sma_cli.arguments import add_json_argument
+
+NAME = "report"
+HELP = "recompute report.json and report.png from a run's bags"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("run_dir", type=Path, help="directory of a run (holds closed_loop/, open_loop/)")
+    add_json_argument(parser, "print the whole report")
+
+
+def main(args: argparse.Namespace) -> int:
+    from sma_cli.reporting.report import summary, write_report
+
+    report = write_report(args.run_dir)
+    print(json.dumps(report, indent=2) if args.json else summary(report))
+    return 0

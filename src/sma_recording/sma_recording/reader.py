@@ -1,0 +1,161 @@
+"""A run's bag read back into arrays: what the plant measured and what the MPC did, per tick."""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import struct
+from collections.abc import Callable, Iterator, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from mcap.exceptions import EndOfFile, InvalidMagic, McapError
+from mcap.stream_reader import CRCValidationError, StreamReader
+from rosbags.highlevel import AnyReader, AnyReaderError
+from rosbags.rosbag2 import ReaderError
+from zstandard import ZstdError
+
+from sma_beam_model.model_file import BeamModels, parse_models
+from sma_beam_model.scenario import Scenario, parse_scenario
+from sma_beam_model.statespace import Matrix
+from sma_common import topics
+from sma_recording.bag_format import MODEL_KEY, RECORDER_KEY, RUN_KEY, SCENARIO_KEY, stamp_ns, typestore
+from sma_recording.errors import BagError
+
+
+@dataclass(frozen=True)
+class Series:
+    """One topic's messages in bag order: stamps [ns] and the fields asked for."""
+
+    stamp_ns: np.ndarray
+    fields: dict[str, Matrix]
+
+    def __len__(self) -> int:
+        return int(self.stamp_ns.size)
+
+
+@dataclass(frozen=True)
+class RunBag:
+    path: Path
+    run: str  # closed_loop or open_loop
+    scenario: Scenario
+    scenario_text: str
+    models: BeamModels
+    recorder: dict[str, dict[str, int]]  # topic -> received, dropped
+    message_counts: dict[str, int]  # topic -> messages in the bag
+    series: dict[str, Series]  # topic -> series
+
+    def get(self, topic: str) -> Series | None:
+        """A topic's series, by its name without namespace ("tip_deflection")."""
+        return self.series.get(_base_name(topic))
+
+
+FIELDS: dict[str, tuple[str, ...]] = {
+    topics.TIP_DEFLECTION: ("deflection",),
+    topics.WIRE_TEMPERATURE: ("temperature",),
+    topics.WIRE_POWER: ("power", "voltage", "current"),
+    topics.VOLTAGE_COMMAND: ("voltage",),
+    topics.MPC_DIAGNOSTICS: ("status", "solve_time", "tick_time", "iterations", "fallback_active",
+                             "deadline_misses", "slack_temperature", "slack_power", "planned_voltage",
+                             "status_name", "solver_name"),
+    topics.MPC_SETTINGS: ("parameters_json",),
+    topics.SHIELD_STATUS: ("samples", "trips", "clamped_commands", "malformed_frames", "sequence_errors",
+                           "stale_samples", "device_silences", "link_errors", "forged_frames",
+                           "device_watchdog_trips"),
+}
+
+
+def read_run(path: Path) -> RunBag:
+    """Read a bag written by the recorder (its metadata holds the scenario and the counts). Messages
+    are decoded with the definitions the bag carries, so a bag recorded before a message gained
+    fields still reads."""
+    with bag_errors(path):
+        return _read_run(path)
+
+
+def _read_run(path: Path) -> RunBag:
+    series, counts = _read_series(path, FIELDS)
+    custom = _custom_data(path)
+    text = custom[SCENARIO_KEY]
+    return RunBag(path, custom[RUN_KEY], parse_scenario(yaml.safe_load(text)), text,
+                  parse_models(yaml.safe_load(custom[MODEL_KEY])), json.loads(custom[RECORDER_KEY]), counts, series)
+
+
+def read_series(path: Path, fields: Mapping[str, tuple[str, ...]],
+                progress: Callable[[float], None] | None = None) -> dict[str, Series]:
+    """The `fields` of each topic (by base name) in any bag, sma's or not; `progress` gets the
+    fraction of messages read now and then."""
+    with bag_errors(path):
+        return _read_series(path, fields, progress)[0]
+
+
+@contextlib.contextmanager
+def bag_errors(path: Path) -> Iterator[None]:
+    """A bag that cannot be read, as one BagError naming it and the cause."""
+    try:
+        yield
+    except (AnyReaderError, ReaderError, yaml.YAMLError) as error:
+        raise BagError(f"{path}: cannot read the bag: {' '.join(str(error).split())}") from None
+
+
+PROGRESS_EVERY = 50_000  # messages
+
+
+def check_integrity(path: Path) -> None:
+    """The bag's MCAP files read through against their CRCs (every chunk, and the data section as a
+    whole; a bag written without CRCs, 0, passes): a flipped bit is a BagError, not a wrong number
+    in a report."""
+    for mcap_file in sorted(path.glob("*.mcap")):
+        try:
+            with mcap_file.open("rb") as stream:
+                for _ in StreamReader(stream, validate_crcs=True).records:
+                    pass
+        except (EndOfFile, InvalidMagic):
+            raise BagError(f"{mcap_file}: truncated: its recorder never finalised it "
+                           "(`sma recover` rebuilds the bag from what it holds)") from None
+        except (McapError, CRCValidationError, ZstdError, RuntimeError, struct.error) as error:
+            raise BagError(f"{mcap_file}: corrupt: {' '.join(str(error).split())}") from None
+
+
+def _read_series(path: Path, fields: Mapping[str, tuple[str, ...]], progress: Callable[[float], None] | None = None
+                 ) -> tuple[dict[str, Series], dict[str, int]]:
+    check_integrity(path)
+    with AnyReader([path], default_typestore=typestore()) as reader:
+        wanted = {_base_name(name): names for name, names in fields.items()}
+        columns: dict[str, dict[str, list[Any]]] = {topic: {f: [] for f in names} for topic, names in wanted.items()}
+        stamps: dict[str, list[int]] = {topic: [] for topic in wanted}
+        counts: dict[str, int] = {}
+        total = max(reader.message_count, 1)
+        for read, (connection, _, raw) in enumerate(reader.messages(), start=1):
+            counts[connection.topic] = counts.get(connection.topic, 0) + 1
+            if progress is not None and read % PROGRESS_EVERY == 0:
+                progress(read / total)
+            topic = _base_name(connection.topic)  # a beam's bag in a namespace reads the same
+            names = wanted.get(topic)
+            if names is None:
+                continue
+            msg = reader.deserialize(raw, connection.msgtype)
+            stamps[topic].append(stamp_ns(raw))
+            for name in names:
+                columns[topic][name].append(getattr(msg, name))
+    series = {topic: Series(np.array(stamps[topic], dtype=np.int64),
+                            {name: np.array(values) for name, values in columns[topic].items()})
+              for topic in wanted if stamps[topic]}
+    return series, counts
+
+
+def _base_name(topic: str) -> str:
+    """"/beam2/tip_deflection" and "tip_deflection" -> "/tip_deflection"."""
+    return "/" + topic.rsplit("/", 1)[-1]
+
+
+def _custom_data(path: Path) -> dict[str, str]:
+    metadata = yaml.safe_load((path / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    custom = metadata.get("custom_data") or {}
+    missing = [key for key in (SCENARIO_KEY, MODEL_KEY, RUN_KEY, RECORDER_KEY) if key not in custom]
+    if missing:
+        raise BagError(f"{path}: not a bag of `sma run` (metadata lacks {', '.join(missing)})")
+    return dict(custom)
