@@ -12,9 +12,9 @@ from __future__ import annotations
 import dataclasses
 import math
 import typing
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 from .errors import ConfigError
 
@@ -99,6 +99,24 @@ def parameter_spec(declared: DeclaredSetting, default: object) -> ParameterSpec:
 def parameter_specs_of(config: object) -> list[ParameterSpec]:
     """The parameters of every declared setting of a configuration, its values as defaults."""
     return [parameter_spec(d, getattr(config, d.field)) for d in declared_settings(type(config))]
+
+
+def parameter_value(declared: DeclaredSetting, values: Mapping[str, ParameterValue]) -> object:
+    """A parameter's value as its setting takes it: NaN is "off" for one that can be off, and an
+    integer given for a number is that number."""
+    value = values[declared.name]
+    if declared.optional and isinstance(value, float) and math.isnan(value):
+        return None
+    return declared.kind(value) if declared.kind in (int, float) else value
+
+
+Options = TypeVar("Options")
+
+
+def options_from_parameters(cls: type[Options], values: Mapping[str, ParameterValue]) -> Options:
+    """The configuration `cls` from a node's parameter values (those of its declared settings; the
+    others in `values` belong to someone else), validated by `cls` as it is built."""
+    return cls(**{d.field: parameter_value(d, values) for d in declared_settings(cls)})
 
 
 def check_ranges(config: object) -> None:

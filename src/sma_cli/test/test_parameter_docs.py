@@ -14,5 +14,6 @@ def test_the_parameter_docs_are_generated_from_the_declarations():
 def test_every_declared_parameter_is_documented_with_its_range():
     text = parameter_table("paper-simulation")
     for row in ("| `horizon` | `10` | 1 .. 200 | yes |", "| `stale_after_ticks` | `5` | 1 .. 1000 | yes |",
-                "| `hard_cutoff_c` | `NaN` |  |  |", "| `lockstep` | `True` |  |  |"):
+                "| `hard_cutoff_c` | `NaN` |  |  |", "| `lockstep` | `True` |  |  |",
+                "| `device` | `'udp'` |  |  | Device back end: udp, serial, nidaqmx |"):
         assert row in text

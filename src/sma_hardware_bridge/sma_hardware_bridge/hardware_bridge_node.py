@@ -39,7 +39,7 @@ import queue
 import secrets
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from functools import partial
 from typing import Any
 
@@ -49,7 +49,7 @@ from sensor_msgs.msg import Temperature
 from sma_beam_model.catalog import load_model
 from sma_beam_model.errors import ConfigError
 from sma_beam_model.joule import JouleWires
-from sma_beam_model.settings import parameter_specs_of
+from sma_beam_model.settings import options_from_parameters, parameter_specs_of
 from sma_beam_model.wire_guard import WireGuard, WireGuardLimits
 from sma_common import topics
 from sma_common.cdr import stamped_value
@@ -64,8 +64,9 @@ from sma_common.stamps import NANOSECONDS_PER_SECOND, from_nanoseconds
 from sma_interfaces.msg import ShieldStatus, TipDeflection, VoltageCommand, WirePower
 
 from .calibration import Calibration, Reading, load_calibration
-from .device import Device, DeviceError, make_device
 from .device_clock import DeviceClock
+from .devices import make_device
+from .devices.base import Device, DeviceError
 from .options import BridgeOptions
 from .protocol import FrameError, SampleFrame
 from .session import KEY_BYTES_WRITTEN, BridgeSession
@@ -87,10 +88,8 @@ class HardwareBridgeNode(LifecycleNode):
         self._device_factory = device_factory
         values = declare(self, parameter_specs_of(BridgeOptions()) + parameter_specs_of(ShieldLimits()))
         try:
-            self.options = BridgeOptions(**{k: v for k, v in values.items()  # type: ignore[arg-type]
-                                            if k in BridgeOptions.__dataclass_fields__})
-            self.limits = ShieldLimits(**{k: v for k, v in values.items()  # type: ignore[arg-type]
-                                          if k in ShieldLimits.__dataclass_fields__})
+            self.options = options_from_parameters(BridgeOptions, values)
+            self.limits = options_from_parameters(ShieldLimits, values)
             if not self.options.calibration_file:
                 raise ConfigError("calibration_file", "required: the rig's calibration YAML")
             self.calibration: Calibration = load_calibration(self.options.calibration_file)
@@ -322,20 +321,30 @@ class HardwareBridgeNode(LifecycleNode):
         timeout_s = self.options.device_timeout_periods * self.options.sample_time_s
         last_sample_s = time.monotonic()
         while not self._stop_io.is_set():
-            try:
+            failed = True
+            with self._zero_volts_on_any_error("I/O error"):
                 if self._needs_session(last_sample_s):
                     self._say_hello()
                 if self._take_sample():
                     last_sample_s = time.monotonic()
                 elif time.monotonic() - last_sample_s > timeout_s:
                     self._on_silence()
-            except Exception as error:  # anything at all in the I/O path: 0 V first, then report
-                with self._lock:
-                    self.shield.trip(Trip.IO_ERROR)
-                    self._write_best_effort_zero()
-                if self._log.allows("io error"):
-                    self.get_logger().error(f"I/O error, 0 V written: {error!r}")
-                self._stop_io.wait(POLL_S)
+                failed = False
+            if failed:
+                self._stop_io.wait(POLL_S)  # no busy loop on a broken device
+
+    @contextlib.contextmanager
+    def _zero_volts_on_any_error(self, what: str) -> Iterator[None]:
+        """The bridge's one catch-all: whatever fails in its threads (the device, its driver, a
+        controller in this process), the wire gets 0 V first, and the error is reported after."""
+        try:
+            yield
+        except Exception as error:
+            with self._lock:
+                self.shield.trip(Trip.IO_ERROR)
+                self._write_best_effort_zero()
+            if self._log.allows(what):
+                self.get_logger().error(f"{what}, 0 V written: {error!r}")
 
     def _take_sample(self) -> bool:
         """One frame from the device, if one comes within POLL_S: True when it was a good sample."""
@@ -472,15 +481,9 @@ class HardwareBridgeNode(LifecycleNode):
                 continue
             stamp_ns, reading = sample
             sec, nanosec = divmod(stamp_ns, NANOSECONDS_PER_SECOND)
-            try:
+            with self._zero_volts_on_any_error("the controller in this process failed"):
                 for take_sample in self._sample_sinks:
                     take_sample(sec, nanosec, reading.temperature_c, reading.power_w, reading.deflection_m)
-            except Exception as error:
-                with self._lock:
-                    self.shield.trip(Trip.IO_ERROR)
-                    self._write_best_effort_zero()
-                if self._log.allows("controller failed"):
-                    self.get_logger().error(f"the controller in this process failed, 0 V written: {error!r}")
 
     def _publish_sample(self, stamp_ns: int, reading: Reading) -> None:
         self.samples += 1

@@ -12,8 +12,7 @@ from sma_beam_model.errors import ConfigError
 from sma_beam_model.settings import check_ranges, setting
 
 from .calibration import Calibration
-
-DEVICES = ("udp", "serial", "nidaqmx")
+from .devices import DEVICES
 
 
 @dataclass(frozen=True, kw_only=True)

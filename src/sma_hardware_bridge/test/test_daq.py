@@ -12,8 +12,9 @@ import pytest
 
 from sma_beam_model.errors import ConfigError
 from sma_hardware_bridge.calibration import Calibration, Linear
-from sma_hardware_bridge.daq import SAMPLES_NOT_YET_AVAILABLE, DaqChannels, DaqDevice
-from sma_hardware_bridge.device import DeviceError, make_device
+from sma_hardware_bridge.devices import make_device
+from sma_hardware_bridge.devices.base import DeviceError
+from sma_hardware_bridge.devices.daq import SAMPLES_NOT_YET_AVAILABLE, DaqChannels, DaqDevice
 from sma_hardware_bridge.options import BridgeOptions
 from sma_hardware_bridge.session import BridgeSession, RigSession
 
@@ -184,5 +185,5 @@ def test_the_daq_channels_must_match_the_calibration_naming_the_field():
 
 def test_nothing_but_the_nidaqmx_back_end_imports_nidaqmx():
     code = ("import sys, sma_hardware_bridge.hardware_bridge_node, sma_hardware_bridge.virtual_rig, "
-            "sma_hardware_bridge.daq; assert 'nidaqmx' not in sys.modules, 'imported'")
+            "sma_hardware_bridge.devices.daq; assert 'nidaqmx' not in sys.modules, 'imported'")
     subprocess.run([sys.executable, "-c", code], check=True)

@@ -5,9 +5,9 @@ import tty
 
 import pytest
 
-from sma_hardware_bridge.device import DeviceError
+from sma_hardware_bridge.devices.base import DeviceError
+from sma_hardware_bridge.devices.serial_line import SerialDevice
 from sma_hardware_bridge.protocol import COMMAND_BYTES, CommandFrame, SampleFrame, SerialDecoder, encode_serial
-from sma_hardware_bridge.serial_line import SerialDevice
 
 KEY, SESSION = bytes(32), 7
 

@@ -4,7 +4,7 @@ import socket
 
 import pytest
 
-from sma_hardware_bridge.udp import UdpDevice
+from sma_hardware_bridge.devices.udp import UdpDevice
 
 
 @pytest.fixture

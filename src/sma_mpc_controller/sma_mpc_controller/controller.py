@@ -69,6 +69,14 @@ class Slacks(NamedTuple):
     power_w: float
 
 
+class DesignError(ConfigError):
+    """The settings are valid one by one but admit no controller (the design or the QP's setup
+    failed): the user changes the settings, as for any ConfigError."""
+
+    def __init__(self, cause: Exception) -> None:
+        super().__init__("controller", f"cannot be designed for these settings: {' '.join(str(cause).split())}")
+
+
 class MpcController:
     """The thermally constrained MPC of Sect. 3.5 with estimation and the safety layer."""
 
@@ -83,9 +91,16 @@ class MpcController:
         scenario = config.scenario
         self.sample_time_s = scenario.sample_time_s
         self._ambient_c = scenario.ambient_temperature_c
-        self.design = mpc_design(scenario, config.models)
-        self.qp = MpcQp(self.design, config.qp)
-        self.solver: QpSolver = self._solver_factory(self.qp)
+        try:
+            self.design = mpc_design(scenario, config.models)
+            self.qp = MpcQp(self.design, config.qp)
+            self.solver: QpSolver = self._solver_factory(self.qp)
+        except ConfigError:
+            raise
+        # What scipy (a Lyapunov or Riccati equation without a solution), numpy (a singular
+        # matrix) and a solver's setup raise when the settings admit no controller.
+        except (ValueError, ArithmeticError, RuntimeError) as error:
+            raise DesignError(error) from error
         self.safety = SafetyLayer(config.safety_limits())
         self._build_predictor()
         groups = self.qp.slack_groups

@@ -135,7 +135,7 @@ class MpcNode(LifecycleNode):
         try:
             config = config_from_parameters(values, self._ceilings)
             candidate = None if self.controller is None else self.controller.reconfigured(config)
-        except (ConfigError, ValueError, RuntimeError, ArithmeticError) as error:
+        except ConfigError as error:  # DesignError and SolverUnavailableError too
             return SetParametersResult(successful=False, reason=str(error))
         self._pending = config, candidate
         return SetParametersResult(successful=True)
@@ -164,7 +164,7 @@ class MpcNode(LifecycleNode):
     def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
         try:
             self.controller = MpcController(self.config)
-        except (ConfigError, ValueError, RuntimeError) as error:
+        except ConfigError as error:  # DesignError and SolverUnavailableError too
             self.get_logger().error(f"configure failed: {error}")
             return TransitionCallbackReturn.FAILURE
         self._command_pub = self.create_lifecycle_publisher(VoltageCommand, topics.VOLTAGE_COMMAND,

@@ -24,8 +24,10 @@ from sma_beam_model.settings import (
     ParameterSpec,
     ParameterValue,
     declared_settings,
+    options_from_parameters,
     parameter_spec,
     parameter_specs_of,
+    parameter_value,
 )
 
 from .config import HardCeilings, MpcConfig, SafetySettings
@@ -78,17 +80,17 @@ def config_from_parameters(values: Mapping[str, ParameterValue], ceilings: HardC
     values themselves set, for the configuration a node starts with); ConfigError names the parameter.
     The scenario is the one named by `scenario` and `model_file`, unless `source` gives it (a
     recorded run carries its own)."""
-    overrides = {key: _value(declared, values) for key, declared in _scenario_settings()}
+    overrides = {key: parameter_value(declared, values) for key, declared in _scenario_settings()}
     try:
         if source is None:
             loaded = load_scenario(str(values["scenario"]), overrides, str(values["model_file"]) or None)
             scenario, models = loaded.scenario, loaded.models
         else:
             scenario, models = source(overrides)
-        own = {group: group(**{d.field: _value(d, values) for d in declared_settings(group)})
-               for group in _OWN_GROUPS}
-        config = MpcConfig(scenario=scenario, models=models, solver=str(values["solver"]), qp=own[QpSettings],
-                           estimator=own[EstimatorSettings], safety=own[SafetySettings])
+        config = MpcConfig(scenario=scenario, models=models, solver=str(values["solver"]),
+                           qp=options_from_parameters(QpSettings, values),
+                           estimator=options_from_parameters(EstimatorSettings, values),
+                           safety=options_from_parameters(SafetySettings, values))
         if ceilings is None:
             ceilings = _starting_ceilings(config, values)
         return replace(config, ceilings=ceilings)
@@ -97,14 +99,6 @@ def config_from_parameters(values: Mapping[str, ParameterValue], ceilings: HardC
         if error.field in names:  # a scenario value set by a parameter: the parameter is to blame
             raise ConfigError(names[error.field], error.problem) from None
         raise
-
-
-def _value(declared: DeclaredSetting, values: Mapping[str, ParameterValue]) -> object:
-    """A parameter's value as its setting takes it: NaN is "off" for one that can be off."""
-    value = values[declared.name]
-    if declared.optional and isinstance(value, float) and math.isnan(value):
-        return None
-    return declared.kind(value) if declared.kind in (int, float) else value
 
 
 def parameter_values(specs: list[ParameterSpec], given: Mapping[str, object]) -> dict[str, ParameterValue]:

@@ -9,8 +9,17 @@ from __future__ import annotations
 
 import importlib
 
+from sma_beam_model.errors import ConfigError
+
 from .qp import MpcQp
 from .solver import QpSolver, SolverFactory
+
+
+class SolverUnavailableError(ConfigError):
+    """The chosen QP back end's library is not installed: a setting the user can change."""
+
+    def __init__(self, package: str) -> None:
+        super().__init__("solver", f"this QP back end needs the Python package {package!r}, which is not installed")
 
 
 def _lazy(module: str, class_name: str) -> SolverFactory:
@@ -18,8 +27,7 @@ def _lazy(module: str, class_name: str) -> SolverFactory:
         try:
             backend = importlib.import_module(f"{__package__}.{module}")
         except ImportError as error:
-            raise RuntimeError(f"this QP back end needs the Python package {error.name!r}, which is not "
-                               "installed") from None
+            raise SolverUnavailableError(str(error.name)) from None
         solver: QpSolver = getattr(backend, class_name)(qp)
         return solver
 

@@ -11,7 +11,7 @@ from sma_beam_model.catalog import load_scenario
 from sma_beam_model.errors import ConfigError
 from sma_beam_model.plant import LinearPlant
 from sma_mpc_controller.config import HardCeilings, MpcConfig, SafetySettings
-from sma_mpc_controller.controller import MpcController
+from sma_mpc_controller.controller import DesignError, MpcController
 from sma_mpc_controller.measurements import Measurements, Reading
 from sma_mpc_controller.parameters import config_from_parameters, parameter_specs
 from sma_mpc_controller.safety import SafetyAction
@@ -179,7 +179,7 @@ def test_a_reconfiguration_that_fails_to_build_changes_nothing():
         raise RuntimeError("DAQP setup failed with exit flag -6")
 
     controller._injected_factory = broken_solver
-    with pytest.raises(RuntimeError):
+    with pytest.raises(DesignError, match=r"controller: cannot be designed .*exit flag -6"):
         controller.reconfigured(replace(CONFIG, safety=SafetySettings(stale_after_ticks=4)))
     assert (controller.qp, controller.solver, controller.config) == before
     assert controller.step(*inputs[10]).status is SolverStatus.SOLVED

@@ -12,7 +12,7 @@ from sma_beam_model.design import mpc_design
 from sma_beam_model.errors import ConfigError
 from sma_mpc_controller.config import MpcConfig
 from sma_mpc_controller.qp import MpcQp, QpSettings
-from sma_mpc_controller.solvers import SOLVERS
+from sma_mpc_controller.solvers import SOLVERS, SolverUnavailableError
 from sma_mpc_controller.status import SolverStatus
 
 STORED = json.loads((Path(__file__).parent / "data" / "stored_problems.json").read_text())
@@ -61,7 +61,7 @@ def test_a_missing_optional_library_breaks_only_its_own_back_end(monkeypatch):
     monkeypatch.setitem(sys.modules, "quadprog", None)  # import quadprog now fails
     qp = qp_of("paper-simulation")
     assert SOLVERS["daqp"](qp).solve().status is SolverStatus.SOLVED
-    with pytest.raises(RuntimeError, match="'quadprog'"):
+    with pytest.raises(SolverUnavailableError, match=r"solver: this QP back end needs .*'quadprog'"):
         SOLVERS["reference"](qp)
 
 

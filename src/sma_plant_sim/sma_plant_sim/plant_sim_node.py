@@ -40,7 +40,7 @@ from std_srvs.srv import Trigger
 
 from sma_beam_model.catalog import load_scenario
 from sma_beam_model.errors import ConfigError
-from sma_beam_model.settings import parameter_specs_of
+from sma_beam_model.settings import options_from_parameters, parameter_specs_of
 from sma_common import topics
 from sma_common.cdr import MessageWriter
 from sma_common.command_sources import CommandSources
@@ -70,7 +70,7 @@ class PlantSimNode(Node):
 
         values = declare(self, parameter_specs_of(SimulatorOptions()))
         try:
-            options = SimulatorOptions(**values)  # type: ignore[arg-type]  # types as declared
+            options = options_from_parameters(SimulatorOptions, values)
             loaded = load_scenario(options.scenario, {"plant.kind": options.plant_kind} if options.plant_kind
                                    else None, options.model_file or None)
         except ConfigError as error:

@@ -3,8 +3,13 @@
 from __future__ import annotations
 
 import socket
+from typing import TYPE_CHECKING
 
-from .device import DeviceError
+from .base import DeviceError
+
+if TYPE_CHECKING:
+    from sma_hardware_bridge.calibration import Calibration
+    from sma_hardware_bridge.options import BridgeOptions
 
 RECEIVE_BUFFER_BYTES = 1 << 16  # larger than any frame: an oversized datagram is read whole, then refused
 
@@ -54,3 +59,7 @@ class UdpDevice:
     def send(self, frame: bytes) -> None:
         assert self._socket is not None, "send on a closed device"
         self._socket.sendto(frame, self._rig)
+
+
+def from_options(options: BridgeOptions, _calibration: Calibration) -> UdpDevice:
+    return UdpDevice(options.udp_local_host, options.udp_local_port, options.udp_rig_host, options.udp_rig_port)

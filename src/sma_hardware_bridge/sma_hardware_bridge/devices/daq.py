@@ -17,11 +17,16 @@ from __future__ import annotations
 import time
 from collections import deque
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from .device import DeviceError
-from .protocol import SampleFrame
-from .session import RigSession
+from sma_hardware_bridge.protocol import SampleFrame
+from sma_hardware_bridge.session import RigSession
+
+from .base import DeviceError
+
+if TYPE_CHECKING:
+    from sma_hardware_bridge.calibration import Calibration
+    from sma_hardware_bridge.options import BridgeOptions
 
 BUFFER_SCANS = 10_000  # the card's input buffer: seconds of scans at 1 kHz
 ADC_RANGE_V = 10.0
@@ -120,3 +125,13 @@ class DaqDevice:
             self._frames.append(ack)
         if command is not None:
             self._output.write(self._rig.output_v(now_s))
+
+
+def from_options(options: BridgeOptions, calibration: Calibration) -> DaqDevice:
+    """A DAQ is the rig's own hardware: the bridge keys its session in this process."""
+    assert calibration.key is not None, "the bridge keys a DAQ in its own process"
+    return DaqDevice(DaqChannels(options.daq_laser_channel, options.daq_voltage_channel, options.daq_current_channel,
+                                 options.daq_temperature_channel, options.daq_power_channel,
+                                 options.daq_output_channel, calibration.output_range_v), options.sample_time_s,
+                     RigSession(calibration.key, calibration.watchdog_s(options.sample_time_s),
+                                calibration.output_range_v))

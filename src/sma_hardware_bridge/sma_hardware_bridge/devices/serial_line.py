@@ -6,10 +6,15 @@ from __future__ import annotations
 
 import time
 from collections import deque
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from .device import DeviceError
-from .protocol import ACK_BYTES, SAMPLE_BYTES, SerialDecoder, encode_serial
+from sma_hardware_bridge.protocol import ACK_BYTES, SAMPLE_BYTES, SerialDecoder, encode_serial
+
+from .base import DeviceError
+
+if TYPE_CHECKING:
+    from sma_hardware_bridge.calibration import Calibration
+    from sma_hardware_bridge.options import BridgeOptions
 
 
 class SerialDevice:
@@ -55,3 +60,7 @@ class SerialDevice:
     def send(self, frame: bytes) -> None:
         assert self._serial is not None, "send on a closed device"
         self._serial.write(encode_serial(frame))
+
+
+def from_options(options: BridgeOptions, _calibration: Calibration) -> SerialDevice:
+    return SerialDevice(options.serial_port, options.serial_baudrate)
