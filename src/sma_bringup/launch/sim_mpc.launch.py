@@ -35,6 +35,7 @@ from launch_ros.substitutions import FindPackageShare
 from lifecycle_msgs.msg import Transition
 
 from sma_common import topics
+from sma_common.sensors import SENSOR_TOPICS
 
 
 def _beam(context: LaunchContext) -> list:
@@ -46,7 +47,7 @@ def _beam(context: LaunchContext) -> list:
         "runs", "launch-" + time.strftime("%Y%m%d-%H%M%S") + (f"-{namespace}" if namespace else ""))
     clock = [("/clock", f"/{namespace}/clock")] if namespace else []
 
-    recorded = [*topics.SENSOR_TOPICS, topics.VOLTAGE_COMMAND, topics.MPC_DIAGNOSTICS, topics.MPC_SETTINGS,
+    recorded = [*SENSOR_TOPICS, topics.VOLTAGE_COMMAND, topics.MPC_DIAGNOSTICS, topics.MPC_SETTINGS,
                 *([topics.CLOCK] if lockstep else [])]
     mpc = LifecycleNode(
         package="sma_mpc_controller", executable="mpc_node", name="mpc_node", namespace=namespace,

@@ -16,6 +16,7 @@ from rclpy.parameter import Parameter
 from sma_bringup.composition import connect
 from sma_cli.running.rig import free_udp_port
 from sma_common import topics
+from sma_common.sensors import SENSOR_TOPICS
 from sma_hardware_bridge.calibration import load_calibration, with_new_key
 from sma_hardware_bridge.hardware_bridge_node import HardwareBridgeNode
 from sma_hardware_bridge.virtual_rig import UdpLink, VirtualRig
@@ -66,13 +67,13 @@ def test_the_composed_bridge_and_mpc_close_the_loop_through_the_rig_by_direct_ca
         for node in (mpc, bridge):
             assert node.trigger_configure() == TransitionCallbackReturn.SUCCESS, node.get_name()
             assert node.trigger_activate() == TransitionCallbackReturn.SUCCESS, node.get_name()
-        spin_until(lambda: bridge._deflection.get_subscription_count() > 0
+        spin_until(lambda: bridge._sensors.publishers["deflection"].get_subscription_count() > 0
                    and mpc._command_pub.get_subscription_count() > 0, "the listener matched")
         rig_thread.start()
         spin_until(lambda: len(rig.applied) >= DRIVE_S / 0.01, "the MPC's commands at the device")
 
         # No subscription carried the loop: the MPC subscribes to no sensor, the bridge to no command.
-        assert not {s.topic_name for s in mpc.subscriptions} & {f"/{t}" for t in topics.SENSOR_TOPICS}
+        assert not {s.topic_name for s in mpc.subscriptions} & {f"/{t}" for t in SENSOR_TOPICS}
         assert f"/{topics.VOLTAGE_COMMAND}" not in {s.topic_name for s in bridge.subscriptions}
         # Yet the MPC answered the rig's samples and drove the wire, and its commands were published
         # too: each that drives (not a watchdog's 0 V, stamped with its own time) stamped with a

@@ -10,8 +10,10 @@ from rclpy.experimental import EventsExecutor
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Temperature
 
+from sma_beam_model.plant import PlantOutput
 from sma_bringup.composition import connect
 from sma_common import topics
+from sma_common.sensors import SENSOR_TOPICS
 from sma_interfaces.msg import MpcDiagnostics, TipDeflection, VoltageCommand, WirePower
 from sma_mpc_controller.mpc_node import WATCHDOG_PERIODS, MpcNode
 from sma_plant_sim.plant_sim_node import LOCKSTEP_TICKS_PER_TURN, PlantSimNode
@@ -53,7 +55,7 @@ def test_the_composed_simulator_and_mpc_run_the_loop_by_direct_calls_and_publish
             advanced.append(plant.sim.tick - before)
 
         # No subscription carried the loop: the MPC subscribes to no sensor, the plant to no command.
-        assert not {s.topic_name for s in mpc.subscriptions} & {f"/{t}" for t in topics.SENSOR_TOPICS}
+        assert not {s.topic_name for s in mpc.subscriptions} & {f"/{t}" for t in SENSOR_TOPICS}
         assert f"/{topics.VOLTAGE_COMMAND}" not in {s.topic_name for s in plant.subscriptions}
         assert topics.CLOCK not in {s.topic_name for s in mpc.subscriptions}  # each sample sets its clock
         # Yet every sample had its answer (lockstep advances on nothing else), and the listener
@@ -103,8 +105,7 @@ def test_garbage_handed_over_the_direct_path_gets_zero_volts_as_on_a_topic():
         good = (50.0, 0.5, 0.001)
         garbage = [(math.nan, 0.5, 0.001), (50.0, math.inf, 0.001), (50.0, 0.5, 5.0), (500.0, 0.5, 0.001)]
         for k, (temperature, power, deflection) in enumerate([good, *garbage]):
-            sec, nanosec = divmod((k + 1) * period_ns, 10**9)
-            source.take_sample(sec, nanosec, temperature, power, deflection)
+            source.take_sample((k + 1) * period_ns, PlantOutput(deflection, temperature, power, 0.0, 0.0))
         assert len(commands) == 1 + len(garbage)
         assert commands[0].voltage != 0.0  # a good sample: the controller acts on it
         assert [c.voltage for c in commands[1:]] == [0.0] * len(garbage)
@@ -127,9 +128,9 @@ def test_the_watchdog_counts_in_the_diagnostics_only_the_zeros_it_published():
 
     def sample():
         """A sample now; its tick runs in this call (the direct path), its command is handed over."""
-        sec, nanosec = mpc.get_clock().now().seconds_nanoseconds()
-        source.take_sample(sec, nanosec, 50.0, 0.5, 0.001)
-        return sec, nanosec
+        now = mpc.get_clock().now()
+        source.take_sample(now.nanoseconds, PlantOutput(0.001, 50.0, 0.5, 0.0, 0.0))
+        return now.seconds_nanoseconds()
 
     def wait_without_spinning(condition):
         """As a stalled executor would: no silence tick, no callback; only the watchdog's thread runs."""

@@ -27,9 +27,6 @@ from .cdr import stamped_value
 
 # on_reading(header.stamp.sec, header.stamp.nanosec, value)
 ReadingCallback = Callable[[int, int, float], None]
-# A whole sample handed over in one process instead (sim_mpc, bridge_mpc; no temperature: None):
-# take_sample(header.stamp.sec, header.stamp.nanosec, temperature [degC], power [W], deflection [m])
-SampleSink = Callable[[int, int, float | None, float, float], None]
 
 
 class SensorSubscription:

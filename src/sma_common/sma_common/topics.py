@@ -28,7 +28,6 @@ MPC_DIAGNOSTICS = "mpc_diagnostics"
 MPC_SETTINGS = "mpc_settings"
 SHIELD_STATUS = "shield_status"
 CLOCK = "/clock"
-SENSOR_TOPICS = (TIP_DEFLECTION, WIRE_TEMPERATURE, WIRE_POWER)
 
 STREAM_DEPTH = 5000  # samples; a few hundred bytes each
 STREAM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=STREAM_DEPTH, reliability=ReliabilityPolicy.RELIABLE,

@@ -25,7 +25,7 @@ def _same(a: float, b: float) -> bool:
     return a == b or (math.isnan(a) and math.isnan(b))
 
 
-@settings(max_examples=300)
+@settings(max_examples=300, deadline=None)
 @given(stamp=stamps, frame_id=frame_ids, value=values, kind=st.sampled_from([TipDeflection, WirePower, Temperature]))
 def test_the_stamp_and_value_of_every_sensor_message_as_rclpy_serializes_it(stamp, frame_id, value, kind):
     field = {TipDeflection: "deflection", WirePower: "power", Temperature: "temperature"}[kind]
@@ -36,6 +36,7 @@ def test_the_stamp_and_value_of_every_sensor_message_as_rclpy_serializes_it(stam
     assert read is not None and read[:2] == stamp and _same(read[2], value)
 
 
+@settings(deadline=None)  # wall-clock deadlines flake on a loaded machine
 @given(stamp=stamps, frame_id=frame_ids, value=values)
 def test_big_endian_cdr_as_rosbags_serializes_it(stamp, frame_id, value):
     store = get_typestore(Stores.ROS2_JAZZY)
@@ -72,6 +73,7 @@ def _written_and_read(kind, **fields):
     return deserialize_message(MessageWriter(kind)(**fields), kind)
 
 
+@settings(deadline=None)  # wall-clock deadlines flake on a loaded machine
 @given(stamp=stamps, frame_id=texts, values=st.tuples(values, values, values))
 def test_every_stamped_sample_reads_back_as_written(stamp, frame_id, values):
     deflection, power, temperature = values
@@ -86,7 +88,7 @@ def test_every_stamped_sample_reads_back_as_written(stamp, frame_id, values):
     assert _written_and_read(Clock, clock=stamp).clock == Time(sec=stamp[0], nanosec=stamp[1])
 
 
-@settings(max_examples=300)
+@settings(max_examples=300, deadline=None)
 @given(stamp=stamps, names=st.tuples(texts, texts), predictions=st.tuples(float_lists, float_lists, float_lists),
        small=st.integers(0, 255), counts=st.lists(uint32s, min_size=10, max_size=10),
        reals=st.lists(st.floats(allow_nan=False), min_size=7, max_size=7), flag=st.booleans())

@@ -44,7 +44,6 @@ from functools import partial
 from typing import Any
 
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
-from sensor_msgs.msg import Temperature
 
 from sma_beam_model.catalog import load_model
 from sma_beam_model.errors import ConfigError
@@ -58,10 +57,9 @@ from sma_common.lifecycle import refuse_impossible_transitions
 from sma_common.log_throttle import LogThrottle
 from sma_common.node_main import run_node
 from sma_common.parameters import declare
-from sma_common.sensor_messages import SensorMessages
-from sma_common.sensor_subscription import SampleSink
+from sma_common.sensors import SENSORS, SampleSink, SensorPublishers
 from sma_common.stamps import NANOSECONDS_PER_SECOND, from_nanoseconds
-from sma_interfaces.msg import ShieldStatus, TipDeflection, VoltageCommand, WirePower
+from sma_interfaces.msg import ShieldStatus, VoltageCommand
 
 from .calibration import Calibration, Reading, load_calibration
 from .device_clock import DeviceClock
@@ -114,6 +112,7 @@ class HardwareBridgeNode(LifecycleNode):
         self._stop_io = threading.Event()
         self._device_clock = DeviceClock()
         self._status: Any = None  # the shield_status publisher, once configured
+        self._sensors: SensorPublishers | None = None  # the sensors' publishers, once configured
         self._commands: Any = None  # the voltage_command subscription, unless a controller hands them over
         self._commands_direct = False
         self._sources: CommandSources | None = None  # who publishes voltage_command (not with a direct controller)
@@ -167,12 +166,10 @@ class HardwareBridgeNode(LifecycleNode):
             self.device = None
             return TransitionCallbackReturn.FAILURE
         qos = topics.STREAM_QOS
-        self._deflection = self.create_lifecycle_publisher(TipDeflection, topics.TIP_DEFLECTION, qos)
-        self._temperature = (self.create_lifecycle_publisher(Temperature, topics.WIRE_TEMPERATURE, qos)
-                             if self.calibration.temperature is not None else None)
-        self._power = self.create_lifecycle_publisher(WirePower, topics.WIRE_POWER, qos)
+        has_temperature = self.calibration.temperature is not None
+        self._sensors = SensorPublishers(self.create_lifecycle_publisher,
+                                         tuple(s for s in SENSORS if not s.optional or has_temperature))
         self._status = self.create_publisher(ShieldStatus, topics.SHIELD_STATUS, qos)
-        self._messages = SensorMessages()
         if not self._commands_direct:
             self._sources = CommandSources(self, self._on_command_sources)
             self._commands = self.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND, self._on_command,
@@ -195,7 +192,7 @@ class HardwareBridgeNode(LifecycleNode):
                 else f"{options.udp_rig_host}:{options.udp_rig_port}")
         self.get_logger().info(f"configured: {options.device} rig {link}, "
                                f"Ts {options.sample_time_s * 1e3:g} ms, temperature channel "
-                               f"{'yes' if self._temperature is not None else 'no (not published)'}")
+                               f"{'yes' if has_temperature else 'no (not published)'}")
         return TransitionCallbackReturn.SUCCESS
 
     def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
@@ -249,9 +246,10 @@ class HardwareBridgeNode(LifecycleNode):
         if self._commands is not None:
             self.destroy_subscription(self._commands)
             self._commands = None
-        for publisher in (self._deflection, self._temperature, self._power):
-            if publisher is not None:
+        if self._sensors is not None:
+            for publisher in self._sensors.publishers.values():
                 self.destroy_lifecycle_publisher(publisher)
+            self._sensors = None
         self.destroy_publisher(self._status)
         self._status = None
 
@@ -479,20 +477,14 @@ class HardwareBridgeNode(LifecycleNode):
                 sample, self._newest_sample = self._newest_sample, None
             if sample is None:
                 continue
-            stamp_ns, reading = sample
-            sec, nanosec = divmod(stamp_ns, NANOSECONDS_PER_SECOND)
             with self._zero_volts_on_any_error("the controller in this process failed"):
                 for take_sample in self._sample_sinks:
-                    take_sample(sec, nanosec, reading.temperature_c, reading.power_w, reading.deflection_m)
+                    take_sample(*sample)
 
     def _publish_sample(self, stamp_ns: int, reading: Reading) -> None:
         self.samples += 1
-        stamp = divmod(stamp_ns, NANOSECONDS_PER_SECOND)
-        messages = self._messages
-        if self._temperature is not None and reading.temperature_c is not None:
-            self._temperature.publish(messages.temperature(stamp, reading.temperature_c))
-        self._power.publish(messages.power(stamp, reading.power_w, reading.voltage_v, reading.current_a))
-        self._deflection.publish(messages.deflection(stamp, reading.deflection_m))  # last: the MPC ticks on it
+        assert self._sensors is not None
+        self._sensors.publish(divmod(stamp_ns, NANOSECONDS_PER_SECOND), reading)
 
     # -- device output (under the lock) --------------------------------------------------------------
     def _write(self, voltage_v: float) -> None:

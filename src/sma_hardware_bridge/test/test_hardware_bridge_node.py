@@ -165,7 +165,7 @@ def bridge_on(graph, calibration=CALIBRATION, activate=True, **parameters):
     assert bridge.trigger_configure() == TransitionCallbackReturn.SUCCESS and device.opened
     assert spin_until(executor, lambda: bridge._session.established and device.written)  # the handshake
     assert spin_until(executor, lambda: controller.commands.get_subscription_count() > 0
-                      and bridge._deflection.get_subscription_count() > 0)
+                      and bridge._sensors.publishers["deflection"].get_subscription_count() > 0)
     if activate:
         assert bridge.trigger_activate() == TransitionCallbackReturn.SUCCESS
     return executor, bridge, controller, Rig(device), device
@@ -202,7 +202,7 @@ def test_samples_are_published_calibrated_and_stamped_by_the_device_and_the_wire
 def test_without_a_temperature_channel_no_temperature_is_published(graph):
     calibration = {k: v for k, v in CALIBRATION.items() if k != "temperature"}
     executor, bridge, controller, rig, _device = bridge_on(graph, calibration=calibration)
-    assert bridge._temperature is None
+    assert "temperature" not in bridge._sensors.publishers
     sampled(executor, controller, rig)
     assert spin_until(executor, lambda: controller.powers) and controller.temperatures == []
 

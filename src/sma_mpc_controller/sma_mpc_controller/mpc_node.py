@@ -35,7 +35,6 @@ from rclpy.duration import Duration
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.parameter import Parameter
 from rclpy.time import Time as ClockTime
-from sensor_msgs.msg import Temperature
 
 from sma_beam_model.catalog import load_scenario
 from sma_beam_model.errors import ConfigError
@@ -44,10 +43,13 @@ from sma_common import topics
 from sma_common.cdr import MessageWriter
 from sma_common.lifecycle import refuse_impossible_transitions
 from sma_common.log_throttle import LogThrottle
+from sma_common.message_types import message_class
 from sma_common.node_main import run_node
 from sma_common.parameters import declare
-from sma_common.sensor_subscription import ReadingCallback, SampleSink, SensorSubscription
-from sma_interfaces.msg import ControllerSettings, MpcDiagnostics, TipDeflection, VoltageCommand, WirePower
+from sma_common.sensor_subscription import ReadingCallback, SensorSubscription
+from sma_common.sensors import SENSORS, Readout, SampleSink
+from sma_common.stamps import NANOSECONDS_PER_SECOND
+from sma_interfaces.msg import ControllerSettings, MpcDiagnostics, VoltageCommand
 
 from .config import MpcConfig
 from .controller import MpcController, Prediction, Slacks, TickResult
@@ -68,6 +70,8 @@ SILENCE_FACTOR = 1.5  # the timer ticks when no deflection came for this many pe
 FINAL_ACK_TIMEOUT = Duration(seconds=3.0)
 WATCHDOG_PERIODS = 3  # real time: 0 V when no command went out for this many periods
 NO_PREDICTION = ((), (), ())  # the diagnostics' predicted outputs of a tick without a plan
+TICKING_SENSOR = "deflection"  # published last of a sample: its reading completes the sample
+SAMPLE_VALUES = tuple((sensor.name, sensor.value_attribute) for sensor in SENSORS)  # (sensor, readout attribute)
 
 
 class SampleSource(Protocol):
@@ -177,12 +181,8 @@ class MpcNode(LifecycleNode):
             self._measurement_subscriptions = []
         else:
             self._measurement_subscriptions = [
-                SensorSubscription(self, TipDeflection, topics.TIP_DEFLECTION, self._on_arrival(self._on_deflection),
-                                   lockstep),
-                SensorSubscription(self, Temperature, topics.WIRE_TEMPERATURE, self._on_arrival(self._on_temperature),
-                                   lockstep),
-                SensorSubscription(self, WirePower, topics.WIRE_POWER, self._on_arrival(self._on_power), lockstep),
-            ]
+                SensorSubscription(self, message_class(sensor.type_name), sensor.topic, self._on_arrival(sensor.name),
+                                   lockstep) for sensor in SENSORS]
         self._silence_timer = self.create_timer(self.config.scenario.sample_time_s, self._on_silence)
         self.get_logger().info(f"configured: {self.config.scenario.name}, solver {self.config.solver}, "
                                f"np {self.config.scenario.controller.horizon}")
@@ -265,42 +265,33 @@ class MpcNode(LifecycleNode):
         real time)."""
         self._command_sinks.append(take_command)
 
-    def take_sample(self, sec: int, nanosec: int, temperature_c: float | None, power_w: float,
-                    deflection_m: float) -> None:
+    def take_sample(self, stamp_ns: int, readout: Readout) -> None:
         """One sample from the simulator or the bridge (a rig may have no temperature channel: None),
         on any thread. In lockstep it was just published with its /clock: the node's clock is set
-        to it first, as /clock would set it. The deflection comes last, as it is published."""
+        to it first, as /clock would set it. Its readings come in the sensors' order, as published."""
+        sec, nanosec = divmod(stamp_ns, NANOSECONDS_PER_SECOND)
         with self._lock:
             if self._lockstep:
-                self.get_clock().set_ros_time_override(ClockTime(seconds=sec, nanoseconds=nanosec,
+                self.get_clock().set_ros_time_override(ClockTime(nanoseconds=stamp_ns,
                                                                  clock_type=self.get_clock().clock_type))
-            now = self._now_s()  # one clock reading for the sample's three readings and its tick
-            if temperature_c is not None:
-                self._on_temperature(sec, nanosec, temperature_c, now)
-            self._on_power(sec, nanosec, power_w, now)
-            self._on_deflection(sec, nanosec, deflection_m, now)
+            now = self._now_s()  # one clock reading for the sample's readings and its tick
+            for sensor, attribute in SAMPLE_VALUES:
+                value = getattr(readout, attribute)
+                if value is not None:
+                    self._on_reading(sensor, sec, nanosec, value, now)
 
     # -- ticks (now_s: the clock's time when the reading came) -----------------------------------------
-    def _on_arrival(self, on_reading: Callable[[int, int, float, float], None]) -> ReadingCallback:
-        """A subscription's callback: `on_reading` with the clock read as its message arrives."""
-        return lambda sec, nanosec, value: on_reading(sec, nanosec, value, self._now_s())
+    def _on_arrival(self, sensor: str) -> ReadingCallback:
+        """A subscription's callback: the reading, with the clock read as its message arrives."""
+        return lambda sec, nanosec, value: self._on_reading(sensor, sec, nanosec, value, self._now_s())
 
-    def _on_deflection(self, sec: int, nanosec: int, value: float, now_s: float) -> None:
-        if self._receive("deflection", sec, nanosec, value, now_s):
+    def _on_reading(self, sensor: str, sec: int, nanosec: int, value: float, now_s: float) -> None:
+        if not self._gate.receive(sensor, Reading(value, sec + nanosec * 1e-9), now_s):
+            return
+        if sensor == TICKING_SENSOR:  # a command answers this reading's stamp
             self._deflection_stamp = sec, nanosec
             self._measuring = self._active
-            self._tick_if_due(now_s)
-
-    def _on_temperature(self, sec: int, nanosec: int, value: float, now_s: float) -> None:
-        if self._receive("temperature", sec, nanosec, value, now_s):
-            self._tick_if_due(now_s)
-
-    def _on_power(self, sec: int, nanosec: int, value: float, now_s: float) -> None:
-        if self._receive("power", sec, nanosec, value, now_s):
-            self._tick_if_due(now_s)
-
-    def _receive(self, sensor: str, sec: int, nanosec: int, value: float, now_s: float) -> bool:
-        return self._gate.receive(sensor, Reading(value, sec + nanosec * 1e-9), now_s)
+        self._tick_if_due(now_s)
 
     def _tick_if_due(self, now_s: float) -> None:
         if self._gate.tick_due():

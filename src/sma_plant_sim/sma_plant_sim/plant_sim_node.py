@@ -35,11 +35,11 @@ from rclpy.duration import Duration
 from rclpy.executors import Executor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import Temperature
 from std_srvs.srv import Trigger
 
 from sma_beam_model.catalog import load_scenario
 from sma_beam_model.errors import ConfigError
+from sma_beam_model.plant import PlantOutput
 from sma_beam_model.settings import options_from_parameters, parameter_specs_of
 from sma_common import topics
 from sma_common.cdr import MessageWriter
@@ -47,11 +47,10 @@ from sma_common.command_sources import CommandSources
 from sma_common.log_throttle import LogThrottle
 from sma_common.node_main import run_node
 from sma_common.parameters import declare
-from sma_common.sensor_messages import SensorMessages
-from sma_common.sensor_subscription import SampleSink
+from sma_common.sensors import SampleSink, SensorPublishers
 from sma_common.stamps import NANOSECONDS_PER_SECOND, to_nanoseconds
 from sma_common.timing import Timing
-from sma_interfaces.msg import TipDeflection, VoltageCommand, WirePower
+from sma_interfaces.msg import VoltageCommand
 
 from .options import SimulatorOptions
 from .simulation import COMMAND_TIMEOUT_PERIODS, CommandHold, Sample, Simulation
@@ -83,10 +82,8 @@ class PlantSimNode(Node):
         self.sim = Simulation(loaded.scenario, loaded.models, open_loop)
         qos = topics.STREAM_QOS
         self._clock_publisher = self.create_publisher(Clock, topics.CLOCK, qos) if self.lockstep else None
-        self._deflection = self.create_publisher(TipDeflection, topics.TIP_DEFLECTION, qos)
-        self._temperature = self.create_publisher(Temperature, topics.WIRE_TEMPERATURE, qos)
-        self._power = self.create_publisher(WirePower, topics.WIRE_POWER, qos)
-        self._messages, self._write_clock = SensorMessages(), MessageWriter(Clock)
+        self._sensors = SensorPublishers(self.create_publisher)
+        self._write_clock = MessageWriter(Clock)
         self._sources = CommandSources(self, self._on_command_sources)
         self._command_subscription = self.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND,
                                                               self._on_command, topics.SUBSCRIBER_QOS,
@@ -111,7 +108,7 @@ class PlantSimNode(Node):
     def stop_safely(self) -> None:
         """Before the process goes: every sample delivered to every subscriber (a process that
         exits at once takes its unsent tail with it, and the recorder never sees it), then the stats."""
-        publishers = [self._deflection, self._temperature, self._power]
+        publishers = list(self._sensors.publishers.values())
         publishers += [self._clock_publisher] if self._clock_publisher is not None else []
         for publisher in publishers:
             if not publisher.wait_for_all_acked(FINAL_SAMPLES_ACK_TIMEOUT):
@@ -168,8 +165,7 @@ class PlantSimNode(Node):
 
     # -- running -------------------------------------------------------------------------------------
     def _matched_subscribers(self) -> int:
-        subscribed = min(p.get_subscription_count() for p in (self._deflection, self._temperature, self._power))
-        return int(subscribed) + len(self._sample_sinks)
+        return self._sensors.subscription_count() + len(self._sample_sinks)
 
     def _autostart(self) -> None:
         if self._matched_subscribers() >= self._expected_subscribers and self._autostart_timer is not None:
@@ -277,25 +273,19 @@ class PlantSimNode(Node):
     # -- messages ------------------------------------------------------------------------------------
     def _publish(self, sample: Sample) -> None:
         if self.lockstep:
-            stamp = divmod(sample.stamp_ns, NANOSECONDS_PER_SECOND)
+            stamp_ns = sample.stamp_ns
             assert self._clock_publisher is not None
-            self._clock_publisher.publish(self._write_clock(clock=stamp))
+            self._clock_publisher.publish(self._write_clock(clock=divmod(stamp_ns, NANOSECONDS_PER_SECOND)))
         else:
-            stamp = self.get_clock().now().seconds_nanoseconds()
-        out = sample.output
-        if not self.lockstep:
-            self._hand_over(stamp, sample)  # real time: the controller first, its latency is the loop's
-        messages = self._messages
-        self._temperature.publish(messages.temperature(stamp, out.temperature_c))
-        self._power.publish(messages.power(stamp, out.power_w, out.voltage_v, out.current_a))
-        self._deflection.publish(messages.deflection(stamp, out.deflection_m))  # last: the MPC ticks on it
-        if self.lockstep:
-            self._hand_over(stamp, sample)  # lockstep: once /clock and the sample are out, as through the graph
+            stamp_ns = self.get_clock().now().nanoseconds
+            self._hand_over(stamp_ns, sample.output)  # real time: the controller first, its latency is the loop's
+        self._sensors.publish(divmod(stamp_ns, NANOSECONDS_PER_SECOND), sample.output)
+        if self.lockstep:  # once /clock and the sample are out, as through the graph
+            self._hand_over(stamp_ns, sample.output)
 
-    def _hand_over(self, stamp: tuple[int, int], sample: Sample) -> None:
-        out = sample.output
+    def _hand_over(self, stamp_ns: int, output: PlantOutput) -> None:
         for take_sample in self._sample_sinks:
-            take_sample(*stamp, out.temperature_c, out.power_w, out.deflection_m)
+            take_sample(stamp_ns, output)
 
     def _write_stats(self) -> None:
         if not self._stats_file:

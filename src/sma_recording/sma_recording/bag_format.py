@@ -15,12 +15,11 @@ from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
 from sma_common import topics
+from sma_common.sensors import SENSOR_TYPES
 from sma_common.stamps import NANOSECONDS_PER_SECOND
 
 TOPIC_TYPES = {
-    topics.TIP_DEFLECTION: "sma_interfaces/msg/TipDeflection",
-    topics.WIRE_TEMPERATURE: "sensor_msgs/msg/Temperature",
-    topics.WIRE_POWER: "sma_interfaces/msg/WirePower",
+    **SENSOR_TYPES,
     topics.VOLTAGE_COMMAND: "sma_interfaces/msg/VoltageCommand",
     topics.MPC_DIAGNOSTICS: "sma_interfaces/msg/MpcDiagnostics",
     topics.MPC_SETTINGS: "sma_interfaces/msg/ControllerSettings",

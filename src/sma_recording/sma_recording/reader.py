@@ -22,6 +22,7 @@ from sma_beam_model.model_file import BeamModels, parse_models
 from sma_beam_model.scenario import Scenario, parse_scenario
 from sma_beam_model.statespace import Matrix
 from sma_common import topics
+from sma_common.sensors import SENSOR_FIELDS
 from sma_recording.bag_format import MODEL_KEY, RECORDER_KEY, RUN_KEY, SCENARIO_KEY, stamp_ns, typestore
 from sma_recording.errors import BagError
 
@@ -54,9 +55,7 @@ class RunBag:
 
 
 FIELDS: dict[str, tuple[str, ...]] = {
-    topics.TIP_DEFLECTION: ("deflection",),
-    topics.WIRE_TEMPERATURE: ("temperature",),
-    topics.WIRE_POWER: ("power", "voltage", "current"),
+    **SENSOR_FIELDS,
     topics.VOLTAGE_COMMAND: ("voltage",),
     topics.MPC_DIAGNOSTICS: ("status", "solve_time", "tick_time", "iterations", "fallback_active",
                              "deadline_misses", "slack_temperature", "slack_power", "planned_voltage",

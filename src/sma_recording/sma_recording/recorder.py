@@ -30,6 +30,7 @@ from sma_beam_model.scenario import load_scenario_file
 from sma_common import topics
 from sma_common.message_types import message_class
 from sma_common.process import ros_process
+from sma_common.sensors import SENSOR_TOPICS
 from sma_recording.bag_format import MODEL_KEY, PHASES, RECORDER_KEY, RUN_KEY, SCENARIO_KEY, TOPIC_TYPES, stamp_ns
 from sma_recording.writer import FLUSH_PERIOD_S, BagWriter, Compression
 
@@ -92,7 +93,7 @@ def record(output: Path, topic_names: list[str], scenario: str, run: str, stop: 
             subscriptions.append(sub)
             counts.topics[sub.topic_name] = TopicCount()
 
-    later = [name for name in topic_names if name in topics.SENSOR_TOPICS] if plant_topics_last else []
+    later = [name for name in topic_names if name in SENSOR_TOPICS] if plant_topics_last else []
     subscribe([name for name in topic_names if name not in later])
     wait_set = _rclpy.WaitSet(len(topic_names), 0, 0, 0, 0, 0, node.context.handle)
     waiting_for_publishers = ready_file is not None
