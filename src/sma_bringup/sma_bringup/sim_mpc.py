@@ -6,12 +6,9 @@ go by direct call (`composition.py`); every message is still published, for the 
 other subscriber. In lockstep the simulator applies each answer in turn, the executor running only
 every LOCKSTEP_TICKS_PER_TURN ticks, and Fast DDS publishes from a thread of its own
 (RMW_FASTRTPS_PUBLICATION_MODE=ASYNCHRONOUS, which `sma run --compose` sets for this process in
-lockstep; export it yourself when starting it otherwise). paper-experiment then ran at 3,230-3,650
-ticks/s with the recorder beside it, against 1,410-1,960 with each message sent synchronously and
-each command through the executor, and 1,100-1,410 in two processes. In real time the MPC gets each
-sample before it goes out on the topics, and the simulator holds each command before it is
-published: command latency median 98-99 us, p99 181-237 us, 0.12-0.14 % late, against 150-169 us,
-276-281 us and 0.21-0.29 % with the command published first, side by side.
+lockstep; export it yourself when starting it otherwise). In real time the MPC gets each sample
+before it goes out on the topics, and the simulator holds each command before it is published.
+What each of these gains: docs/performance.md, "The loop".
 """
 
 from __future__ import annotations

@@ -11,12 +11,20 @@ from sma_beam_model.errors import ConfigError, DataError, SmaError
 from sma_cli.verbs import VERBS
 from sma_recording.errors import BagError
 
+HELP_WIDTH = 100  # columns: the same help on every terminal, and in docs/cli.md
+
+
+def _formatter(prog: str) -> argparse.HelpFormatter:
+    return argparse.HelpFormatter(prog, width=HELP_WIDTH)
+
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="sma", description="SMA beam vibration control with MPC.")
+    parser = argparse.ArgumentParser(prog="sma", description="SMA beam vibration control with MPC.",
+                                     formatter_class=_formatter)
     commands = parser.add_subparsers(dest="command", required=True)
     for verb in VERBS:
-        verb_parser = commands.add_parser(verb.NAME, help=verb.HELP)
+        verb_parser = commands.add_parser(verb.NAME, help=verb.HELP, description=verb.DESCRIPTION,
+                                          formatter_class=_formatter)
         verb.add_arguments(verb_parser)
         verb_parser.set_defaults(handler=verb.main)
     return parser

@@ -21,6 +21,7 @@ import yaml
 from sma_beam_model.model_file import BeamModels
 from sma_beam_model.scenario import Scenario, parse_scenario
 from sma_common import topics
+from sma_common.sensors import SENSORS
 from sma_mpc_controller.config import MpcConfig
 from sma_mpc_controller.controller import MpcController
 from sma_mpc_controller.measurements import Measurements, Reading
@@ -44,8 +45,8 @@ class ReplayResult:
 
 def replay_controller(bag_path: Path) -> ReplayResult:
     bag = read_run(bag_path)
-    deflection, temperature, power = (bag.get(t) for t in (topics.TIP_DEFLECTION, topics.WIRE_TEMPERATURE,
-                                                           topics.WIRE_POWER))
+    deflection = bag.get(topics.TIP_DEFLECTION)
+    sensors = [(sensor.name, bag.get(sensor.topic), next(iter(sensor.fields))) for sensor in SENSORS]
     commands, diagnostics = bag.get(topics.VOLTAGE_COMMAND), bag.get(topics.MPC_DIAGNOSTICS)
     if deflection is None or commands is None or diagnostics is None:
         raise BagError(f"{bag_path}: no closed-loop run (needs tip_deflection, voltage_command, mpc_diagnostics)")
@@ -56,15 +57,14 @@ def replay_controller(bag_path: Path) -> ReplayResult:
     for stamp, voltage in zip(commands.stamp_ns.tolist(), commands.fields["voltage"].tolist(), strict=True):
         recorded.setdefault(stamp, voltage)  # the tick's answer, not the 0 V sent on stopping
     differences: list[float] = []
-    for index, stamp in enumerate(deflection.stamp_ns.tolist()):
+    for stamp in deflection.stamp_ns.tolist():
         while next_config < len(configs) and configs[next_config][0] < stamp:
             changed = controller.reconfigured(configs[next_config][1])
             changed.continue_from(controller)
             controller, next_config = changed, next_config + 1
         now = stamp * 1e-9
-        result = controller.step(now, Measurements(Reading(float(deflection.fields["deflection"][index]), now),
-                                                   _latest(temperature, "temperature", stamp),
-                                                   _latest(power, "power", stamp)))
+        readings = {name: _latest(series, field, stamp) for name, series, field in sensors}
+        result = controller.step(now, Measurements(**readings))
         if stamp in recorded:
             differences.append(abs(result.voltage - recorded[stamp]))
     diffs = np.array(differences)

@@ -3,21 +3,19 @@ straight from them, and whole messages written as them for `publish(bytes)`.
 
 The controller's sensor messages (TipDeflection, WirePower, sensor_msgs/Temperature) all begin
 with a std_msgs/Header followed by the float64 the controller uses. Under a flood, the cost of
-building a Python message from every sample decides whether the controller keeps up: about 38 µs
-of CPU per message with the message, 22 µs with the bytes (one process flooded at 20 k/s on the
-2-core machine). So the MPC takes the bytes and reads the three fields with struct, checking every
-length against the buffer. Any deviation (short, truncated string, unknown encoding, nanoseconds
-out of range) is malformed: the reading is dropped and counted, never used.
+building a Python message from every sample decides whether the controller keeps up, and reading
+the bytes costs about half (docs/performance.md, "Messages and bytes"). So the MPC takes the bytes
+and reads the three fields with struct, checking every length against the buffer. Any deviation
+(short, truncated string, unknown encoding, nanoseconds out of range) is malformed: the reading is
+dropped and counted, never used.
 
 Encodings read: plain CDR (XCDR1), little and big endian, which every Jazzy middleware sends for
 these types. XCDR2 is refused as malformed.
 
 Publishing works the same way round. rclpy's `publish(msg)` converts the Python message to C and
-the middleware serializes that: with a reader in another process, a TipDeflection took 23 µs of
-the publisher's time on average and an MpcDiagnostics 39 µs, against 9 and 20 µs for the same
-messages as bytes, on top of building the message (3 and 9.5 µs). `MessageWriter` writes a
-message type's plain CDR, little endian, from its field values (2.5 and 7.6 µs), with one
-`struct` format per shape (string and sequence lengths); `publish(bytes)` hands them on as they are.
+the middleware serializes that, at several times the cost of handing over bytes. `MessageWriter`
+writes a message type's plain CDR, little endian, from its field values, with one `struct` format
+per shape (string and sequence lengths); `publish(bytes)` hands them on as they are.
 """
 
 from __future__ import annotations

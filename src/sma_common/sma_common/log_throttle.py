@@ -1,10 +1,10 @@
 """Warnings that may repeat at a loop's rate, throttled before they reach rclpy's logger.
 
 rclpy decides `throttle_duration_sec` only after the logger has found its caller in the source
-(`inspect.getframeinfo`, which reads the file): a throttled call that prints nothing cost 409 us
-here, against 1.5 us for a disabled debug message. A warning called on every sample of a 1 kHz
-loop in trouble (stale samples, a watchdog tripping) thus took 40 % of a core at the moment the
-loop had least of it: in a composed rig run it was 43 % of the process's samples (py-spy).
+(`inspect.getframeinfo`, which reads the file): a throttled call that prints nothing costs
+hundreds of times a disabled debug message. A warning called on every sample of a 1 kHz loop in
+trouble (stale samples, a watchdog tripping) thus took much of a core at the moment the loop had
+least of it (docs/performance.md, "Messages and bytes").
 """
 
 from __future__ import annotations

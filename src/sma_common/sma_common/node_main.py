@@ -30,7 +30,7 @@ def run_node(make_node: Callable[[], Node], args: Sequence[str] | None = None) -
     rclpy's own signal handler would shut the context down before the node could publish its
     last message, so this one only asks the spin loop to stop; `stop_safely()` then runs with the
     middleware still up. The EventsExecutor handles about ten times the messages per second of
-    the default executor (about 22,700 against 2,300 per second, measured on a 2-core machine).
+    the default executor (docs/performance.md, "The loop").
     """
     run_nodes([make_node], args)
 

@@ -3,7 +3,7 @@ message's stamp and value straight from its bytes (`cdr.py`: a flood costs about
 
 In real time it subscribes best effort, which matches every publisher: a lost sample costs one
 tick, while a reliable reader holds every later sample of a publisher back until a lost one is
-sent again (stalls of about 330 ms measured under a 20 k/s flood: `sma bench-flood`).
+sent again (docs/performance.md, "Messages and bytes"; `sma bench-flood`).
 
 In lockstep (`every_sample`) it starts reliable, so that a reliable publisher (our simulator, the
 bridge) delivers every sample and the run stays deterministic. A reliable subscription cannot

@@ -1,5 +1,5 @@
 """The bridge's wire protocol with a rig (version 2): fixed-layout frames, little endian, each
-ending in a message authentication code (see the README).
+ending in a message authentication code (docs/rig.md).
 
 The bridge opens a session with a `Hello` (its fresh nonce); the rig answers an `Ack` (the
 bridge's nonce, its own, and its watchdog), and both derive the session id from the two nonces.
@@ -57,8 +57,8 @@ class FrameError(ValueError):
 
 def mac(key: bytes, body: bytes) -> bytes:
     """The frame's authentication code: HMAC-SHA256 of `body` under `key` (RFC 2104), truncated.
-    The key's two padded blocks are hashed once per key (`_keyed`), not once per frame: 1.9
-    instead of 4.6 µs a frame (docs/performance.md)."""
+    The key's two padded blocks are hashed once per key (`_keyed`), not once per frame: less than
+    half the cost a frame (docs/performance.md, "The rig link")."""
     inner_start, outer_start = _keyed(key)
     inner = inner_start.copy()
     inner.update(body)

@@ -8,7 +8,7 @@ than the last authentic one: a replayed frame is refused, and a forged far-ahead
 move the window, since only authentic frames move it.
 
 `RigSession` is the rig's end and its watchdog: the reference logic a rig builder implements
-(the README gives it for a microcontroller). Its output is 0 V without a session and whenever
+(docs/rig.md gives it for a microcontroller). Its output is 0 V without a session and whenever
 no valid command came for its watchdog's timeout, whatever the host does; it clamps every
 command to the DAQ's output range. A Hello is honoured only while no command is keeping the
 output up (a session is "live" from a valid command until its watchdog lapses), so a replayed

@@ -105,8 +105,8 @@ class ThermalEstimator:
 
 
 # How far a reading moves the wires' estimate towards it. Taken whole (1.0), the sensor's noise
-# goes to whichever wire is predicted hotter and the two estimates drift apart: on
-# physical-simulation a wire rose 0.055 K over its limit, against 0.022 K with 0.3.
+# goes to whichever wire is predicted hotter and the two estimates drift apart, and a wire rises
+# further over its limit (docs/performance.md, "The controller").
 WIRE_READING_GAIN = 0.3
 
 

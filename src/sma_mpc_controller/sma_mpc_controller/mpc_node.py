@@ -255,8 +255,8 @@ class MpcNode(LifecycleNode):
 
         On sim time each sample then sets the node's clock (`take_sample`), so the node stops
         listening to /clock: in the composed lockstep loop its copy of every /clock message, taken
-        inside the simulator's publish and handled by the executor later, cost 6 % of the loop's
-        rate (paper-experiment, 5 alternated pairs: 2,254-2,502 against 2,133-2,401 ticks/s)."""
+        inside the simulator's publish and handled by the executor later, cost a few per cent of
+        the loop's rate (docs/performance.md, "The loop")."""
         self._sample_source = source
         self._time_source.detach_node()
 

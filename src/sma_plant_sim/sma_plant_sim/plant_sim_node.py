@@ -58,8 +58,7 @@ from .simulation import COMMAND_TIMEOUT_PERIODS, CommandHold, Sample, Simulation
 AUTOSTART_CHECK_S = 0.01  # how often autostart looks for its subscribers (wall time)
 FINAL_SAMPLES_ACK_TIMEOUT = Duration(seconds=10.0)
 # Lockstep with a controller in the process: ticks run one after the other for this many before
-# the executor has its turn (services, signals, timers), about 30 ms. paper-experiment: 3,230-3,650
-# ticks/s, against 2,250-2,720 with every command through the executor.
+# the executor has its turn (services, signals, timers), about 30 ms (docs/performance.md, "The loop").
 LOCKSTEP_TICKS_PER_TURN = 100
 
 

@@ -66,11 +66,10 @@ DISK_FULL_BYTES = 1 << 20  # a process that died with less free than this on the
 ANSWER_TIMEOUT_S = 2.0  # a service answer lost in discovery is asked for again after this
 LOG_TAIL_LINES = 15
 # The composed process in lockstep: Fast DDS sends its messages from a thread of its own, so the
-# loop, which waits on no subscriber, no longer waits for each send to the recorder either
-# (paper-experiment, alternating: 2,250-2,720 against 1,410-1,960 ticks/s). Not elsewhere: two
-# lockstep processes wait on each other's messages, and the extra thread hop slowed them (810-880
-# against 1,100-1,410 ticks/s); in real time a publish can block for milliseconds behind that
-# thread (11 stale-data fallbacks in 30 s, against none). The user's own setting wins.
+# loop, which waits on no subscriber, no longer waits for each send to the recorder either. Not
+# elsewhere: two lockstep processes wait on each other's messages, and the extra thread hop slowed
+# them; in real time a publish can block for milliseconds behind that thread (docs/performance.md,
+# "The loop"). The user's own setting wins.
 LOCKSTEP_COMPOSED_ENV = {"RMW_FASTRTPS_PUBLICATION_MODE": "ASYNCHRONOUS"}
 
 

@@ -16,6 +16,13 @@ DEFAULT_SCENARIOS = ("paper-simulation", "paper-experiment")
 
 NAME = "bench"
 HELP = "closed-loop benchmark of the controller core"
+DESCRIPTION = (
+    "A closed-loop benchmark of the controller core on the scenario's plant, per back end (one the "
+    "scenario's thermal model refuses is skipped, saying why): solve time, whole-tick time and the "
+    "tick's work outside the solver (median, p99, max, in microseconds), status counts, and the "
+    "largest deviation of the applied voltage from the exact (reference) QP solution, measured on a "
+    "second, identical run so that the reference solve does not disturb the timed one."
+)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

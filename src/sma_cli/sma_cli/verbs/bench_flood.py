@@ -8,6 +8,12 @@ from sma_beam_model import catalog
 
 NAME = "bench-flood"
 HELP = "worst gap between the MPC's commands while an input is flooded (real mpc_node process)"
+DESCRIPTION = (
+    "The real mpc_node process fed samples at Ts while a third process floods tip_deflection (none, "
+    "one repeated stamp, new valid stamps): the worst gap between commands, the response from sample "
+    "to the next command, the rig's own worst interval, sample-to-command latency and unanswered "
+    "samples."
+)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

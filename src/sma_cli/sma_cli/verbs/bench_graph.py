@@ -9,6 +9,15 @@ from sma_cli.arguments import add_json_argument
 
 NAME = "bench-graph"
 HELP = "the loop through the graph beside the floor of two bare rclpy processes, measured together"
+DESCRIPTION = (
+    "The loop through the graph beside its floor, measured in one sitting. The floor is two bare "
+    "rclpy processes on the EventsExecutor with this project's QoS, sending a sample every 1 ms and "
+    "answering at once, then ping-pong; the design's floor is the same pair carrying the design's six "
+    "messages per tick, each also to a third process subscribed to all of them as the recorder is. "
+    "The loop is `sma run paper-experiment` in real time (command latency, late commands) and in "
+    "lockstep (ticks/s), in two processes and composed; the ratios of each layout to each floor are "
+    "printed."
+)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -11,6 +11,12 @@ from sma_cli.arguments import add_json_argument
 
 NAME = "bench-shield"
 HELP = "from each shield trip's cause to 0 V at the device (hardware bridge and virtual rig over UDP)"
+DESCRIPTION = (
+    "Each shield trip (non-finite, malformed, out-of-order, stale, future command, watchdog, over "
+    "temperature, several command sources, a forged frame, the host's death) forced through "
+    "hardware_bridge_node and the virtual rig over UDP: the trips counted, and the time from the "
+    "cause to 0 V at the device, in ms and periods."
+)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -11,6 +11,11 @@ from sma_cli.describe import describe, render_text
 
 NAME = "describe"
 HELP = "print a scenario's settings and controller design"
+DESCRIPTION = (
+    "The scenario's settings, the ZOH-discretised models, the LQ gain K, the terminal weight P_f, the "
+    "condensed H and G, the input and thermal constraint rows A u <= b + E x0, and the physical "
+    "figures (natural frequency, damping ratio, thermal time constant, wire resistance)."
+)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -10,6 +10,16 @@ from sma_beam_model.identification import DEFAULT_MIN_FIT_PERCENT, PAPER_SAMPLE_
 
 NAME = "identify"
 HELP = "fit the deformation and thermal models to a recorded run (paper Sect. 4.1) and write a model file"
+DESCRIPTION = (
+    "The models of a recorded run fitted as in the paper's Sect. 4.1, from any bag with "
+    "tip_deflection, wire_power and wire_temperature or a run directory (its open_loop bag): a free "
+    "second-order deformation model by subspace identification (PO-MOESP) at the recorded rate, then "
+    "eq. 2 and eq. 5 by prediction-error minimisation, with standard errors. Every fifth block of "
+    "about 3 s validates the fits. Writes MODEL.yaml, MODEL.validation.json and MODEL.validation.png "
+    "(measured against modelled, like Fig. 4); use the model with --set model=MODEL.yaml. Bad data "
+    "(too short, a missing topic, NaN runs, a saturated sensor, an input that misses the resonance, a "
+    "fit under --min-fit) is a one-line error, exit 2."
+)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -7,6 +7,10 @@ from pathlib import Path
 
 NAME = "play"
 HELP = "republish a bag with its original timing"
+DESCRIPTION = (
+    "A bag republished with its original timing (scaled by --rate), optionally with /clock from the "
+    "bag's time."
+)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

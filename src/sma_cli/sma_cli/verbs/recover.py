@@ -7,6 +7,11 @@ from pathlib import Path
 
 NAME = "recover"
 HELP = "rebuild the bags a killed recorder never finalised"
+DESCRIPTION = (
+    "The bags a killed recorder never finalised (SIGKILL, power loss), rebuilt: the MCAP file read up "
+    "to its last complete chunk, a finalised bag written (summary, indexes, CRCs, metadata.yaml with "
+    "the counts), the damaged file kept as *.mcap.partial. A finalised bag is left alone."
+)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -9,6 +9,12 @@ from sma_beam_model.errors import ConfigError
 
 NAME = "replay-controller"
 HELP = "feed a run's measurements through the controller, compare commands"
+DESCRIPTION = (
+    "A closed-loop bag's measurements fed through the controller core, built from the settings the "
+    "run recorded, and its commands compared with the recorded ones. Exit 0 only if every one is "
+    "identical (a lockstep run is, on the machine that made it), or within --tolerance of it: on "
+    "another CPU the last bits may differ, as OpenBLAS picks its kernels by the CPU."
+)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -10,6 +10,10 @@ from sma_cli.arguments import add_json_argument
 
 NAME = "report"
 HELP = "recompute report.json and report.png from a run's bags"
+DESCRIPTION = (
+    "report.json and report.png recomputed from the run's two bags alone (their metadata carries the "
+    "scenario and the recorder's counts)."
+)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

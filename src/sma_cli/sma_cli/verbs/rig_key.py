@@ -9,6 +9,11 @@ from sma_beam_model.errors import ConfigError
 
 NAME = "rig-key"
 HELP = "write a new random key for a rig's authenticated link"
+DESCRIPTION = (
+    "A new random 256-bit key for a rig's authenticated link, written with mode 0600 and never over "
+    "an existing file. Name it as key_file in the rig's calibration and flash the same key into the "
+    "rig (docs/rig.md)."
+)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

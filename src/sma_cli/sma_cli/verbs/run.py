@@ -10,6 +10,18 @@ from sma_cli.arguments import add_scenario_arguments, overrides, raw_assignment
 
 NAME = "run"
 HELP = "run a scenario closed loop and open loop, record, report"
+DESCRIPTION = (
+    "The closed loop and the open-loop reference, each recorded into a bag, then report.json, "
+    "report.png and a summary. Lockstep on /clock by default (deterministic, as fast as the machine); "
+    "--realtime uses wall-clock timers; --rig goes through hardware_bridge_node and a rig instead of "
+    "the simulator, in real time. A bad option or value is refused before anything starts (exit 2); a "
+    "node that dies stops the run, naming it, and what was recorded is kept (exit 1); Ctrl-C stops "
+    "the nodes (0 V) and finalises the bags. An identification scenario records only its open-loop "
+    "chirp. The MPC's whole configuration is recorded (mpc_settings), so replay and report use what "
+    "the run really ran with. --compose runs the simulator (or the bridge) and the MPC in one "
+    "process: samples and commands pass by direct call while every message is still published, and "
+    "the commands are the same."
+)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -9,7 +9,7 @@ A host that falls behind reads the scans that queued up in order; the bridge dro
 The analog output is written on demand with each command (the amplifier input, held by the DAC).
 The card speaks protocol 2 through a `RigSession` in this process, so the bridge treats it as it
 treats any rig; its watchdog runs only when the bridge reads or writes, so it is no protection
-against a dead host: that needs the card's own watchdog timer (README, residual risks).
+against a dead host: that needs the card's own watchdog timer (docs/rig.md, residual risks).
 """
 
 from __future__ import annotations

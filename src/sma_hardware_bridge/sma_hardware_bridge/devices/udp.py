@@ -1,4 +1,4 @@
-"""The `udp` back end: one datagram per frame, to and from a real-time target (see the README)."""
+"""The `udp` back end: one datagram per frame, to and from a real-time target (docs/rig.md)."""
 
 from __future__ import annotations
 
