@@ -13,7 +13,7 @@ import enum
 import math
 import types
 import typing
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any, TypeVar
 
 import yaml
@@ -121,22 +121,27 @@ def _convert(hint: Any, value: object, where: str) -> Any:
         except ValueError:
             choices = ", ".join(str(m.value) for m in hint)
             raise ConfigError(where, f"{value!r} is not one of: {choices}") from None
-    if hint is bool:
-        if not isinstance(value, bool):
-            raise ConfigError(where, f"expected true or false, got {value!r}")
-        return value
-    if hint is int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise ConfigError(where, f"expected an integer, got {value!r}")
-        return value
+    if hint in _SCALARS:
+        return _convert_scalar(hint, value, where)
+    raise TypeError(f"{where}: unsupported configuration type {hint!r}")
+
+
+# What each scalar type accepts (bool is an int to Python, never to a configuration) and the
+# words its refusal uses.
+_SCALARS: dict[Any, tuple[Callable[[object], bool], str]] = {
+    bool: (lambda v: isinstance(v, bool), "true or false"),
+    int: (lambda v: isinstance(v, int) and not isinstance(v, bool), "an integer"),
+    float: (lambda v: isinstance(v, (int, float)) and not isinstance(v, bool), "a number"),
+    str: (lambda v: isinstance(v, str), "a string"),
+}
+
+
+def _convert_scalar(hint: Any, value: Any, where: str) -> Any:
+    accepts, expected = _SCALARS[hint]
+    if not accepts(value):
+        raise ConfigError(where, f"expected {expected}, got {value!r}")
     if hint is float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ConfigError(where, f"expected a number, got {value!r}")
         if math.isnan(value):
             raise ConfigError(where, "is NaN")
         return float(value)
-    if hint is str:
-        if not isinstance(value, str):
-            raise ConfigError(where, f"expected a string, got {value!r}")
-        return value
-    raise TypeError(f"{where}: unsupported configuration type {hint!r}")
+    return value

@@ -99,19 +99,28 @@ def _parse_section(data: object, name: str, spec: _Section) -> StateSpace:
     time = data.get("time")
     if time not in ("continuous", "discrete"):
         raise ConfigError(f"{name}.time", f"must be 'continuous' or 'discrete', got {time!r}")
-    sample_time = data.get("sample_time_s")
-    sample_time_s: float | None = None
-    if time == "discrete":
-        if isinstance(sample_time, bool) or not isinstance(sample_time, (int, float)) or not sample_time > 0:
-            raise ConfigError(f"{name}.sample_time_s", f"must be a positive time in seconds, got {sample_time!r}")
-        sample_time_s = float(sample_time)
-    elif sample_time is not None:
-        raise ConfigError(f"{name}.sample_time_s", "only a discrete model has a sample time")
+    sample_time_s = _sample_time_s(data.get("sample_time_s"), time == "discrete", name)
 
     if "physical" in data:
         if time == "discrete" or any(k in data for k in "ABC"):
             raise ConfigError(f"{name}.physical", "give either physical parameters (continuous) or A, B, C")
         return spec.build(from_mapping(spec.physical, data["physical"], f"{name}.physical"))
+    return _matrices(data, name, spec, sample_time_s)
+
+
+def _sample_time_s(sample_time: object, discrete: bool, name: str) -> float | None:
+    """The section's sample time: a positive number for a discrete model, absent for a continuous one."""
+    if not discrete:
+        if sample_time is not None:
+            raise ConfigError(f"{name}.sample_time_s", "only a discrete model has a sample time")
+        return None
+    if isinstance(sample_time, bool) or not isinstance(sample_time, (int, float)) or not sample_time > 0:
+        raise ConfigError(f"{name}.sample_time_s", f"must be a positive time in seconds, got {sample_time!r}")
+    return float(sample_time)
+
+
+def _matrices(data: Mapping[str, Any], name: str, spec: _Section, sample_time_s: float | None) -> StateSpace:
+    """The section's model given as A, B (and C, else the section's default output)."""
     for key in ("A", "B"):
         if key not in data:
             raise ConfigError(f"{name}.{key}", "missing")

@@ -64,54 +64,53 @@ def _constraints(limits: LinearConstraints) -> dict[str, Any]:
 
 def render_text(description: dict[str, Any]) -> str:
     """The description for a person: settings, figures, then every matrix."""
-    lines: list[str] = []
-
-    def section(title: str) -> None:
-        lines.extend(["", f"== {title} =="])
-
-    def settings(mapping: dict[str, Any], indent: str = "") -> None:
-        for key, value in mapping.items():
-            if isinstance(value, dict):
-                lines.append(f"{indent}{key}:")
-                settings(value, indent + "  ")
-            else:
-                lines.append(f"{indent}{key}: {value}")
-
-    def matrix(name: str, value: Any) -> None:
-        array = np.array(value, dtype=float)
-        if array.size == 0:
-            lines.append(f"{name}: (none)")
-            return
-        text = np.array2string(np.atleast_2d(array), max_line_width=130, threshold=100_000,
-                               formatter={"float_kind": lambda x: f"{x: .5e}"})
-        lines.append(f"{name} {array.shape}:")
-        lines.extend("  " + row for row in text.splitlines())
-
     scenario = description["scenario"]
-    lines.append(f"Scenario {scenario['name']}: {scenario['description']}")
-    lines.append(f"(from {description['scenario_file']})")
-    section("Settings")
-    settings(scenario)
-    section(f"Model {description['model']['name']}")
-    lines.append(description["model"]["provenance"])
+    model = description["model"]
+    discrete = description["discrete"]
+    cost = description["cost"]
+    lines = [f"Scenario {scenario['name']}: {scenario['description']}", f"(from {description['scenario_file']})",
+             *_section("Settings"), *_settings_lines(scenario),
+             *_section(f"Model {model['name']}"), model["provenance"]]
     for part in ("deformation", "thermal"):
         for key in ("A", "B"):
-            matrix(f"{part} continuous {key}", description["model"][f"{part}_continuous"][key])
-    section("Physical figures")
-    settings(description["physical_figures"])
-    discrete = description["discrete"]
-    section(f"Discrete models (ZOH, Ts = {discrete['sample_time_s']} s)")
+            lines += _matrix_lines(f"{part} continuous {key}", model[f"{part}_continuous"][key])
+    lines += [*_section("Physical figures"), *_settings_lines(description["physical_figures"]),
+              *_section(f"Discrete models (ZOH, Ts = {discrete['sample_time_s']} s)")]
     for part in ("deformation", "thermal"):
         for key in ("A", "B", "C"):
-            matrix(f"{part} {key}d", discrete[part][key])
-    cost = description["cost"]
-    section(f"Dual-mode cost (np = {cost['horizon']})")
+            lines += _matrix_lines(f"{part} {key}d", discrete[part][key])
+    lines += _section(f"Dual-mode cost (np = {cost['horizon']})")
     for key in ("Q", "R", "K", "P_f", "H", "G"):
-        matrix(key, cost[key])
+        lines += _matrix_lines(key, cost[key])
     for kind, limits in description["constraints"].items():
-        section(f"{kind.capitalize()} constraints ({limits['form']}, "
-                f"{'soft' if limits['soft'] else 'hard'}; groups: {', '.join(limits['groups']) or 'none'})")
+        lines += _section(f"{kind.capitalize()} constraints ({limits['form']}, "
+                          f"{'soft' if limits['soft'] else 'hard'}; groups: {', '.join(limits['groups']) or 'none'})")
         for key in ("A", "A_aux", "b", "E"):
             if key in limits:
-                matrix(key, limits[key])
-    return "\n".join(lines).lstrip("\n")
+                lines += _matrix_lines(key, limits[key])
+    return "\n".join(lines)
+
+
+def _section(title: str) -> list[str]:
+    return ["", f"== {title} =="]
+
+
+def _settings_lines(mapping: dict[str, Any], indent: str = "") -> list[str]:
+    """`key: value` lines, nested mappings indented under their key."""
+    lines: list[str] = []
+    for key, value in mapping.items():
+        if isinstance(value, dict):
+            lines += [f"{indent}{key}:", *_settings_lines(value, indent + "  ")]
+        else:
+            lines.append(f"{indent}{key}: {value}")
+    return lines
+
+
+def _matrix_lines(name: str, value: Any) -> list[str]:
+    """`name (shape):` and the matrix's rows, or `name: (none)` for an empty one."""
+    array = np.array(value, dtype=float)
+    if array.size == 0:
+        return [f"{name}: (none)"]
+    text = np.array2string(np.atleast_2d(array), max_line_width=130, threshold=100_000,
+                           formatter={"float_kind": lambda x: f"{x: .5e}"})
+    return [f"{name} {array.shape}:", *("  " + row for row in text.splitlines())]

@@ -63,9 +63,8 @@ from sma_interfaces.msg import ShieldStatus, VoltageCommand
 
 from .calibration import Calibration, Reading, load_calibration
 from .device_clock import DeviceClock
-from .devices import make_device
 from .devices.base import Device, DeviceError
-from .options import BridgeOptions
+from .options import BridgeOptions, make_device
 from .protocol import FrameError, SampleFrame
 from .session import KEY_BYTES_WRITTEN, BridgeSession
 from .shield import Shield, ShieldLimits, Trip
@@ -337,7 +336,8 @@ class HardwareBridgeNode(LifecycleNode):
         controller in this process), the wire gets 0 V first, and the error is reported after."""
         try:
             yield
-        except Exception as error:
+        # Any exception at all, deliberately: whatever it is, 0 V must follow.
+        except Exception as error:  # noqa: BLE001
             with self._lock:
                 self.shield.trip(Trip.IO_ERROR)
                 self._write_best_effort_zero()
@@ -346,22 +346,10 @@ class HardwareBridgeNode(LifecycleNode):
 
     def _take_sample(self) -> bool:
         """One frame from the device, if one comes within POLL_S: True when it was a good sample."""
-        device = self.device
-        if device is None:
+        fresh = self._fresh_frame()
+        if fresh is None:
             return False
-        data = device.receive(min(POLL_S, self.options.sample_time_s * self.options.device_timeout_periods))
-        now_ns = self._now_ns()
-        if data is None:
-            return False
-        frame = self._open(data)
-        if frame is None:
-            return False
-        stamp_ns = self._device_clock.host_time_ns(frame.device_time_ns, now_ns)
-        if now_ns - stamp_ns > self.options.device_timeout_periods * self.options.sample_time_s * 1e9:
-            self.stale_samples += 1  # taken before the device stalled, sent after: not published as news
-            if self._log.allows("stale sample"):
-                self.get_logger().warning(f"stale sample dropped: taken {(now_ns - stamp_ns) * 1e-6:.1f} ms ago")
-            return False
+        frame, stamp_ns, now_ns = fresh
         if self.device_silent:
             self.device_silent = False
             self.get_logger().info("device answering again")
@@ -369,6 +357,37 @@ class HardwareBridgeNode(LifecycleNode):
         self.device_watchdog_trips += frame.watchdog and not self.device_watchdog
         self.device_watchdog = frame.watchdog
         reading = self.calibration.reading(frame)
+        tripped, published = self._protect(frame, stamp_ns, now_ns, reading)
+        if published:
+            self._publish_later(partial(self._publish_sample, stamp_ns, reading))
+        if tripped or now_ns * 1e-9 - self._last_status_s >= STATUS_PERIOD_S:
+            self._publish_later(partial(self._send_status, self._status_message()))
+        return True
+
+    def _fresh_frame(self) -> tuple[SampleFrame, int, int] | None:
+        """The next authentic, fresh sample frame with its host stamp and the host time it came,
+        or None when none came within POLL_S or the one that came is refused."""
+        device = self.device
+        if device is None:
+            return None
+        data = device.receive(min(POLL_S, self.options.sample_time_s * self.options.device_timeout_periods))
+        now_ns = self._now_ns()
+        if data is None:
+            return None
+        frame = self._open(data)
+        if frame is None:
+            return None
+        stamp_ns = self._device_clock.host_time_ns(frame.device_time_ns, now_ns)
+        if now_ns - stamp_ns > self.options.device_timeout_periods * self.options.sample_time_s * 1e9:
+            self.stale_samples += 1  # taken before the device stalled, sent after: not published as news
+            if self._log.allows("stale sample"):
+                self.get_logger().warning(f"stale sample dropped: taken {(now_ns - stamp_ns) * 1e-6:.1f} ms ago")
+            return None
+        return frame, stamp_ns, now_ns
+
+    def _protect(self, frame: SampleFrame, stamp_ns: int, now_ns: int, reading: Reading) -> tuple[bool, bool]:
+        """Under the lock: the shield sees the sample and the wire gets its voltage; whether the
+        shield tripped on it, and whether the sample is published (the node is active)."""
         with self._lock:
             trips_before = self.shield.total_trips()
             if reading.temperature_c is not None:
@@ -380,16 +399,11 @@ class HardwareBridgeNode(LifecycleNode):
             if voltage != self._last_written_v or not self._written_since_sample:
                 self._write(voltage)
             self._written_since_sample = False
-            tripped = self.shield.total_trips() != trips_before
             published = self._active
             if published and self._control_thread is not None:
                 self._newest_sample = stamp_ns, reading  # replacing one the controller has not taken
                 self._sample_ready.set()
-        if published:
-            self._publish_later(partial(self._publish_sample, stamp_ns, reading))
-        if tripped or now_ns * 1e-9 - self._last_status_s >= STATUS_PERIOD_S:
-            self._publish_later(partial(self._send_status, self._status_message()))
-        return True
+            return self.shield.total_trips() != trips_before, published
 
     def _open(self, data: bytes) -> SampleFrame | None:
         """The sample in `data` if it is an authentic new one of this session; an Ack opens the session."""

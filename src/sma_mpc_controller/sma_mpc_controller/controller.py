@@ -24,7 +24,7 @@ from .joule_rows import JouleRows
 from .measurements import Measurements
 from .qp import MpcQp
 from .safety import SafetyAction, SafetyLayer, all_finite
-from .solver import QpSolver, SolverFactory
+from .solver import QpSolver, SolveResult, SolverFactory
 from .solvers import SOLVERS
 from .status import SolverStatus
 
@@ -75,6 +75,14 @@ class DesignError(ConfigError):
 
     def __init__(self, cause: Exception) -> None:
         super().__init__("controller", f"cannot be designed for these settings: {' '.join(str(cause).split())}")
+
+
+class _Solved(NamedTuple):
+    """One solve: the solver's result, its iterations (the Joule rows' loop counts them all) and its time [s]."""
+
+    result: SolveResult
+    iterations: int
+    time_s: float
 
 
 class MpcController:
@@ -167,22 +175,44 @@ class MpcController:
     def step(self, now_s: float, measurements: Measurements) -> TickResult:
         """One tick at `now_s` with the latest reading of each sensor."""
         start = time.perf_counter()
+        states = self._checked_estimates(now_s, measurements)
+        if isinstance(states, SafetyAction):
+            return self._unsolved(start, states)
+        solved = self._solve(*states)
+        status = solved.result.status
+        if status is SolverStatus.SOLVED:
+            status = self._believed(solved.result.z)
+        plan = solved.result.z[: self.qp.horizon]
+        voltage, action = self.safety.command(status, plan)
+        self._applied_voltage = voltage
+        if status is not SolverStatus.SOLVED:
+            self._forget_after_failure(action)
+            return self._result(start, voltage, action, status, solved)
+        if self._joule_rows is not None:
+            self._joule_rows.remember(plan)
+        return self._result(start, voltage, action, status, solved, states)
+
+    def _checked_estimates(self, now_s: float, measurements: Measurements) -> tuple[Matrix, Matrix] | SafetyAction:
+        """Both states, estimated from the readings the safety layer lets in; or the action that
+        gives 0 V this tick."""
         blocked = self.safety.check_inputs(now_s, measurements)
         if blocked is not None:
             self._renew_solver = True  # no warm start from before an anomaly
         if blocked is SafetyAction.ZERO_STALE_DATA:
             # Estimates built on such data cannot be trusted: start again from the next readings.
             self._deformation.state = self._thermal.state = None
-            return self._unsolved(start, blocked)
+            return blocked
         if blocked is not None and blocked.rejects_readings:
             self._estimate(Measurements())  # the time update only: the readings never get in
-            return self._unsolved(start, blocked)
+            return blocked
         x_d, x_t = self._estimate(measurements)
         if blocked is not None:
-            return self._unsolved(start, blocked)
+            return blocked
         if x_d is None or x_t is None:
-            return self._unsolved(start, self.safety.zero(SafetyAction.ZERO_STALE_DATA))
+            return self.safety.zero(SafetyAction.ZERO_STALE_DATA)
+        return x_d, x_t
 
+    def _solve(self, x_d: Matrix, x_t: Matrix) -> _Solved:
         self.qp.update(x_d, x_t)
         if self._renew_solver:
             self.solver, self._renew_solver = self._solver_factory(self.qp), False
@@ -192,26 +222,15 @@ class MpcController:
             iterations = result.iterations
         else:
             result, iterations = self._joule_rows.solve(self.solver, x_t)
-        solve_time = time.perf_counter() - solve_start
-        z, status = result.z, result.status
-        if status is SolverStatus.SOLVED:
-            status = self._believed(z)
-        plan = z[: self.qp.horizon]
-        voltage, action = self.safety.command(status, plan)
-        self._applied_voltage = voltage
-        if status is not SolverStatus.SOLVED:
-            self._renew_solver = True  # a failed solve may leave the warm start corrupted
-            if self._joule_rows is not None:
-                self._joule_rows.forget()
-            if action is SafetyAction.ZERO_SOLVER_FAILURE:
-                # Failures beyond the shifted plan: perhaps the estimate itself; start it again.
-                self._deformation.state = self._thermal.state = None
-            return self._result(start, voltage, action, status, iterations, solve_time)
+        return _Solved(result, iterations, time.perf_counter() - solve_start)
 
+    def _forget_after_failure(self, action: SafetyAction) -> None:
+        self._renew_solver = True  # a failed solve may leave the warm start corrupted
         if self._joule_rows is not None:
-            self._joule_rows.remember(plan)
-        return self._result(start, voltage, action, status, iterations, solve_time, float(plan[0]),
-                            result.objective, z, x_d, x_t)
+            self._joule_rows.forget()
+        if action is SafetyAction.ZERO_SOLVER_FAILURE:
+            # Failures beyond the shifted plan: perhaps the estimate itself; start it again.
+            self._deformation.state = self._thermal.state = None
 
     def _believed(self, z: Matrix) -> SolverStatus:
         """SOLVED for an answer that is finite and keeps the QP's bounds and rows, else why not."""
@@ -270,14 +289,18 @@ class MpcController:
     def _unsolved(self, start: float, action: SafetyAction) -> TickResult:
         """A tick on which the safety layer forced 0 V before any solve."""
         self._applied_voltage = 0.0
-        return self._result(start, 0.0, action, SolverStatus.NOT_SOLVED, 0, 0.0)
+        return self._result(start, 0.0, action, SolverStatus.NOT_SOLVED)
 
     def _result(self, start: float, voltage: float, action: SafetyAction, status: SolverStatus,
-                iterations: int, solve_time: float, planned: float = float("nan"),
-                objective: float = float("nan"), solution: Matrix | None = None,
-                x_d: Matrix | None = None, x_t: Matrix | None = None) -> TickResult:
+                solved: _Solved | None = None, states: tuple[Matrix, Matrix] | None = None) -> TickResult:
+        """The tick's result; `states` (x_d, x_t) only when its plan is applied."""
         tick_time = time.perf_counter() - start
         if tick_time > self.sample_time_s:
             self.deadline_misses += 1
-        return TickResult(voltage, planned, action, status, iterations, solve_time, tick_time, objective,
-                          self.deadline_misses, solution, x_d, x_t)
+        iterations, solve_time = (0, 0.0) if solved is None else (solved.iterations, solved.time_s)
+        if solved is None or states is None:
+            return TickResult(voltage, math.nan, action, status, iterations, solve_time, tick_time, math.nan,
+                              self.deadline_misses, None, None, None)
+        z = solved.result.z
+        return TickResult(voltage, float(z[0]), action, status, iterations, solve_time, tick_time,
+                          solved.result.objective, self.deadline_misses, z, *states)

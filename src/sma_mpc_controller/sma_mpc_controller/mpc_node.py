@@ -178,11 +178,11 @@ class MpcNode(LifecycleNode):
         self._lockstep = lockstep = bool(self.get_parameter("use_sim_time").value)  # every sample must arrive
         if self._sample_source is not None:
             self._sample_source.attach(self.take_sample)
-            self._measurement_subscriptions = []
+            self._measurement_subscriptions = {}
         else:
-            self._measurement_subscriptions = [
-                SensorSubscription(self, message_class(sensor.type_name), sensor.topic, self._on_arrival(sensor.name),
-                                   lockstep) for sensor in SENSORS]
+            self._measurement_subscriptions = {
+                sensor.name: SensorSubscription(self, message_class(sensor.type_name), sensor.topic,
+                                                self._on_arrival(sensor.name), lockstep) for sensor in SENSORS}
         self._silence_timer = self.create_timer(self.config.scenario.sample_time_s, self._on_silence)
         self.get_logger().info(f"configured: {self.config.scenario.name}, solver {self.config.solver}, "
                                f"np {self.config.scenario.controller.horizon}")
@@ -240,7 +240,7 @@ class MpcNode(LifecycleNode):
     def _destroy_entities(self) -> None:
         if self.controller is None:
             return
-        for subscription in self._measurement_subscriptions:
+        for subscription in self._measurement_subscriptions.values():
             subscription.destroy()
         if self._sample_source is not None:
             self._sample_source.detach(self.take_sample)
@@ -313,10 +313,10 @@ class MpcNode(LifecycleNode):
         self._send(stamp, result.voltage)
         self._watchdog.feed()
         controller = self.controller
-        fields = _diagnostics(result, controller.predict(result), controller.slacks(result), self.config.solver,
-                              controller.safety.counters, self._gate.rejected_stamps, self._malformed(),
-                              self._watchdog.trips)
-        self._diagnostics_pub.publish(self._write_diagnostics(header=(stamp, ""), **fields))
+        fields = _diagnostics(result, controller.predict(result), controller.slacks(result), self.config.solver)
+        counts = _counts(controller.safety.counters, self._gate.rejected_stamps, self._malformed(),
+                         self._watchdog.trips)
+        self._diagnostics_pub.publish(self._write_diagnostics(header=(stamp, ""), **fields, **counts))
 
     def _command_stamp(self) -> tuple[int, int]:
         """The stamp of the deflection sample a command answers (the clock's now before any)."""
@@ -326,7 +326,7 @@ class MpcNode(LifecycleNode):
         return self._deflection_stamp
 
     def _malformed(self) -> int:
-        return sum(subscription.malformed for subscription in self._measurement_subscriptions)
+        return sum(subscription.malformed for subscription in self._measurement_subscriptions.values())
 
     def _publish_zero(self) -> None:
         if self.controller is None:
@@ -367,18 +367,22 @@ class MpcNode(LifecycleNode):
         return float(self.get_clock().now().nanoseconds) * 1e-9
 
 
-def _diagnostics(result: TickResult, prediction: Prediction | None, slacks: Slacks, solver: str,
-                 counters: SafetyCounters, stamps_refused_on_arrival: int, malformed: int,
-                 watchdog_trips: int) -> dict[str, Any]:
-    """The MpcDiagnostics fields of a tick but its header."""
-    predicted: tuple[Any, Any, Any] = NO_PREDICTION if prediction is None else prediction
+def _counts(counters: SafetyCounters, stamps_refused_on_arrival: int, malformed: int,
+            watchdog_trips: int) -> dict[str, Any]:
+    """The MpcDiagnostics counters: each safety rule's ticks, and the inputs refused before them."""
     return dict(
         watchdog_trips=watchdog_trips, rejected_malformed=malformed,
         rejected_non_finite=counters.rejected_non_finite,
         rejected_bad_stamp=counters.rejected_bad_stamp + stamps_refused_on_arrival,
         rejected_implausible=counters.rejected_implausible, stale_data_ticks=counters.stale_data,
         over_temperature_ticks=counters.over_temperature, solver_failures=counters.solver_failures,
-        invalid_solutions=counters.invalid_solutions,
+        invalid_solutions=counters.invalid_solutions)
+
+
+def _diagnostics(result: TickResult, prediction: Prediction | None, slacks: Slacks, solver: str) -> dict[str, Any]:
+    """The MpcDiagnostics fields of a tick but its header and counters."""
+    predicted: tuple[Any, Any, Any] = NO_PREDICTION if prediction is None else prediction
+    return dict(
         status=int(result.status), status_name=result.status.name, solver_name=solver,
         iterations=int(result.iterations), solve_time=result.solve_time_s, tick_time=result.tick_time_s,
         objective=result.objective, slack_temperature=slacks.temperature_k,

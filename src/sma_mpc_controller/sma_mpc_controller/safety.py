@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from sma_beam_model.config import require
 from sma_beam_model.statespace import Matrix
 
-from .measurements import SENSOR_FIELDS, THERMAL_SENSORS, Measurements
+from .measurements import SENSOR_FIELDS, THERMAL_SENSORS, Measurements, Reading
 from .plausibility import Plausibility
 from .status import SolverStatus
 
@@ -124,33 +124,47 @@ class SafetyLayer:
         if not math.isfinite(now_s):
             return self.zero(SafetyAction.ZERO_STALE_DATA)
         readings = measurements.readings()
+        fault = self._reading_fault(now_s, readings)
+        if fault is not None:
+            return self.zero(fault)
+        if self._stale(now_s, readings):
+            return self.zero(SafetyAction.ZERO_STALE_DATA)
+        if self._over_temperature(measurements.temperature):
+            return self.zero(SafetyAction.ZERO_OVER_TEMPERATURE)
+        return None
+
+    def _reading_fault(self, now_s: float, readings: tuple[Reading | None, ...]) -> SafetyAction | None:
+        """Rules 1-3: a non-finite reading first, then a future stamp, then an implausible value."""
         latest_allowed = now_s + self.limits.future_tolerance_s
         future = implausible = False  # rules 2 and 3, acted on once no reading breaks rule 1
         for reading, (low, high) in zip(readings, self.limits.plausible.bounds, strict=True):
             if reading is not None:
                 value, stamp = reading
                 if not (math.isfinite(value) and math.isfinite(stamp)):
-                    return self.zero(SafetyAction.ZERO_NON_FINITE)
+                    return SafetyAction.ZERO_NON_FINITE
                 future = future or stamp > latest_allowed
                 implausible = implausible or not low <= value <= high
         if future:
-            return self.zero(SafetyAction.ZERO_BAD_STAMP)
-        if implausible:
-            return self.zero(SafetyAction.ZERO_IMPLAUSIBLE)
+            return SafetyAction.ZERO_BAD_STAMP
+        return SafetyAction.ZERO_IMPLAUSIBLE if implausible else None
+
+    def _stale(self, now_s: float, readings: tuple[Reading | None, ...]) -> bool:
+        """Rule 4: a sensor that must be fresh has no reading, or one too old."""
         oldest_allowed = now_s - self.limits.stale_after_s
         for index in self._needed:
             reading = readings[index]
             if reading is None or reading.stamp_s < oldest_allowed:
-                return self.zero(SafetyAction.ZERO_STALE_DATA)
-        temperature = measurements.temperature
+                return True
+        return False
+
+    def _over_temperature(self, temperature: Reading | None) -> bool:
+        """Rule 5, latched: above the cutoff until back below the release level."""
         if temperature is not None:
             if temperature.value > self.limits.cutoff_c:
                 self.over_temperature = True
             elif temperature.value < self.limits.release_c:
                 self.over_temperature = False
-        if self.over_temperature:
-            return self.zero(SafetyAction.ZERO_OVER_TEMPERATURE)
-        return None
+        return self.over_temperature
 
     def command(self, status: SolverStatus, plan: Matrix) -> tuple[float, SafetyAction]:
         """Rules 6-7 and the clamp: the voltage to publish for a solver's answer."""

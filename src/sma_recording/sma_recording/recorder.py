@@ -70,15 +70,26 @@ def run_data(scenario: str, run: str) -> dict[str, str]:
             MODEL_KEY: model_path(model, scenario_file.parent).read_text()}
 
 
-def record(output: Path, topic_names: list[str], scenario: str, run: str, stop: threading.Event,
-           ready_file: Path | None = None, compression: Compression = Compression.ZSTD,
-           plant_topics_last: bool = False) -> Counts:
-    """Record until `stop` is set; returns what was received. `ready_file` is created once every
-    topic has a matched publisher, so that a run can start without losing its first messages.
-    With `plant_topics_last` the plant's topics are subscribed only once every other topic has a
-    publisher: a simulator that waits for its subscribers (a launch's autostart) then starts only
-    when the recorder hears the controller too."""
-    writer = BagWriter(output, run_data(scenario, run), compression)
+@dataclass(frozen=True)
+class Recording:
+    """What to record where. `ready_file` is created once every topic has a matched publisher, so
+    that a run can start without losing its first messages. With `plant_topics_last` the plant's
+    topics are subscribed only once every other topic has a publisher: a simulator that waits for
+    its subscribers (a launch's autostart) then starts only when the recorder hears the controller too."""
+
+    output: Path
+    topics: list[str]
+    scenario: str
+    run: str
+    ready_file: Path | None = None
+    compression: Compression = Compression.ZSTD
+    plant_topics_last: bool = False
+
+
+def record(recording: Recording, stop: threading.Event) -> Counts:
+    """Record until `stop` is set; returns what was received."""
+    topic_names, ready_file = recording.topics, recording.ready_file
+    writer = BagWriter(recording.output, run_data(recording.scenario, recording.run), recording.compression)
     node = rclpy.create_node("recorder")
     subscriptions: list[Subscription] = []
     connections: list[str] = []
@@ -93,7 +104,7 @@ def record(output: Path, topic_names: list[str], scenario: str, run: str, stop: 
             subscriptions.append(sub)
             counts.topics[sub.topic_name] = TopicCount()
 
-    later = [name for name in topic_names if name in SENSOR_TOPICS] if plant_topics_last else []
+    later = [name for name in topic_names if name in SENSOR_TOPICS] if recording.plant_topics_last else []
     subscribe([name for name in topic_names if name not in later])
     wait_set = _rclpy.WaitSet(len(topic_names), 0, 0, 0, 0, 0, node.context.handle)
     waiting_for_publishers = ready_file is not None
@@ -162,8 +173,9 @@ def main(argv: list[str] | None = None) -> int:
                         help="compression of the MCAP chunks (default: %(default)s)")
     options = parser.parse_args(args)
     with ros_process(sys.argv if argv is None else ["recorder", *argv], exiting=True) as stop:
-        counts = record(options.output, options.topics or sorted(TOPIC_TYPES), options.scenario, options.run, stop,
-                        options.ready_file, Compression(options.compression), options.plant_topics_last)
+        counts = record(Recording(options.output, options.topics or sorted(TOPIC_TYPES), options.scenario,
+                                  options.run, options.ready_file, Compression(options.compression),
+                                  options.plant_topics_last), stop)
     received = sum(c.received for c in counts.topics.values())
     dropped = sum(c.dropped for c in counts.topics.values())
     print(f"recorder: {received} messages in {options.output}, {dropped} dropped", flush=True)
