@@ -5,9 +5,10 @@ import importlib.util
 from pathlib import Path
 
 import pytest
-import rclpy
 import yaml
 from rclpy.parameter import Parameter
+
+from sma_testing.graph import ros_graph
 
 WORKSPACE = Path(__file__).resolve().parent.parent
 PARAMETER_FILES = {
@@ -18,12 +19,9 @@ LAUNCH_FILES = sorted((WORKSPACE / "src/sma_bringup/launch").glob("*.launch.py")
 
 
 @pytest.fixture
-def context(ros_env, monkeypatch):
-    monkeypatch.setenv("ROS_DOMAIN_ID", ros_env["ROS_DOMAIN_ID"])
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    yield context
-    rclpy.shutdown(context=context)
+def context(ros_env):
+    with ros_graph(int(ros_env["ROS_DOMAIN_ID"])) as graph:
+        yield graph.context
 
 
 def node_class(name):

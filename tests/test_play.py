@@ -9,36 +9,32 @@ import rclpy
 
 from sma_common import topics
 from sma_interfaces.msg import TipDeflection
+from sma_testing.graph import ros_graph
 
 BAG = Path(__file__).resolve().parent.parent / "bags" / "paper-simulation" / "closed_loop"
 RATE = 10.0  # the 30 s recording in 3 s
 
 
 @pytest.mark.parametrize("topic", ["tip_deflection", "/tip_deflection"])
-def test_play_republishes_the_recorded_deflections_in_order_at_the_rate(ros_env, monkeypatch, topic):
-    monkeypatch.setenv("ROS_DOMAIN_ID", ros_env["ROS_DOMAIN_ID"])
-    context = rclpy.Context()
-    rclpy.init(context=context)
+def test_play_republishes_the_recorded_deflections_in_order_at_the_rate(ros_env, topic):
     received: list[tuple[float, int]] = []
-    node = rclpy.create_node("listener", context=context)
-    node.create_subscription(TipDeflection, topics.TIP_DEFLECTION,
-                             lambda msg: received.append((time.monotonic(), msg.header.stamp.nanosec
-                                                          + msg.header.stamp.sec * 1_000_000_000)),
-                             topics.RECORDER_QOS)  # deep, as the recorder: a slow listener loses none
-    executor = rclpy.executors.SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    player = subprocess.Popen(["sma", "play", str(BAG), "--rate", str(RATE), "--topic", topic,
-                               "--wait-for", "1"], env=ros_env, stdout=subprocess.PIPE, text=True)
-    try:
-        deadline = time.monotonic() + 120
-        while player.poll() is None or len(received) < 3000:
-            executor.spin_once(timeout_sec=0.05)
-            if time.monotonic() > deadline or (player.poll() is not None and player.returncode != 0):
-                break
-    finally:
-        player.wait(timeout=60)
-        node.destroy_node()
-        rclpy.shutdown(context=context)
+    with ros_graph(int(ros_env["ROS_DOMAIN_ID"])) as (context, executor, add):
+        node = rclpy.create_node("listener", context=context)
+        node.create_subscription(TipDeflection, topics.TIP_DEFLECTION,
+                                 lambda msg: received.append((time.monotonic(), msg.header.stamp.nanosec
+                                                              + msg.header.stamp.sec * 1_000_000_000)),
+                                 topics.RECORDER_QOS)  # deep, as the recorder: a slow listener loses none
+        add(node)
+        player = subprocess.Popen(["sma", "play", str(BAG), "--rate", str(RATE), "--topic", topic,
+                                   "--wait-for", "1"], env=ros_env, stdout=subprocess.PIPE, text=True)
+        try:
+            deadline = time.monotonic() + 120
+            while player.poll() is None or len(received) < 3000:
+                executor.spin_once(timeout_sec=0.05)
+                if time.monotonic() > deadline or (player.poll() is not None and player.returncode != 0):
+                    break
+        finally:
+            player.wait(timeout=60)
     assert player.returncode == 0
     assert "3000 messages" in player.stdout.read()
     stamps = [stamp for _, stamp in received]

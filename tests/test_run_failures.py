@@ -148,23 +148,18 @@ def test_a_strangers_clock_in_a_lockstep_run_ends_it_with_exit_1_and_a_one_line_
     import rclpy
     from rosgraph_msgs.msg import Clock
 
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=int(ros_env["ROS_DOMAIN_ID"]))
-    stranger = rclpy.create_node("stranger_clock", context=context)
-    clock = stranger.create_publisher(Clock, "/clock", 10)
-    stranger.create_timer(0.005, lambda: clock.publish(Clock()))
-    executor = rclpy.executors.SingleThreadedExecutor(context=context)
-    executor.add_node(stranger)
-    out = tmp_path / "stalled"
-    process = subprocess.Popen(["sma", "run", "paper-simulation", "--stall-timeout", "5", "--out", str(out)],
-                               env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
+    from sma_testing.graph import ros_graph
+
+    with ros_graph(int(ros_env["ROS_DOMAIN_ID"])) as (context, executor, add):
+        stranger = rclpy.create_node("stranger_clock", context=context)
+        clock = stranger.create_publisher(Clock, "/clock", 10)
+        stranger.create_timer(0.005, lambda: clock.publish(Clock()))
+        add(stranger)
+        out = tmp_path / "stalled"
+        process = subprocess.Popen(["sma", "run", "paper-simulation", "--stall-timeout", "5", "--out", str(out)],
+                                   env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         while process.poll() is None:
             executor.spin_once(timeout_sec=0.01)
-    finally:
-        executor.shutdown()
-        stranger.destroy_node()
-        rclpy.shutdown(context=context)
     _stdout, stderr = process.communicate(timeout=START_TIMEOUT_S)
     assert process.returncode == 1, stderr
     reason = stderr.strip().splitlines()[-1]

@@ -14,6 +14,7 @@
   <test_depend>ament_cmake_pytest</test_depend>
   <test_depend>rclpy</test_depend>
   <test_depend>sensor_msgs</test_depend>
+  <test_depend>sma_testing</test_depend>
   <member_of_group>rosidl_interface_packages</member_of_group>
 
   <export>

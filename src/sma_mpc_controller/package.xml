@@ -19,6 +19,7 @@
   <!-- daqp, osqp, quadprog: from requirements/python.txt (pip); no rosdep keys for them -->
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>sma_testing</test_depend>
   <test_depend>python3-hypothesis</test_depend>
 
   <export>

@@ -16,6 +16,7 @@
   <exec_depend>std_srvs</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>sma_testing</test_depend>
   <test_depend>sma_mpc_controller</test_depend>
 
   <export>

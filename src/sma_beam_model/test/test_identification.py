@@ -21,7 +21,7 @@ from sma_beam_model.identification.recording import (
     recording_from_signals,
     simulated_signals,
 )
-from sma_beam_model.identification.responses import simulate
+from sma_beam_model.identification.responses import forced_response, free_responses
 from sma_beam_model.identification.subspace import po_moesp
 from sma_beam_model.identification.validation import FitGrid
 from sma_beam_model.statespace import StateSpace
@@ -78,7 +78,8 @@ def test_simulation_by_filters_matches_a_state_space_loop(rng: np.random.Generat
         model = zoh(continuous, 0.001)
         u, x0 = rng.standard_normal(5000), rng.standard_normal(2)
         _, expected, _ = dlsim((model.A, model.B, model.C, np.zeros((model.C.shape[0], 1)), 0.001), u, x0=x0)
-        np.testing.assert_allclose(simulate(model, u, x0).T, expected, rtol=1e-7, atol=1e-9 * np.abs(expected).max())
+        filtered = forced_response(model, u) + np.tensordot(x0, free_responses(model, u.size), axes=1)
+        np.testing.assert_allclose(filtered.T, expected, rtol=1e-7, atol=1e-9 * np.abs(expected).max())
 
 
 def test_po_moesp_recovers_a_known_system_from_noisy_data(rng: np.random.Generator) -> None:
@@ -86,7 +87,7 @@ def test_po_moesp_recovers_a_known_system_from_noisy_data(rng: np.random.Generat
     a = np.array([[2 * poles.real[0], -abs(poles[0]) ** 2], [1.0, 0.0]])
     model = StateSpace(a, np.array([[1.0], [0.0]]), np.array([[0.3, 0.5]]), 1.0)
     u = rng.standard_normal(20_000)
-    y = simulate(model, u, np.zeros(2))[0] + 0.01 * rng.standard_normal(u.size)
+    y = forced_response(model, u)[0] + 0.01 * rng.standard_normal(u.size)
     found, _, singular = po_moesp([(u[:12_000], y[:12_000]), (u[12_000:], y[12_000:])], order=2, block_rows=10)
     np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(found)), np.sort_complex(poles), atol=2e-3)
     assert singular[1] > 100 * singular[2]  # the order shows in the singular values

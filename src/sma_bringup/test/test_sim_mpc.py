@@ -2,7 +2,6 @@
 samples and commands go by direct call, and every message is still published for the others."""
 
 import math
-import os
 import time
 
 import rclpy
@@ -17,31 +16,28 @@ from sma_common.sensors import SENSOR_TOPICS
 from sma_interfaces.msg import MpcDiagnostics, TipDeflection, VoltageCommand, WirePower
 from sma_mpc_controller.mpc_node import WATCHDOG_PERIODS, MpcNode
 from sma_plant_sim.plant_sim_node import LOCKSTEP_TICKS_PER_TURN, PlantSimNode
+from sma_testing.graph import ros_graph
 
 DOMAIN_ID = 25  # this file's graph only
 TIMEOUT_S = 120.0
 
 
 def test_the_composed_simulator_and_mpc_run_the_loop_by_direct_calls_and_publish_every_message():
-    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=DOMAIN_ID)
-    executor = EventsExecutor(context=context)
-    # The listener stands for the recorder: the plant starts once it and the MPC take samples.
-    plant = PlantSimNode(context=context, parameter_overrides=[
-        Parameter("autostart", value=True), Parameter("expected_subscribers", value=2)])
-    mpc = MpcNode(context=context, parameter_overrides=[Parameter("use_sim_time", value=True)])
-    listener = rclpy.create_node("listener", context=context)
-    samples: list[TipDeflection] = []
-    commands: list[VoltageCommand] = []
-    listener.create_subscription(TipDeflection, topics.TIP_DEFLECTION, samples.append, topics.RECORDER_QOS)
-    for msg_type, topic in ((Temperature, topics.WIRE_TEMPERATURE), (WirePower, topics.WIRE_POWER)):
-        listener.create_subscription(msg_type, topic, lambda _: None, topics.RECORDER_QOS)
-    listener.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND, commands.append, topics.RECORDER_QOS)
-    nodes = [plant, mpc, listener]
-    try:
+    with ros_graph(DOMAIN_ID, EventsExecutor) as (context, executor, add):
+        # The listener stands for the recorder: the plant starts once it and the MPC take samples.
+        plant = PlantSimNode(context=context, parameter_overrides=[
+            Parameter("autostart", value=True), Parameter("expected_subscribers", value=2)])
+        mpc = MpcNode(context=context, parameter_overrides=[Parameter("use_sim_time", value=True)])
+        listener = rclpy.create_node("listener", context=context)
+        samples: list[TipDeflection] = []
+        commands: list[VoltageCommand] = []
+        listener.create_subscription(TipDeflection, topics.TIP_DEFLECTION, samples.append, topics.RECORDER_QOS)
+        for msg_type, topic in ((Temperature, topics.WIRE_TEMPERATURE), (WirePower, topics.WIRE_POWER)):
+            listener.create_subscription(msg_type, topic, lambda _: None, topics.RECORDER_QOS)
+        listener.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND, commands.append, topics.RECORDER_QOS)
+        nodes = [plant, mpc, listener]
         for node in nodes:
-            executor.add_node(node)
+            add(node)
         connect([plant, mpc])
         mpc.trigger_configure()
         mpc.trigger_activate()
@@ -67,12 +63,6 @@ def test_the_composed_simulator_and_mpc_run_the_loop_by_direct_calls_and_publish
         # The answers were applied in turn, in batches, and the executor had its turns between:
         # one callback applies an answer, and the ticks it sets off run at most a batch on.
         assert 1 < max(advanced) <= LOCKSTEP_TICKS_PER_TURN + 1
-    finally:
-        for node in nodes:
-            executor.remove_node(node)
-            node.destroy_node()
-        executor.shutdown()
-        rclpy.shutdown(context=context)
 
 
 class _Source:
@@ -89,13 +79,10 @@ class _Source:
 
 
 def test_garbage_handed_over_the_direct_path_gets_zero_volts_as_on_a_topic():
-    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=DOMAIN_ID)
-    # On sim time, as in lockstep: each sample sets the clock, so its stamp is never stale or early.
-    mpc = MpcNode(context=context, parameter_overrides=[Parameter("use_sim_time", value=True)])
-    source, commands = _Source(), []
-    try:
+    with ros_graph(DOMAIN_ID) as (context, _executor, add):
+        # On sim time, as in lockstep: each sample sets the clock, so its stamp is never stale or early.
+        mpc = add(MpcNode(context=context, parameter_overrides=[Parameter("use_sim_time", value=True)]))
+        source, commands = _Source(), []
         mpc.take_samples_from(source)
         mpc.hand_commands_to(commands.append)
         mpc.trigger_configure()
@@ -109,46 +96,39 @@ def test_garbage_handed_over_the_direct_path_gets_zero_volts_as_on_a_topic():
         assert len(commands) == 1 + len(garbage)
         assert commands[0].voltage != 0.0  # a good sample: the controller acts on it
         assert [c.voltage for c in commands[1:]] == [0.0] * len(garbage)
-    finally:
-        mpc.destroy_node()
-        rclpy.shutdown(context=context)
 
 
 def test_the_watchdog_counts_in_the_diagnostics_only_the_zeros_it_published():
-    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=DOMAIN_ID)
-    executor = EventsExecutor(context=context)
-    mpc = MpcNode(context=context)  # real time: the watchdog runs
-    listener = rclpy.create_node("listener", context=context)
-    diagnostics: list[MpcDiagnostics] = []
-    listener.create_subscription(MpcDiagnostics, topics.MPC_DIAGNOSTICS, diagnostics.append, topics.RECORDER_QOS)
-    source, commands = _Source(), []
-    watchdog_timeout_s = WATCHDOG_PERIODS * mpc.config.scenario.sample_time_s
+    with ros_graph(DOMAIN_ID, EventsExecutor) as (context, executor, add):
+        mpc = MpcNode(context=context)  # real time: the watchdog runs
+        listener = rclpy.create_node("listener", context=context)
+        diagnostics: list[MpcDiagnostics] = []
+        listener.create_subscription(MpcDiagnostics, topics.MPC_DIAGNOSTICS, diagnostics.append, topics.RECORDER_QOS)
+        source, commands = _Source(), []
+        watchdog_timeout_s = WATCHDOG_PERIODS * mpc.config.scenario.sample_time_s
 
-    def sample():
-        """A sample now; its tick runs in this call (the direct path), its command is handed over."""
-        now = mpc.get_clock().now()
-        source.take_sample(now.nanoseconds, PlantOutput(0.001, 50.0, 0.5, 0.0, 0.0))
-        return now.seconds_nanoseconds()
+        def sample():
+            """A sample now; its tick runs in this call (the direct path), its command is handed over."""
+            now = mpc.get_clock().now()
+            source.take_sample(now.nanoseconds, PlantOutput(0.001, 50.0, 0.5, 0.0, 0.0))
+            return now.seconds_nanoseconds()
 
-    def wait_without_spinning(condition):
-        """As a stalled executor would: no silence tick, no callback; only the watchdog's thread runs."""
-        deadline = time.monotonic() + TIMEOUT_S
-        while not condition():
-            assert time.monotonic() < deadline
-            time.sleep(0.001)
+        def wait_without_spinning(condition):
+            """As a stalled executor would: no silence tick, no callback; only the watchdog's thread runs."""
+            deadline = time.monotonic() + TIMEOUT_S
+            while not condition():
+                assert time.monotonic() < deadline
+                time.sleep(0.001)
 
-    def tick_answering(stamp):
-        deadline = time.monotonic() + TIMEOUT_S
-        while not (found := [d for d in diagnostics if (d.header.stamp.sec, d.header.stamp.nanosec) == stamp]):
-            assert time.monotonic() < deadline
-            executor.spin_once(timeout_sec=0.01)
-        return found[0]
+        def tick_answering(stamp):
+            deadline = time.monotonic() + TIMEOUT_S
+            while not (found := [d for d in diagnostics if (d.header.stamp.sec, d.header.stamp.nanosec) == stamp]):
+                assert time.monotonic() < deadline
+                executor.spin_once(timeout_sec=0.01)
+            return found[0]
 
-    try:
         for node in (mpc, listener):
-            executor.add_node(node)
+            add(node)
         mpc.take_samples_from(source)
         mpc.hand_commands_to(commands.append)
         mpc.trigger_configure()
@@ -165,9 +145,3 @@ def test_the_watchdog_counts_in_the_diagnostics_only_the_zeros_it_published():
         assert [c.voltage for c in zeros] == [0.0] * len(zeros) and commands[0].voltage != 0.0
         assert tick_answering(first).watchdog_trips == 0
         assert tick_answering(second).watchdog_trips == len(zeros)
-    finally:
-        for node in (mpc, listener):
-            executor.remove_node(node)
-            node.destroy_node()
-        executor.shutdown()
-        rclpy.shutdown(context=context)

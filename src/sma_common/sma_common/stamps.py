@@ -1,12 +1,8 @@
-"""builtin_interfaces/Time <-> seconds (float) and nanoseconds (int)."""
+"""builtin_interfaces/Time <-> nanoseconds (int)."""
 
 from builtin_interfaces.msg import Time
 
 NANOSECONDS_PER_SECOND = 1_000_000_000
-
-
-def to_seconds(stamp: Time) -> float:
-    return float(stamp.sec) + float(stamp.nanosec) * 1e-9
 
 
 def to_nanoseconds(stamp: Time) -> int:

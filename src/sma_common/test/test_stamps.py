@@ -1,10 +1,7 @@
-from sma_common.stamps import from_nanoseconds, to_nanoseconds, to_seconds
+from sma_common.stamps import from_nanoseconds, to_nanoseconds
 
 
 def test_stamps_round_trip_through_nanoseconds():
     for nanoseconds in (0, 1, 999_999_999, 1_000_000_000, 12_345_678_901_234):
         assert to_nanoseconds(from_nanoseconds(nanoseconds)) == nanoseconds
 
-
-def test_seconds_of_a_stamp():
-    assert to_seconds(from_nanoseconds(1_500_000_000)) == 1.5

@@ -2,7 +2,6 @@
 device, and every shield trip giving 0 V at the device."""
 
 import math
-import os
 import queue
 import struct
 import time
@@ -13,7 +12,6 @@ import rclpy
 import yaml
 from lifecycle_msgs.msg import Transition
 from lifecycle_msgs.srv import ChangeState
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.parameter import Parameter
 from rclpy.serialization import serialize_message
@@ -27,6 +25,7 @@ from sma_hardware_bridge.protocol import CommandFrame, SampleFrame
 from sma_hardware_bridge.session import RigSession
 from sma_hardware_bridge.shield import Trip
 from sma_interfaces.msg import ShieldStatus, TipDeflection, VoltageCommand, WirePower
+from sma_testing.graph import ros_graph
 
 DOMAIN_ID = 23  # this file's graph only
 KEY = bytes(range(32))
@@ -79,23 +78,8 @@ class ScriptedDevice:
 
 @pytest.fixture
 def graph(tmp_path):
-    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=DOMAIN_ID)
-    executor = SingleThreadedExecutor(context=context)
-    nodes = []
-
-    def add(node):
-        nodes.append(node)
-        executor.add_node(node)
-        return node
-
-    yield context, executor, add, tmp_path
-    for node in nodes:
-        executor.remove_node(node)
-        node.destroy_node()
-    executor.shutdown()
-    rclpy.shutdown(context=context)
+    with ros_graph(DOMAIN_ID) as made:
+        yield (*made, tmp_path)
 
 
 def spin_until(executor, condition, timeout=TIMEOUT_S):

@@ -57,26 +57,24 @@ def test_every_message_arrives_intact_from_another_process(ros_env: dict[str, st
     import rclpy
 
     from sma_interfaces.msg import MpcDiagnostics, TipDeflection, VoltageCommand, WirePower
+    from sma_testing.graph import ros_graph
 
     source = subprocess.Popen([sys.executable, "-c", PUBLISHER], env=ros_env, stdout=subprocess.PIPE,
                               text=True)
     received: dict[str, object] = {}
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    try:
-        node = rclpy.create_node("message_sink", context=context)
-        for kind in (TipDeflection, WirePower, VoltageCommand, MpcDiagnostics):
-            node.create_subscription(kind, kind.__name__,
-                                     lambda msg, name=kind.__name__: received.setdefault(name, msg), 10)
-        executor = rclpy.executors.SingleThreadedExecutor(context=context)
-        executor.add_node(node)
-        deadline = time.monotonic() + 120.0
-        while len(received) < 4 and time.monotonic() < deadline and source.poll() is None:
-            executor.spin_once(timeout_sec=0.1)
-    finally:
-        source.terminate()
-        source.wait(timeout=30)
-        rclpy.shutdown(context=context)
+    with ros_graph(int(DOMAIN_ID)) as (context, executor, add):
+        try:
+            node = rclpy.create_node("message_sink", context=context)
+            for kind in (TipDeflection, WirePower, VoltageCommand, MpcDiagnostics):
+                node.create_subscription(kind, kind.__name__,
+                                         lambda msg, name=kind.__name__: received.setdefault(name, msg), 10)
+            add(node)
+            deadline = time.monotonic() + 120.0
+            while len(received) < 4 and time.monotonic() < deadline and source.poll() is None:
+                executor.spin_once(timeout_sec=0.1)
+        finally:
+            source.terminate()
+            source.wait(timeout=30)
 
     assert sorted(received) == ["MpcDiagnostics", "TipDeflection", "VoltageCommand", "WirePower"]
     tip = received["TipDeflection"]

@@ -33,16 +33,7 @@ def run_closed_loop(controller: MpcController, plant: Plant, ticks: int,
                     on_tick: Callable[[TickResult], None] | None = None) -> Trajectory:
     """`ticks` controller periods of the closed loop; `on_tick` sees each tick's result as it comes
     (the controller's QP still holds that tick's vectors)."""
-    return _run(controller, plant, ticks, controller.sample_time_s, on_tick)
-
-
-def run_open_loop(plant: Plant, ticks: int, sample_time_s: float) -> Trajectory:
-    """The reference of the paper's figures: the same plant with u = 0."""
-    return _run(None, plant, ticks, sample_time_s, None)
-
-
-def _run(controller: MpcController | None, plant: Plant, ticks: int, ts: float,
-         on_tick: Callable[[TickResult], None] | None) -> Trajectory:
+    ts = controller.sample_time_s
     times, deflections, temperatures, powers, results = [], [], [], [], []
     for k in range(ticks):
         now = k * ts
@@ -51,13 +42,10 @@ def _run(controller: MpcController | None, plant: Plant, ticks: int, ts: float,
         deflections.append(sensed.deflection_m)
         temperatures.append(sensed.temperature_c)
         powers.append(sensed.power_w)
-        voltage = 0.0
-        if controller is not None:
-            result = controller.step(now, Measurements.at(now, sensed.deflection_m, sensed.temperature_c,
-                                                          sensed.power_w))
-            results.append(result)
-            if on_tick is not None:
-                on_tick(result)
-            voltage = result.voltage
-        plant.advance(voltage, ts)
+        result = controller.step(now, Measurements.at(now, sensed.deflection_m, sensed.temperature_c,
+                                                      sensed.power_w))
+        results.append(result)
+        if on_tick is not None:
+            on_tick(result)
+        plant.advance(result.voltage, ts)
     return Trajectory(np.array(times), np.array(deflections), np.array(temperatures), np.array(powers), results)

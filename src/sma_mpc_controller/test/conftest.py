@@ -1,7 +1,6 @@
 import pytest
 
 from sma_beam_model.catalog import LoadedScenario, load_scenario
-from sma_mpc_controller.config import MpcConfig
 
 
 @pytest.fixture(scope="session")
@@ -12,7 +11,3 @@ def simulation() -> LoadedScenario:
 @pytest.fixture(scope="session")
 def experiment() -> LoadedScenario:
     return load_scenario("paper-experiment")
-
-
-def config_of(loaded: LoadedScenario, **kwargs) -> MpcConfig:
-    return MpcConfig(loaded.scenario, loaded.models, **kwargs)

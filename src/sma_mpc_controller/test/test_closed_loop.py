@@ -2,10 +2,11 @@
 
 import numpy as np
 import pytest
+from open_loop import run_open_loop
 
 from sma_beam_model.catalog import load_scenario
 from sma_beam_model.plant import LinearPlant
-from sma_mpc_controller.closed_loop import run_closed_loop, run_open_loop
+from sma_mpc_controller.closed_loop import run_closed_loop
 from sma_mpc_controller.config import MpcConfig
 from sma_mpc_controller.controller import MpcController
 from sma_mpc_controller.safety import SafetyAction

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from open_loop import run_open_loop
 from scipy.optimize import minimize
 
 from sma_beam_model.catalog import load_scenario
@@ -15,7 +16,7 @@ from sma_beam_model.design import mpc_design
 from sma_beam_model.errors import ConfigError
 from sma_beam_model.joule import JouleWires
 from sma_beam_model.plant import PhysicalPlant
-from sma_mpc_controller.closed_loop import run_closed_loop, run_open_loop
+from sma_mpc_controller.closed_loop import run_closed_loop
 from sma_mpc_controller.config import MpcConfig
 from sma_mpc_controller.controller import MpcController
 from sma_mpc_controller.estimator import WireTemperatureEstimator

@@ -1,7 +1,6 @@
 """The MPC node in-process with real rclpy: lifecycle, parameters, and a tick from a measurement."""
 
 import math
-import os
 import time
 
 import pytest
@@ -9,7 +8,6 @@ import rclpy
 from builtin_interfaces.msg import Time
 from lifecycle_msgs.msg import State, Transition
 from lifecycle_msgs.srv import ChangeState
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -18,34 +16,16 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Temperature
 
 from sma_common import topics
-from sma_common.stamps import to_seconds
 from sma_interfaces.msg import MpcDiagnostics, TipDeflection, VoltageCommand, WirePower
 from sma_mpc_controller.mpc_node import MpcNode
 from sma_mpc_controller.solvers import SOLVERS
+from sma_testing.graph import graph_fixture
 
 DOMAIN_ID = 21  # this file's graph only
 TIMEOUT_S = 60.0
 
 
-@pytest.fixture
-def graph():
-    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=DOMAIN_ID)
-    executor = SingleThreadedExecutor(context=context)
-    nodes = []
-
-    def add(node):
-        nodes.append(node)
-        executor.add_node(node)
-        return node
-
-    yield context, executor, add
-    for node in nodes:
-        executor.remove_node(node)
-        node.destroy_node()
-    executor.shutdown()
-    rclpy.shutdown(context=context)
+graph = graph_fixture(DOMAIN_ID)
 
 
 class Rig:
@@ -81,7 +61,7 @@ class Rig:
 def holds(mpc, sensor, stamp):
     """Whether the MPC holds a reading of `sensor` stamped `stamp` or later."""
     reading = getattr(mpc._gate.measurements, sensor)
-    return reading is not None and reading.stamp_s >= to_seconds(stamp)
+    return reading is not None and reading.stamp_s >= stamp.sec + stamp.nanosec * 1e-9  # as the node computes it
 
 
 def spin_until(executor, condition, timeout=TIMEOUT_S):
@@ -325,9 +305,10 @@ def test_a_best_effort_sensor_publisher_is_met_and_commands_are_never_replayed_t
     add(rig.node)
     assert mpc.trigger_configure() == TransitionCallbackReturn.SUCCESS
     assert mpc.trigger_activate() == TransitionCallbackReturn.SUCCESS
-    temperature = mpc._measurement_subscriptions[1]
+    temperature = mpc._measurement_subscriptions["temperature"]
     assert spin_until(executor, lambda: temperature.best_effort and rig.temperature.get_subscription_count() > 0)
-    assert mpc._measurement_subscriptions[0].best_effort is not lockstep  # reliable publishers, lockstep: reliable
+    # reliable publishers, lockstep: reliable
+    assert mpc._measurement_subscriptions["deflection"].best_effort is not lockstep
     assert connected(executor, rig, mpc)
     if lockstep:  # the simulator's clock stands at the sample's time
         now = rig.node.get_clock().now()

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 from sma_beam_model.joule import JouleWires
 from sma_beam_model.model_file import BeamModels
-from sma_beam_model.plant import PhysicalPlant, PlantOutput, make_plant
+from sma_beam_model.plant import PlantOutput, make_plant
 from sma_beam_model.scenario import Mode, PlantKind, Scenario
 from sma_beam_model.wire_guard import GuardTrip, WireGuard, WireGuardLimits
 
@@ -36,13 +36,13 @@ class Simulation:
         self.ticks = scenario.ticks
         self.period_ns = round(scenario.sample_time_s * NANOSECONDS)
         self.open_loop = open_loop or scenario.mode is Mode.CHIRP
-        self._plant = make_plant(scenario, models)
-        self._steps_per_period = round(scenario.sample_time_s / self._plant.step_s)
+        self.plant = make_plant(scenario, models)  # read it, never advance it: apply() does
+        self._steps_per_period = round(scenario.sample_time_s / self.plant.step_s)
         self._steps_in_period = 0
         self.tick = 0
         self.amplifier_limit_v = scenario.amplifier_limit_v
         self.clipped_commands = 0  # voltages beyond the amplifier's range, clipped
-        self.guard = (WireGuard(JouleWires.from_eq5(models.thermal, self._plant.step_s),
+        self.guard = (WireGuard(JouleWires.from_eq5(models.thermal, self.plant.step_s),
                                 scenario.ambient_temperature_c, scenario.initial_temperature_c, WireGuardLimits())
                       if scenario.plant.kind is PlantKind.PHYSICAL and scenario.plant.wire_guard else None)
         self.guard_trip: GuardTrip | None = None  # the latest latch of the guard, for the node to report
@@ -56,7 +56,7 @@ class Simulation:
 
     def _advance(self, voltage_v: float, duration_s: float) -> None:
         applied = self.amplifier(voltage_v)
-        self._plant.advance(applied, duration_s)
+        self.plant.advance(applied, duration_s)
         if self.guard is not None:
             self.guard_trip = self.guard.applied(applied, duration_s) or self.guard_trip
 
@@ -68,15 +68,8 @@ class Simulation:
     def stamp_ns(self) -> int:
         return self.tick * self.period_ns
 
-    @property
-    def hottest_wire_c(self) -> float | None:
-        """The physical plant's true hotter wire [degC], no sensor in between; None on the linear plant."""
-        if not isinstance(self._plant, PhysicalPlant):
-            return None
-        return float(max(self._plant.wire_temperatures_k)) + self.scenario.ambient_temperature_c
-
     def sample(self) -> Sample:
-        return Sample(self.tick, self.stamp_ns, self._plant.measure())
+        return Sample(self.tick, self.stamp_ns, self.plant.measure())
 
     def open_loop_voltage(self) -> float:
         """u with no controller: the chirp of an identification run, else 0 V (the paper's reference)."""
@@ -94,14 +87,14 @@ class Simulation:
 
     @property
     def plant_step_s(self) -> float:
-        return self._plant.step_s
+        return self.plant.step_s
 
     def advance_step(self, voltage_v: float) -> bool:
         """Real time: one plant step (the wall timer's period) under `voltage_v`; True when that
         completes a period, so the next sample is due."""
         if self.done:
             raise RuntimeError("the simulation has finished")
-        self._advance(voltage_v, self._plant.step_s)
+        self._advance(voltage_v, self.plant.step_s)
         self._steps_in_period += 1
         if self._steps_in_period < self._steps_per_period:
             return False

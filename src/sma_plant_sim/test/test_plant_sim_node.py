@@ -1,41 +1,21 @@
 """plant_sim_node on a real graph: one command source only, as the actuator side of the safety contract."""
 
-import os
 import time
 
-import pytest
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 
 from sma_common import topics
 from sma_interfaces.msg import TipDeflection, VoltageCommand, WirePower
 from sma_plant_sim.plant_sim_node import PlantSimNode
+from sma_testing.graph import graph_fixture
 
 DOMAIN_ID = 24  # this file's graph only
 TIMEOUT_S = 30.0
 CONTROLLER_V = 2.0
 
 
-@pytest.fixture
-def graph():
-    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=DOMAIN_ID)
-    executor = SingleThreadedExecutor(context=context)
-    nodes = []
-
-    def add(node):
-        nodes.append(node)
-        executor.add_node(node)
-        return node
-
-    yield context, executor, add
-    for node in nodes:
-        executor.remove_node(node)
-        node.destroy_node()
-    executor.shutdown()
-    rclpy.shutdown(context=context)
+graph = graph_fixture(DOMAIN_ID)
 
 
 def spin_until(executor, condition, timeout=TIMEOUT_S):

@@ -100,7 +100,7 @@ def _closed_loop_on_a_lying_sensor(fault, seconds=20.0):
                    # a competing publisher's 50 degC wins the MPC's sample gate every other tick
                    "competing": 50.0 if sim.tick % 2 else out.temperature_c}[fault]
         sim.apply(controller.step(now, Measurements.at(now, out.deflection_m, reading, out.power_w)).voltage)
-        peak = max(peak, sim.hottest_wire_c)
+        peak = max(peak, max(sim.plant.wire_temperatures_k) + scenario.ambient_temperature_c)  # the true wires
     return sim, peak
 
 

@@ -26,12 +26,6 @@ def free_responses(model: StateSpace, samples: int) -> Matrix:
                      for i in range(model.n_states)])
 
 
-def simulate(model: StateSpace, u: Matrix, initial_state: Matrix) -> Matrix:
-    """Outputs (p, N) of a single-input model from `initial_state` under `u`."""
-    free = free_responses(model, u.size)
-    return forced_response(model, u) + np.tensordot(np.asarray(initial_state, dtype=float), free, axes=1)
-
-
 def _filtered(a: Matrix, b: Matrix, c: Matrix, u: Matrix) -> Matrix:
     numerators, denominator = ss2tf(a, b, c, np.zeros((c.shape[0], 1)))
     return np.stack([lfilter(numerator, denominator, u) for numerator in numerators])

@@ -1,0 +1,1 @@
+"""What the SMA beam packages' tests share; nothing here is imported by a node."""
