@@ -12,7 +12,9 @@
   <test_depend>sma_bringup</test_depend>
   <test_depend>sma_recording</test_depend>
   <test_depend>sma_cli</test_depend>
+  <test_depend>sma_benchmarks</test_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>sma_testing</test_depend>
   <test_depend>sma_common</test_depend>
   <test_depend>sma_mpc_controller</test_depend>
   <test_depend>sma_hardware_bridge</test_depend>

@@ -7,7 +7,7 @@ import math
 
 from conftest import sma
 
-from sma_cli.benches.shield import BELOW, TRIPS
+from sma_benchmarks.shield import BELOW, TRIPS
 
 WITHIN_PERIODS = 5  # at Ts = 10 ms: the command trips act at once, the watchdog at its next sample
 HOST_DEATH_PERIODS = 3 + 2  # the rig's watchdog (3 periods), seen at its next sample, and the last command's period

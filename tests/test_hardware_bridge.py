@@ -23,15 +23,16 @@ from rclpy.executors import SingleThreadedExecutor
 from sma_beam_model.catalog import load_scenario
 from sma_beam_model.plant import make_plant
 from sma_cli.reporting.report import settling_time_5pct_s
-from sma_cli.running.rig import free_udp_port
-from sma_cli.running.run import executable
 from sma_common import topics
+from sma_common.executables import executable
 from sma_hardware_bridge.calibration import with_new_key
+from sma_hardware_bridge.devices.udp import free_udp_port
 from sma_hardware_bridge.shield import Trip
 from sma_interfaces.msg import ShieldStatus, TipDeflection, VoltageCommand
 from sma_mpc_controller.closed_loop import run_closed_loop
 from sma_mpc_controller.config import MpcConfig
 from sma_mpc_controller.controller import MpcController
+from sma_testing.graph import ros_graph
 
 SCENARIO = "paper-simulation"  # Ts = 10 ms: the shield's 3 periods leave a loaded machine room
 RUN_S = 20.0  # the closed loop settles (5 %) in about 16 s, the open loop in about 22 s
@@ -194,22 +195,20 @@ def rig_bridge_and_mpc(ros_env, tmp_path, link, composed=False, scenario=SCENARI
             "-p", f"calibration_file:={calibration}", "-p", f"sample_time_s:={period_s}", *device], env=ros_env)
         processes["mpc"] = subprocess.Popen([executable("sma_mpc_controller", "mpc_node"), "--ros-args",
                                              "-p", f"scenario:={scenario}"], env=ros_env)
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=int(ros_env["ROS_DOMAIN_ID"]))
-    listener = Listener(context)
-    try:
-        bring_up(context, ["hardware_bridge", "mpc_node"])
-        start_file.touch()  # the rig's clock, and the beam, start now
-        # DRIVE_S of the MPC's commands (a loaded machine may take seconds more to match its endpoints).
-        listener.spin_until(lambda: len(listener.commands) >= DRIVE_S / period_s, "the MPC's commands")
-        yield processes, listener
-    finally:
-        listener.close()
-        for process in processes.values():
-            if process.poll() is None:
-                process.send_signal(signal.SIGINT)
-                process.wait(timeout=TIMEOUT_S)
-        rclpy.shutdown(context=context)
+    with ros_graph(int(ros_env["ROS_DOMAIN_ID"])) as graph:
+        listener = Listener(graph.context)
+        try:
+            bring_up(graph.context, ["hardware_bridge", "mpc_node"])
+            start_file.touch()  # the rig's clock, and the beam, start now
+            # DRIVE_S of the MPC's commands (a loaded machine may take seconds more to match its endpoints).
+            listener.spin_until(lambda: len(listener.commands) >= DRIVE_S / period_s, "the MPC's commands")
+            yield processes, listener
+        finally:
+            listener.close()
+            for process in processes.values():
+                if process.poll() is None:
+                    process.send_signal(signal.SIGINT)
+                    process.wait(timeout=TIMEOUT_S)
 
 
 @pytest.mark.parametrize("link", ["udp", "serial"])

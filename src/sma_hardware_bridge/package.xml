@@ -14,9 +14,11 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>lifecycle_msgs</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
   <exec_depend>python3-serial</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>sma_testing</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

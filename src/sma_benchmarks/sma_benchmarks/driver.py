@@ -12,7 +12,7 @@ from lifecycle_msgs.srv import ChangeState
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 
-from sma_cli.errors import RunError
+from sma_benchmarks.errors import BenchError
 
 STARTUP_TIMEOUT_S = 60.0
 
@@ -25,23 +25,23 @@ def spin_for(executor: EventsExecutor, seconds: float) -> None:
 
 def spin_until(executor: EventsExecutor, condition: Callable[[], bool], failure: str,
                timeout_s: float = STARTUP_TIMEOUT_S) -> None:
-    """RunError saying `failure` when `condition` does not hold within `timeout_s`."""
+    """BenchError saying `failure` when `condition` does not hold within `timeout_s`."""
     deadline = time.monotonic() + timeout_s
     while not condition():
         if time.monotonic() > deadline:
-            raise RunError(f"{failure} in {timeout_s:.0f} s")
+            raise BenchError(f"{failure} in {timeout_s:.0f} s")
         executor.spin_once(timeout_sec=0.01)
 
 
 def activate(node: Node, executor: EventsExecutor, name: str) -> None:
-    """Configure, then activate, the lifecycle node `name`; RunError when it does not come up."""
+    """Configure, then activate, the lifecycle node `name`; BenchError when it does not come up."""
     client = node.create_client(ChangeState, f"/{name}/change_state")
     if not client.wait_for_service(timeout_sec=STARTUP_TIMEOUT_S):
-        raise RunError(f"{name} did not come up")
+        raise BenchError(f"{name} did not come up")
     for transition in (Transition.TRANSITION_CONFIGURE, Transition.TRANSITION_ACTIVATE):
         future = client.call_async(ChangeState.Request(transition=Transition(id=transition)))
         spin_until(executor, future.done, f"{name}: no answer to transition {transition}")
         result: Any = future.result()
         if result is None or not result.success:
-            raise RunError(f"{name} transition {transition} failed")
+            raise BenchError(f"{name} transition {transition} failed")
     node.destroy_client(client)

@@ -26,9 +26,9 @@ from rclpy.node import Node
 from sensor_msgs.msg import Temperature
 
 from sma_beam_model.catalog import load_scenario
-from sma_cli.benches.driver import activate, spin_for
-from sma_cli.running.run import executable
+from sma_benchmarks.driver import activate, spin_for
 from sma_common import topics
+from sma_common.executables import executable
 from sma_common.process import ros_process
 from sma_common.stamps import to_nanoseconds
 from sma_common.timing import Timing
@@ -143,7 +143,7 @@ def _phase(executor: EventsExecutor, rig: Rig, kind: str, rate_hz: float, second
     rig.zero_stamps.clear()
     flooder = None
     if kind != "none":
-        flooder = subprocess.Popen([sys.executable, "-m", "sma_cli.benches.flood", kind, str(rate_hz),
+        flooder = subprocess.Popen([sys.executable, "-m", "sma_benchmarks.flood", kind, str(rate_hz),
                                     str(seconds + 1.0)], stdout=subprocess.PIPE, text=True, env=os.environ.copy())
         spin_for(executor, 1.0)  # the flood is running
     rig.recording = True

@@ -32,8 +32,8 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Temperature
 
-from sma_cli.benches.driver import spin_for
-from sma_cli.errors import RunError
+from sma_benchmarks.driver import spin_for
+from sma_benchmarks.errors import BenchError
 from sma_common import topics
 from sma_common.process import ros_process
 from sma_common.stamps import to_nanoseconds
@@ -128,8 +128,8 @@ def floor(seconds: float, design: bool = False) -> GraphFigures:
                 latencies.append((node.get_clock().now().nanoseconds - to_nanoseconds(command.header.stamp)) * 1e-9)
 
         node.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND, received, topics.SUBSCRIBER_QOS)
-        helpers = [[sys.executable, "-m", "sma_cli.benches.graph", "echo", *(["--design"] if design else [])]]
-        helpers += [[sys.executable, "-m", "sma_cli.benches.graph", "listen"]] if design else []
+        helpers = [[sys.executable, "-m", "sma_benchmarks.graph", "echo", *(["--design"] if design else [])]]
+        helpers += [[sys.executable, "-m", "sma_benchmarks.graph", "listen"]] if design else []
         processes = [subprocess.Popen(command, env=os.environ.copy()) for command in helpers]
         readers = 2 if design else 1  # the echo, and the listener
         try:
@@ -137,7 +137,7 @@ def floor(seconds: float, design: bool = False) -> GraphFigures:
             while (any(p.get_subscription_count() < readers for _, p in publishers)
                    or node.count_publishers(topics.VOLTAGE_COMMAND) == 0):
                 if time.monotonic() > deadline:
-                    raise RunError("the echo (or listener) process did not come up")
+                    raise BenchError("the echo (or listener) process did not come up")
                 executor.spin_once(timeout_sec=0.05)
             timer = node.create_timer(PERIOD_S, send)
             spin_for(executor, seconds)
@@ -169,7 +169,7 @@ def project(seconds: float, compose: bool = False) -> GraphFigures:
         lockstep = _sma_run([*layout, "--set", duration, "--out", str(Path(scratch) / "lockstep")])
     match = re.search(r"closed_loop: \d+ ticks in [\d.]+ s \((\d+) ticks/s\)", lockstep)
     if match is None:
-        raise RunError(f"no tick rate in the lockstep run's output:\n{lockstep[-2000:]}")
+        raise BenchError(f"no tick rate in the lockstep run's output:\n{lockstep[-2000:]}")
     latency = {k: v for k, v in timing["command_latency_us"].items() if k != "count"}
     return GraphFigures(latency, int(timing["late_commands"]), int(timing["command_latency_us"]["count"]),
                         float(match.group(1)))
@@ -179,7 +179,7 @@ def _sma_run(arguments: list[str]) -> str:
     result = subprocess.run(["sma", "run", SCENARIO, *arguments], capture_output=True, text=True,
                             env=os.environ.copy(), timeout=1800)
     if result.returncode != 0:
-        raise RunError(f"sma run {' '.join(arguments)} failed:\n{result.stderr[-2000:]}")
+        raise BenchError(f"sma run {' '.join(arguments)} failed:\n{result.stderr[-2000:]}")
     return result.stdout + result.stderr
 
 

@@ -40,13 +40,13 @@ from rclpy.node import Node
 from sensor_msgs.msg import Temperature
 
 from sma_beam_model.catalog import load_scenario
-from sma_cli.benches.driver import activate, spin_for, spin_until
-from sma_cli.running.rig import free_udp_port
-from sma_cli.running.run import executable, virtual_rig_calibration
+from sma_benchmarks.driver import activate, spin_for, spin_until
 from sma_common import topics
+from sma_common.executables import executable
 from sma_common.process import ros_process
 from sma_common.stamps import from_nanoseconds, to_nanoseconds
-from sma_hardware_bridge.calibration import with_new_key
+from sma_hardware_bridge.calibration import virtual_rig_calibration, with_new_key
+from sma_hardware_bridge.devices.udp import free_udp_port
 from sma_hardware_bridge.protocol import CommandFrame
 from sma_hardware_bridge.shield import Trip
 from sma_interfaces.msg import ShieldStatus, TipDeflection, VoltageCommand

@@ -1,1 +1,1 @@
-"""The `sma` command line: one module per verb, the run orchestrator, the report and the benches."""
+"""The `sma` command line: one module per verb, the run orchestrator, the report."""

@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from ament_index_python.packages import get_package_share_directory
 
 from sma_beam_model.errors import ConfigError
 
@@ -165,3 +166,8 @@ def _number(data: dict[str, Any], key: str, prefix: str = "") -> float:
     if key.endswith("gain") and value == 0.0:
         raise ConfigError(field, "must not be zero")
     return float(value)
+
+
+def virtual_rig_calibration() -> Path:
+    """The virtual rig's own calibration, installed with this package."""
+    return Path(get_package_share_directory("sma_hardware_bridge")) / "config" / "virtual_rig.yaml"

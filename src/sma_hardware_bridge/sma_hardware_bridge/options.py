@@ -12,7 +12,8 @@ from sma_beam_model.errors import ConfigError
 from sma_beam_model.settings import check_ranges, setting
 
 from .calibration import Calibration
-from .devices import DEVICES
+from .devices import DEVICES, backend
+from .devices.base import Device
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -66,3 +67,10 @@ class BridgeOptions:
                 has = "has a" if calibrated else "has no"
                 raise ConfigError(field, f"{channel or 'empty'}, but the calibration {has} {entry} entry: "
                                   "name the channel exactly when the calibration has it")
+
+
+def make_device(options: BridgeOptions, calibration: Calibration) -> Device:
+    """The back end `options.device` names (validated by BridgeOptions, and against the
+    calibration by `check_against`)."""
+    device: Device = backend(options.device).from_options(options, calibration)
+    return device

@@ -12,10 +12,9 @@ import pytest
 
 from sma_beam_model.errors import ConfigError
 from sma_hardware_bridge.calibration import Calibration, Linear
-from sma_hardware_bridge.devices import make_device
 from sma_hardware_bridge.devices.base import DeviceError
 from sma_hardware_bridge.devices.daq import SAMPLES_NOT_YET_AVAILABLE, DaqChannels, DaqDevice
-from sma_hardware_bridge.options import BridgeOptions
+from sma_hardware_bridge.options import BridgeOptions, make_device
 from sma_hardware_bridge.session import BridgeSession, RigSession
 
 TS = 0.001

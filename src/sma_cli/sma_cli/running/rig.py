@@ -11,7 +11,6 @@ the virtual ones use the calibration the virtual rig ships with.
 
 from __future__ import annotations
 
-import socket
 from dataclasses import dataclass
 from pathlib import Path
 from urllib.parse import urlsplit
@@ -50,13 +49,6 @@ def parse_rig(text: str) -> Rig:
             raise RunError(f"--rig {text}: a serial rig is serial:///dev/ttyX (three slashes, then the device)")
         return Rig(text, "serial", virtual=False, serial_port=parts.path)
     raise RunError(f"--rig {text!r}: not a rig; give {FORMS}")
-
-
-def free_udp_port() -> int:
-    """A loopback UDP port nobody holds now (the virtual rig and the bridge each get one)."""
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
-        probe.bind(("127.0.0.1", 0))
-        return int(probe.getsockname()[1])
 
 
 def bridge_device_parameters(rig: Rig, bridge_port: int | None = None) -> dict[str, str]:

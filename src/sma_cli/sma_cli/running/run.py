@@ -35,7 +35,6 @@ from pathlib import Path
 from typing import Any, TextIO
 
 import yaml
-from ament_index_python.packages import get_package_prefix, get_package_share_directory
 from lifecycle_msgs.msg import State, Transition
 from lifecycle_msgs.srv import ChangeState, GetState
 from rclpy.experimental import EventsExecutor
@@ -47,11 +46,13 @@ from sma_beam_model.config import to_mapping
 from sma_beam_model.scenario import Mode, Scenario, ThermalKind
 from sma_cli.errors import RunError
 from sma_cli.reporting.report import RIG_FILE, RIG_STATS, SIM_STATS, summary, write_report
-from sma_cli.running.rig import Rig, bridge_device_parameters, check_calibration, free_udp_port, parse_rig
+from sma_cli.running.rig import Rig, bridge_device_parameters, check_calibration, parse_rig
 from sma_cli.running.scheduling import Scheduling, check_rt_priority
 from sma_common import topics
+from sma_common.executables import executable
 from sma_common.process import ros_process
-from sma_hardware_bridge.calibration import load_calibration, with_new_key
+from sma_hardware_bridge.calibration import load_calibration, virtual_rig_calibration, with_new_key
+from sma_hardware_bridge.devices.udp import free_udp_port
 from sma_mpc_controller.parameters import config_from_parameters, parameter_specs, parameter_values
 from sma_recording.bag_format import CLOSED, OPEN
 
@@ -101,10 +102,6 @@ class RunOptions:
     stall_timeout_s: float = 30.0  # a simulator that makes no progress this long: stopped, exit 1
 
 
-def virtual_rig_calibration() -> Path:
-    return Path(get_package_share_directory("sma_hardware_bridge")) / "config" / "virtual_rig.yaml"
-
-
 def rig_of(options: RunOptions) -> tuple[Rig, Path] | None:
     """The rig a run drives and its calibration file (a virtual rig's own unless given); None
     for the simulator. RunError where either is wrong."""
@@ -147,20 +144,15 @@ def prepare(options: RunOptions) -> tuple[LoadedScenario, Path, tuple[Rig, Path]
     return loaded, out, rig
 
 
-def executable(package: str, name: str) -> str:
-    return str(Path(get_package_prefix(package)) / "lib" / package / name)
-
-
 class Orchestrator:
     """The run's lifecycle manager and progress monitor (an rclpy node of its own)."""
 
-    def __init__(self, out: Path, realtime: bool, progress: Callable[[str], None],
-                 mpc_parameters: dict[str, str], compression: str, rig: tuple[Rig, Path] | None = None,
-                 rt_priority: int | None = None, compose: bool = False, stall_timeout_s: float = 30.0) -> None:
-        self.out, self.realtime, self.progress = out, realtime or rig is not None, progress
-        self.compose, self.stall_timeout_s = compose, stall_timeout_s
-        self.scheduling = Scheduling(self.realtime, rt_priority)
-        self.mpc_parameters, self.compression = mpc_parameters, compression
+    def __init__(self, out: Path, options: RunOptions, progress: Callable[[str], None],
+                 rig: tuple[Rig, Path] | None = None) -> None:
+        self.out, self.realtime, self.progress = out, options.realtime or rig is not None, progress
+        self.compose, self.stall_timeout_s = options.compose, options.stall_timeout_s
+        self.scheduling = Scheduling(self.realtime, options.rt_priority)
+        self.mpc_parameters, self.compression = options.mpc_parameters, options.compression
         self.rig: Rig | None = None if rig is None else rig[0]
         self.calibration: Path | None = None if rig is None else rig[1]
         # Through a rig, wire_temperature exists only where the calibration has the channel.
@@ -218,20 +210,11 @@ class Orchestrator:
     # -- one phase -----------------------------------------------------------------------------------
     def run_phase(self, phase: str, scenario: Scenario) -> None:
         closed = phase == CLOSED
-        measured = [topics.TIP_DEFLECTION, topics.WIRE_POWER]
-        if self.measures_temperature:
-            measured.insert(1, topics.WIRE_TEMPERATURE)
-        if self.rig is not None:
-            measured.append(topics.SHIELD_STATUS)
-        controlled = [topics.VOLTAGE_COMMAND, topics.MPC_DIAGNOSTICS, topics.MPC_SETTINGS] if closed else []
-        recorder_topics = measured + controlled
-        if not self.realtime:
-            recorder_topics.append(topics.CLOCK)
         ready = self.out / "logs" / f"{phase}-recorder.ready"
         recorder = self.start(f"{phase}-recorder", [
             executable("sma_recording", "recorder"), str(self.out / phase), "--scenario", self.scenario_file,
             "--run", phase, "--ready-file", str(ready), "--compression", self.compression,
-            *[a for t in recorder_topics for a in ("--topic", t)]])
+            *[a for t in self._recorded_topics(closed) for a in ("--topic", t)]])
         # Each node's parameters as NAME -> YAML text, as `-p NAME:=TEXT` gives them.
         mpc = {"scenario": self.scenario_file, "use_sim_time": str(not self.realtime), **self.mpc_parameters}
         plant = {"scenario": self.scenario_file, "lockstep": str(not self.realtime), "open_loop": str(not closed),
@@ -256,14 +239,9 @@ class Orchestrator:
             else:
                 self.start(f"{phase}-hardware_bridge", [executable("sma_hardware_bridge", "hardware_bridge_node"),
                                                         *_ros_args(bridge)])
-        if closed:
-            self._lifecycle("mpc_node", Transition.TRANSITION_CONFIGURE, State.PRIMARY_STATE_INACTIVE, "configure")
-            self._lifecycle("mpc_node", Transition.TRANSITION_ACTIVATE, State.PRIMARY_STATE_ACTIVE, "activate")
-        if self.rig is not None:
-            self._lifecycle("hardware_bridge", Transition.TRANSITION_CONFIGURE, State.PRIMARY_STATE_INACTIVE,
-                            "configure")
-            self._lifecycle("hardware_bridge", Transition.TRANSITION_ACTIVATE, State.PRIMARY_STATE_ACTIVE,
-                            "activate")
+        for node in (["mpc_node"] if closed else []) + (["hardware_bridge"] if self.rig is not None else []):
+            self._lifecycle(node, Transition.TRANSITION_CONFIGURE, State.PRIMARY_STATE_INACTIVE, "configure")
+            self._lifecycle(node, Transition.TRANSITION_ACTIVATE, State.PRIMARY_STATE_ACTIVE, "activate")
         self._wait_until(ready.exists, f"{recorder.name}: not every topic has a publisher")
         settled = time.monotonic() + MATCH_SETTLE_S
         self._wait_until(lambda: time.monotonic() > settled, "settling")
@@ -277,6 +255,17 @@ class Orchestrator:
                                else lambda: time.monotonic() - started >= scenario.duration_s,
                                scenario.duration_s, phase)
         self.stop_all()
+
+    def _recorded_topics(self, closed: bool) -> list[str]:
+        """What a phase's recorder records: the measurements (temperature where there is a channel,
+        the shield's status on a rig), the controller's topics when it runs, the clock in lockstep."""
+        measured = [topics.TIP_DEFLECTION, topics.WIRE_POWER]
+        if self.measures_temperature:
+            measured.insert(1, topics.WIRE_TEMPERATURE)
+        if self.rig is not None:
+            measured.append(topics.SHIELD_STATUS)
+        controlled = [topics.VOLTAGE_COMMAND, topics.MPC_DIAGNOSTICS, topics.MPC_SETTINGS] if closed else []
+        return measured + controlled + ([] if self.realtime else [topics.CLOCK])
 
     def _parameter_file(self, phase: str, nodes: dict[str, dict[str, str]]) -> Path:
         """A ROS parameter file with a section per node of one process (texts read as YAML, as
@@ -439,8 +428,7 @@ def run(options: RunOptions, progress: Callable[[str], None] | None = None) -> d
     identification = scenario.mode is Mode.CHIRP
     # SIGINT and SIGTERM interrupt the run: the nodes are stopped (0 V, bags finalised), then it leaves.
     with ros_process(interrupt=True):
-        orchestrator = Orchestrator(out, options.realtime, show, options.mpc_parameters, options.compression,
-                                    rig, options.rt_priority, options.compose, options.stall_timeout_s)
+        orchestrator = Orchestrator(out, options, show, rig)
         try:
             for phase in (OPEN,) if identification else (CLOSED, OPEN):
                 orchestrator.run_phase(phase, scenario)

@@ -23,7 +23,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    from sma_cli.benches.flood import as_table, bench_flood
+    from sma_benchmarks.flood import as_table, bench_flood
 
     results = bench_flood(args.scenario, args.rate, args.seconds)
     print(as_table(results, catalog.load_scenario(args.scenario).scenario.sample_time_s))

@@ -26,7 +26,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    from sma_cli.benches.graph import as_table, bench_graph
+    from sma_benchmarks.graph import as_table, bench_graph
 
     result = bench_graph(args.seconds)
     print(json.dumps(result, indent=2) if args.json else as_table(result))

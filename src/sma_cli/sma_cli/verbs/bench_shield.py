@@ -26,7 +26,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    from sma_cli.benches.shield import as_table, bench_shield
+    from sma_benchmarks.shield import as_table, bench_shield
 
     results = bench_shield(args.scenario)
     period_s = catalog.load_scenario(args.scenario).scenario.sample_time_s

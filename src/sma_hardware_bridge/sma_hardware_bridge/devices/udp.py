@@ -63,3 +63,10 @@ class UdpDevice:
 
 def from_options(options: BridgeOptions, _calibration: Calibration) -> UdpDevice:
     return UdpDevice(options.udp_local_host, options.udp_local_port, options.udp_rig_host, options.udp_rig_port)
+
+
+def free_udp_port() -> int:
+    """A loopback UDP port nobody holds now (the virtual rig and the bridge each get one)."""
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+        probe.bind(("127.0.0.1", 0))
+        return int(probe.getsockname()[1])
