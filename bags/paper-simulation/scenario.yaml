@@ -17,6 +17,8 @@ controller:
   power_min_w: 0.0
   power_max_w: 1.0
   soft_state_limits: true
+thermal:
+  kind: linear-eq5
 initial:
   deflection_m: 0.005
   velocity_m_s: 0.0
@@ -30,3 +32,5 @@ plant:
   temperature_noise_c: 0.02
   power_noise_w: 0.002
   seed: 29
+  amplifier_limit_v: null
+  wire_guard: true

@@ -33,3 +33,5 @@ plant:
   temperature_noise_c: 0.02
   power_noise_w: 0.002
   seed: 29
+  amplifier_limit_v: null
+  wire_guard: true

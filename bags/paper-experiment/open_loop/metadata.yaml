@@ -1,78 +1,137 @@
 rosbag2_bagfile_information:
+  version: 9
+  storage_identifier: mcap
+  relative_file_paths:
+  - open_loop.mcap
+  duration:
+    nanoseconds: 4999000000
+  starting_time:
+    nanoseconds_since_epoch: 0
+  message_count: 20000
+  topics_with_message_count:
+  - topic_metadata:
+      name: /tip_deflection
+      type: sma_interfaces/msg/TipDeflection
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 5000
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 0
+          nsec: 0
+        lifespan:
+          sec: 0
+          nsec: 0
+        liveliness: system_default
+        liveliness_lease_duration:
+          sec: 0
+          nsec: 0
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_5cc96605c0616b35f770128a6cc1631294e61c6d604e7e9c02256851a0d21743
+    message_count: 5000
+  - topic_metadata:
+      name: /wire_temperature
+      type: sensor_msgs/msg/Temperature
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 5000
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 0
+          nsec: 0
+        lifespan:
+          sec: 0
+          nsec: 0
+        liveliness: system_default
+        liveliness_lease_duration:
+          sec: 0
+          nsec: 0
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_72514a14126ab9f8a9abec974c78e5610a367b59db5da355ff1fb982d5bad4b8
+    message_count: 5000
+  - topic_metadata:
+      name: /wire_power
+      type: sma_interfaces/msg/WirePower
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 5000
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 0
+          nsec: 0
+        lifespan:
+          sec: 0
+          nsec: 0
+        liveliness: system_default
+        liveliness_lease_duration:
+          sec: 0
+          nsec: 0
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_29a53a6736332b652a8ade1d99106bba9e12138a88ff0e09c0fbd13e41b7c584
+    message_count: 5000
+  - topic_metadata:
+      name: /clock
+      type: rosgraph_msgs/msg/Clock
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 5000
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 0
+          nsec: 0
+        lifespan:
+          sec: 0
+          nsec: 0
+        liveliness: system_default
+        liveliness_lease_duration:
+          sec: 0
+          nsec: 0
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564
+    message_count: 5000
   compression_format: ''
   compression_mode: ''
+  files:
+  - path: open_loop.mcap
+    starting_time:
+      nanoseconds_since_epoch: 0
+    duration:
+      nanoseconds: 4999000000
+    message_count: 20000
   custom_data:
-    sma.model: "# The identified models of the paper, eq. 29 (Takacs et al., \"Model
-      predictive control of SMA\n# actuated vibration with thermal constraints\"):
-      continuous state matrices Gamma and input\n# matrices Psi of the deformation
-      model (eq. 2) and the thermal model (eq. 5).\nformat: sma-beam-model/1\nname:
-      paper-eq29\nprovenance: >-\n  Paper eq. 29: deformation and thermal models identified
-      by iterative prediction-error\n  minimisation from a 300 s chirp (8 V peak,
-      1-15 Hz) sampled at 1 ms, re-sampled to 10 ms.\ndeformation:\n  time: continuous\n\
-      \  units: {state: [m, m/s], input: V, output: [m]}\n  A: [[0.0, 1.0], [-2653.0,
-      -2.727e-1]]\n  B: [[0.0], [8.979e-4]]\n  C: [[1.0, 0.0]]\nthermal:\n  time:
-      continuous\n  units: {state: [W, K], input: V, output: [W, K]}\n  A: [[0.0,
-      0.0], [1.004, -2.909e-2]]\n  B: [[1.830], [0.0]]\n  C: [[1.0, 0.0], [0.0, 1.0]]\n"
+    sma.run: open_loop
+    sma.scenario: "format: sma-scenario/1\nname: paper-experiment\ndescription: 'Paper\
+      \ Sect. 4.2 / Fig. 5: input-constrained MPC at Ts = 1 ms'\nmodel: paper-eq29\n\
+      sample_time_s: 0.001\nduration_s: 5.0\nambient_temperature_c: 22.0\nmode: closed_loop\n\
+      controller:\n  horizon: 10\n  output_weight: 1000000.0\n  input_weight: 0.0001\n\
+      \  voltage_min_v: -7.0\n  voltage_max_v: 7.0\n  temperature_min_c: null\n  temperature_max_c:\
+      \ null\n  power_min_w: null\n  power_max_w: null\n  soft_state_limits: true\n\
+      thermal:\n  kind: linear-eq5\ninitial:\n  deflection_m: 0.006\n  velocity_m_s:\
+      \ 0.0\n  temperature_c: null\n  power_w: 0.0\nchirp: null\nplant:\n  kind: linear\n\
+      \  step_s: 0.001\n  deflection_noise_m: 2.0e-06\n  temperature_noise_c: 0.02\n\
+      \  power_noise_w: 0.002\n  seed: 42\n  amplifier_limit_v: null\n  wire_guard:\
+      \ true\n"
+    sma.model: "# The identified models of the paper, eq. 29 (Takacs et al., \"Model\
+      \ predictive control of SMA\n# actuated vibration with thermal constraints\"\
+      ): continuous state matrices Gamma and input\n# matrices Psi of the deformation\
+      \ model (eq. 2) and the thermal model (eq. 5).\nformat: sma-beam-model/1\nname:\
+      \ paper-eq29\nprovenance: >-\n  Paper eq. 29: deformation and thermal models\
+      \ identified by iterative prediction-error\n  minimisation from a 300 s chirp\
+      \ (8 V peak, 1-15 Hz) sampled at 1 ms, re-sampled to 10 ms.\ndeformation:\n\
+      \  time: continuous\n  units: {state: [m, m/s], input: V, output: [m]}\n  A:\
+      \ [[0.0, 1.0], [-2653.0, -2.727e-1]]\n  B: [[0.0], [8.979e-4]]\n  C: [[1.0,\
+      \ 0.0]]\nthermal:\n  time: continuous\n  units: {state: [W, K], input: V, output:\
+      \ [W, K]}\n  A: [[0.0, 0.0], [1.004, -2.909e-2]]\n  B: [[1.830], [0.0]]\n  C:\
+      \ [[1.0, 0.0], [0.0, 1.0]]\n"
     sma.recorder: '{"/clock": {"received": 5000, "dropped": 0}, "/tip_deflection":
       {"received": 5000, "dropped": 0}, "/wire_power": {"received": 5000, "dropped":
       0}, "/wire_temperature": {"received": 5000, "dropped": 0}}'
-    sma.run: open_loop
-    sma.scenario: "format: sma-scenario/1\nname: paper-experiment\ndescription: 'Paper
-      Sect. 4.2 / Fig. 5: input-constrained MPC at Ts = 1 ms'\nmodel: paper-eq29\n\
-      sample_time_s: 0.001\nduration_s: 5.0\nambient_temperature_c: 22.0\nmode: closed_loop\n\
-      controller:\n  horizon: 10\n  output_weight: 1000000.0\n  input_weight: 0.0001\n\
-      \  voltage_min_v: -7.0\n  voltage_max_v: 7.0\n  temperature_min_c: null\n  temperature_max_c:
-      null\n  power_min_w: null\n  power_max_w: null\n  soft_state_limits: true\n\
-      initial:\n  deflection_m: 0.006\n  velocity_m_s: 0.0\n  temperature_c: null\n\
-      \  power_w: 0.0\nchirp: null\nplant:\n  kind: linear\n  step_s: 0.001\n  deflection_noise_m:
-      2.0e-06\n  temperature_noise_c: 0.02\n  power_noise_w: 0.002\n  seed: 42\n"
-  duration:
-    nanoseconds: 4999000000
-  files:
-  - duration:
-      nanoseconds: 4999000000
-    message_count: 20000
-    path: open_loop.mcap
-    starting_time:
-      nanoseconds_since_epoch: 0
-  message_count: 20000
-  relative_file_paths:
-  - open_loop.mcap
-  ros_distro: rosbags
-  starting_time:
-    nanoseconds_since_epoch: 0
-  storage_identifier: mcap
-  topics_with_message_count:
-  - message_count: 5000
-    topic_metadata:
-      name: /tip_deflection
-      offered_qos_profiles: []
-      serialization_format: cdr
-      type: sma_interfaces/msg/TipDeflection
-      type_description_hash: 
-        RIHS01_5cc96605c0616b35f770128a6cc1631294e61c6d604e7e9c02256851a0d21743
-  - message_count: 5000
-    topic_metadata:
-      name: /wire_temperature
-      offered_qos_profiles: []
-      serialization_format: cdr
-      type: sensor_msgs/msg/Temperature
-      type_description_hash: 
-        RIHS01_72514a14126ab9f8a9abec974c78e5610a367b59db5da355ff1fb982d5bad4b8
-  - message_count: 5000
-    topic_metadata:
-      name: /wire_power
-      offered_qos_profiles: []
-      serialization_format: cdr
-      type: sma_interfaces/msg/WirePower
-      type_description_hash: 
-        RIHS01_29a53a6736332b652a8ade1d99106bba9e12138a88ff0e09c0fbd13e41b7c584
-  - message_count: 5000
-    topic_metadata:
-      name: /clock
-      offered_qos_profiles: []
-      serialization_format: cdr
-      type: rosgraph_msgs/msg/Clock
-      type_description_hash: 
-        RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564
-  version: 9
+  ros_distro: jazzy

@@ -117,7 +117,8 @@ rosbag2_bagfile_information:
       \  soft_state_limits: true\nthermal:\n  kind: joule\ninitial:\n  deflection_m:\
       \ 0.005\n  velocity_m_s: 0.0\n  temperature_c: 50.0\n  power_w: 0.0\nchirp:\
       \ null\nplant:\n  kind: physical\n  step_s: 0.001\n  deflection_noise_m: 2.0e-06\n\
-      \  temperature_noise_c: 0.02\n  power_noise_w: 0.002\n  seed: 29\n"
+      \  temperature_noise_c: 0.02\n  power_noise_w: 0.002\n  seed: 29\n  amplifier_limit_v:\
+      \ null\n  wire_guard: true\n"
     sma.model: "# The identified models of the paper, eq. 29 (Takacs et al., \"Model\
       \ predictive control of SMA\n# actuated vibration with thermal constraints\"\
       ): continuous state matrices Gamma and input\n# matrices Psi of the deformation\

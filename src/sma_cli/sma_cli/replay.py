@@ -6,8 +6,8 @@ says how far a command may be from the recorded one.
 
 The controller is built from the settings the MPC published on mpc_settings (every parameter, the
 hard ceilings) on the bag's own scenario and models; a settings change recorded during the run is
-applied from the first tick after its stamp. A bag without mpc_settings (recorded before they
-existed) is replayed with the default settings and the solver its diagnostics name."""
+applied from the first tick after its stamp. A bag without mpc_settings cannot be replayed: it
+does not say how its controller was set."""
 
 from __future__ import annotations
 
@@ -26,7 +26,6 @@ from sma_mpc_controller.config import MpcConfig
 from sma_mpc_controller.controller import MpcController
 from sma_mpc_controller.measurements import Measurements, Reading
 from sma_mpc_controller.parameters import config_from_settings_json
-from sma_mpc_controller.solvers import DEFAULT_SOLVER
 from sma_recording.errors import BagError
 from sma_recording.reader import RunBag, Series, read_run
 
@@ -84,13 +83,11 @@ def _latest(series: Series | None, field: str, stamp_ns: int) -> Reading | None:
 
 def recorded_configs(bag: RunBag) -> list[tuple[int, MpcConfig]]:
     """(stamp [ns], configuration) of each settings message the MPC published (mpc_settings), on the
-    bag's own scenario and models. A bag recorded before mpc_settings existed: the default
-    settings with the solver its diagnostics name."""
+    bag's own scenario and models; BagError when the bag has none."""
     settings = bag.get(topics.MPC_SETTINGS)
     if settings is None:
-        diagnostics = bag.get(topics.MPC_DIAGNOSTICS)
-        solver = DEFAULT_SOLVER if diagnostics is None else str(diagnostics.fields["solver_name"][0])
-        return [(0, MpcConfig(bag.scenario, bag.models, solver=solver))]
+        raise BagError(f"{bag.path}: no {topics.MPC_SETTINGS} recorded, so the controller's settings are unknown "
+                       "(record it, as `sma run` does)")
     scenario_data = yaml.safe_load(bag.scenario_text)
 
     def recorded_scenario(overrides: Mapping[str, object]) -> tuple[Scenario, BeamModels]:

@@ -1,6 +1,17 @@
-"""What `sma replay-controller` calls agreeing: every tick answered, each within the tolerance."""
+"""What `sma replay-controller` calls agreeing: every tick answered, each within the tolerance;
+and which bags it can replay at all."""
 
-from sma_cli.replay import ReplayResult
+import dataclasses
+from pathlib import Path
+
+import pytest
+
+from sma_cli.replay import ReplayResult, recorded_configs
+from sma_common import topics
+from sma_recording.errors import BagError
+from sma_recording.reader import read_run
+
+SHIPPED = Path(__file__).resolve().parents[3] / "bags" / "paper-simulation" / "closed_loop"
 
 
 def test_a_replay_agrees_only_when_every_tick_is_answered_within_the_tolerance():
@@ -9,3 +20,12 @@ def test_a_replay_agrees_only_when_every_tick_is_answered_within_the_tolerance()
     assert last_bits.agrees(1e-9) and not last_bits.agrees(1e-12)
     assert ReplayResult(ticks=3, compared=3, identical=3, max_abs_difference_v=0.0).agrees()
     assert not ReplayResult(ticks=3, compared=2, identical=2, max_abs_difference_v=0.0).agrees(1.0)
+
+
+def test_the_controller_is_rebuilt_from_the_recorded_settings_and_a_bag_without_them_is_refused():
+    bag = read_run(SHIPPED)
+    ((stamp, config),) = recorded_configs(bag)  # the shipped run never changed its settings
+    assert stamp <= bag.get(topics.TIP_DEFLECTION).stamp_ns[0] and config.scenario == bag.scenario
+    unset = dataclasses.replace(bag, series={k: v for k, v in bag.series.items() if k != f"/{topics.MPC_SETTINGS}"})
+    with pytest.raises(BagError, match="no mpc_settings recorded"):
+        recorded_configs(unset)
