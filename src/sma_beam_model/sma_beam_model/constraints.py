@@ -11,8 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .config import require
 from .statespace import Matrix
+from .typed_config import require
 
 HARD_ROW = -1  # the group of a row that is never relaxed, even among soft limits
 

@@ -15,9 +15,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.linalg import block_diag, solve_discrete_are, solve_discrete_lyapunov
 
-from .config import require
 from .prediction import prediction_matrices
 from .statespace import Matrix, StateSpace
+from .typed_config import require
 
 
 @dataclass(frozen=True)

@@ -10,8 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .config import require
 from .statespace import StateSpace
+from .typed_config import require
 
 DEFLECTION_OUTPUT = np.array([[1.0, 0.0]])
 

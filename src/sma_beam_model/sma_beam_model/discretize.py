@@ -10,8 +10,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import expm
 
-from .config import require
 from .statespace import StateSpace
+from .typed_config import require
 
 
 def zoh(model: StateSpace, sample_time_s: float) -> StateSpace:

@@ -22,11 +22,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .config import require
 from .constraints import HARD_ROW, LinearConstraints, frozen_constraints
 from .discretize import at_sample_time
 from .statespace import Matrix, StateSpace
 from .thermal import thermal_figures
+from .typed_config import require
 
 WIRE_SIGNS = np.array([1.0, -1.0])  # wire 0 is heated by u > 0, wire 1 by u < 0
 WIRE_NAMES = ("positive", "negative")

@@ -23,11 +23,11 @@ from typing import Any
 import numpy as np
 import yaml
 
-from .config import from_mapping
 from .deformation import DEFLECTION_OUTPUT, BeamParameters, deformation_model
 from .errors import ConfigError
 from .statespace import StateSpace
 from .thermal import WireParameters, thermal_model
+from .typed_config import from_mapping
 
 FORMAT = "sma-beam-model/1"
 

@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .config import require
 from .statespace import Matrix, StateSpace
+from .typed_config import require
 
 
 def prediction_matrices(model: StateSpace, horizon: int) -> tuple[Matrix, Matrix]:

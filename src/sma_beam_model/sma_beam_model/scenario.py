@@ -27,9 +27,9 @@ from pathlib import Path
 
 import yaml
 
-from .config import from_mapping, require, with_overrides
 from .errors import ConfigError
 from .settings import check_ranges, setting
+from .typed_config import from_mapping, require, with_overrides
 
 FORMAT = "sma-scenario/1"
 

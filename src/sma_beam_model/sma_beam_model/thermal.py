@@ -13,8 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .config import require
 from .statespace import Matrix, StateSpace
+from .typed_config import require
 
 POWER, TEMPERATURE = 0, 1  # indices into the thermal state
 

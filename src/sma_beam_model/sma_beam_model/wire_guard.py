@@ -25,9 +25,9 @@ import math
 from dataclasses import dataclass
 from enum import Enum
 
-from .config import require
 from .joule import JouleWires
 from .settings import check_ranges, setting
+from .typed_config import require
 
 
 class GuardTrip(Enum):

@@ -5,9 +5,9 @@ import copy
 import pytest
 import yaml
 
-from sma_beam_model.config import parse_assignment
 from sma_beam_model.errors import ConfigError
 from sma_beam_model.scenario import Mode, load_scenario_file, parse_scenario
+from sma_beam_model.typed_config import parse_assignment
 
 GOOD = {
     "format": "sma-scenario/1", "name": "test", "sample_time_s": 0.01, "duration_s": 30.0,

@@ -51,7 +51,7 @@ class FloodResult:
     latency_us: Timing  # sample -> its answer
 
 
-class Rig:
+class PacedSensors:
     """Publishes a sample of all three sensors every Ts on a wall timer; times the answers."""
 
     def __init__(self, node: Node, period_s: float) -> None:
@@ -124,7 +124,7 @@ def bench_flood(scenario: str, rate_hz: float, seconds: float) -> list[FloodResu
         mpc = subprocess.Popen([executable("sma_mpc_controller", "mpc_node"), "--ros-args", "-p",
                                 f"scenario:={scenario}", "--log-level", "error"], env=os.environ.copy())
         try:
-            rig = Rig(node, period_s)
+            rig = PacedSensors(node, period_s)
             activate(node, executor, "mpc_node")
             spin_for(executor, 1.0)  # matched and ticking
             return [_phase(executor, rig, kind, rate_hz, seconds, period_s) for kind in FLOODS]
@@ -135,7 +135,7 @@ def bench_flood(scenario: str, rate_hz: float, seconds: float) -> list[FloodResu
             node.destroy_node()
 
 
-def _phase(executor: EventsExecutor, rig: Rig, kind: str, rate_hz: float, seconds: float,
+def _phase(executor: EventsExecutor, rig: PacedSensors, kind: str, rate_hz: float, seconds: float,
            period_s: float) -> FloodResult:
     rig.sent.clear()
     rig.answers.clear()

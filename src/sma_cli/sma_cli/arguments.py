@@ -9,7 +9,7 @@ import sys
 from collections.abc import Iterator, Sequence
 
 from sma_beam_model import catalog
-from sma_beam_model.config import parse_assignment
+from sma_beam_model.typed_config import parse_assignment
 
 
 def overrides(assignments: Sequence[str]) -> dict[str, object]:

@@ -8,12 +8,12 @@ from typing import Any
 import numpy as np
 
 from sma_beam_model.catalog import LoadedScenario
-from sma_beam_model.config import to_mapping
 from sma_beam_model.constraints import LinearConstraints
 from sma_beam_model.deformation import mode_figures
 from sma_beam_model.design import mpc_design
 from sma_beam_model.statespace import StateSpace
 from sma_beam_model.thermal import thermal_figures
+from sma_beam_model.typed_config import to_mapping
 
 
 def describe(loaded: LoadedScenario) -> dict[str, Any]:

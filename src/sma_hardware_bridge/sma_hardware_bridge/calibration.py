@@ -52,8 +52,8 @@ class Linear:
 
 
 @dataclass(frozen=True)
-class Reading:
-    """A sample in SI units."""
+class CalibratedSample:
+    """A rig sample in SI units (a `sma_common.sensors.Readout`)."""
 
     deflection_m: float
     voltage_v: float
@@ -78,7 +78,7 @@ class Calibration:
         """The rig's watchdog timeout at this sample period."""
         return self.device_watchdog_s or DEFAULT_WATCHDOG_PERIODS * sample_time_s
 
-    def reading(self, frame: SampleFrame) -> Reading:
+    def calibrated(self, frame: SampleFrame) -> CalibratedSample:
         voltage, current = self.voltage_monitor(frame.voltage_monitor_v), self.current_monitor(frame.current_monitor_v)
         temperature = None
         if self.temperature is not None and frame.temperature_v is not None:
@@ -86,7 +86,7 @@ class Calibration:
         power = voltage * current
         if self.power is not None and frame.power_v is not None:
             power = self.power(frame.power_v)
-        return Reading(self.laser(frame.laser_v), voltage, current, power, temperature)
+        return CalibratedSample(self.laser(frame.laser_v), voltage, current, power, temperature)
 
     def output_v(self, amplifier_v: float) -> float:
         """The DAQ output that makes the amplifier give `amplifier_v`, within the output range."""

@@ -61,7 +61,7 @@ from sma_common.sensors import SENSORS, SampleSink, SensorPublishers
 from sma_common.stamps import NANOSECONDS_PER_SECOND, from_nanoseconds
 from sma_interfaces.msg import ShieldStatus, VoltageCommand
 
-from .calibration import Calibration, Reading, load_calibration
+from .calibration import CalibratedSample, Calibration, load_calibration
 from .device_clock import DeviceClock
 from .devices.base import Device, DeviceError
 from .options import BridgeOptions, make_device
@@ -105,7 +105,7 @@ class HardwareBridgeNode(LifecycleNode):
         self._io_thread: threading.Thread | None = None
         self._publisher_thread: threading.Thread | None = None
         self._control_thread: threading.Thread | None = None  # with a controller in this process
-        self._newest_sample: tuple[int, Reading] | None = None  # for the control thread, under _lock
+        self._newest_sample: tuple[int, CalibratedSample] | None = None  # for the control thread, under _lock
         self._sample_ready = threading.Event()
         self._outbox: queue.Queue[Callable[[], None]] = queue.Queue(maxsize=OUTBOX_MESSAGES)
         self._stop_io = threading.Event()
@@ -356,7 +356,7 @@ class HardwareBridgeNode(LifecycleNode):
         self._last_sequence = frame.sequence
         self.device_watchdog_trips += frame.watchdog and not self.device_watchdog
         self.device_watchdog = frame.watchdog
-        reading = self.calibration.reading(frame)
+        reading = self.calibration.calibrated(frame)
         tripped, published = self._protect(frame, stamp_ns, now_ns, reading)
         if published:
             self._publish_later(partial(self._publish_sample, stamp_ns, reading))
@@ -385,7 +385,7 @@ class HardwareBridgeNode(LifecycleNode):
             return None
         return frame, stamp_ns, now_ns
 
-    def _protect(self, frame: SampleFrame, stamp_ns: int, now_ns: int, reading: Reading) -> tuple[bool, bool]:
+    def _protect(self, frame: SampleFrame, stamp_ns: int, now_ns: int, reading: CalibratedSample) -> tuple[bool, bool]:
         """Under the lock: the shield sees the sample and the wire gets its voltage; whether the
         shield tripped on it, and whether the sample is published (the node is active)."""
         with self._lock:
@@ -495,7 +495,7 @@ class HardwareBridgeNode(LifecycleNode):
                 for take_sample in self._sample_sinks:
                     take_sample(*sample)
 
-    def _publish_sample(self, stamp_ns: int, reading: Reading) -> None:
+    def _publish_sample(self, stamp_ns: int, reading: CalibratedSample) -> None:
         self.samples += 1
         assert self._sensors is not None
         self._sensors.publish(divmod(stamp_ns, NANOSECONDS_PER_SECOND), reading)

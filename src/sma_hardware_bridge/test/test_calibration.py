@@ -17,7 +17,7 @@ GOOD = {"laser": {"gain": 0.002, "offset": -0.001}, "voltage_monitor": {"gain": 
 
 
 def test_raw_channels_become_si_and_power_is_voltage_times_current():
-    reading = calibration_from_dict(GOOD).reading(SampleFrame(1, 0, 1.5, 3.0, 2.0, 3.2))
+    reading = calibration_from_dict(GOOD).calibrated(SampleFrame(1, 0, 1.5, 3.0, 2.0, 3.2))
     assert reading.deflection_m == pytest.approx(0.002)
     assert reading.voltage_v == 6.0 and reading.current_a == pytest.approx(1.1)
     assert reading.power_w == pytest.approx(6.6) and reading.temperature_c == pytest.approx(52.0)
@@ -25,13 +25,13 @@ def test_raw_channels_become_si_and_power_is_voltage_times_current():
 
 def test_a_power_channel_is_read_where_the_rig_has_one():
     calibration = calibration_from_dict({**GOOD, "power": {"gain": 10.0}})
-    assert calibration.reading(SampleFrame(1, 0, 0.0, 3.0, 2.0, None, 0.05)).power_w == pytest.approx(0.5)
-    assert calibration.reading(SampleFrame(1, 0, 0.0, 3.0, 2.0, None, None)).power_w == pytest.approx(6.6)
+    assert calibration.calibrated(SampleFrame(1, 0, 0.0, 3.0, 2.0, None, 0.05)).power_w == pytest.approx(0.5)
+    assert calibration.calibrated(SampleFrame(1, 0, 0.0, 3.0, 2.0, None, None)).power_w == pytest.approx(6.6)
 
 
 def test_without_a_temperature_channel_there_is_no_temperature():
     data = {k: v for k, v in GOOD.items() if k != "temperature"}
-    assert calibration_from_dict(data).reading(SampleFrame(1, 0, 0.0, 0.0, 0.0, 1.0)).temperature_c is None
+    assert calibration_from_dict(data).calibrated(SampleFrame(1, 0, 0.0, 0.0, 0.0, 1.0)).temperature_c is None
 
 
 def test_the_output_is_the_amplifier_voltage_over_its_gain_within_the_daq_range():

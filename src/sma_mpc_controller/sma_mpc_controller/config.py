@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from sma_beam_model.config import require
 from sma_beam_model.model_file import BeamModels
 from sma_beam_model.scenario import Scenario, ThermalKind
 from sma_beam_model.settings import check_ranges, setting
+from sma_beam_model.typed_config import require
 
 from .estimator import EstimatorSettings
 from .plausibility import plausible_ranges

@@ -13,11 +13,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import solve_discrete_are
 
-from sma_beam_model.config import require
 from sma_beam_model.joule import JouleWires
 from sma_beam_model.settings import check_ranges, setting
 from sma_beam_model.statespace import Matrix, StateSpace
 from sma_beam_model.thermal import POWER, TEMPERATURE
+from sma_beam_model.typed_config import require
 
 
 @dataclass(frozen=True)

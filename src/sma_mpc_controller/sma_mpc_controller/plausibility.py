@@ -17,11 +17,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from sma_beam_model.config import require
 from sma_beam_model.deformation import mode_figures
 from sma_beam_model.model_file import BeamModels
 from sma_beam_model.scenario import Scenario
 from sma_beam_model.thermal import POWER
+from sma_beam_model.typed_config import require
 
 from .measurements import SENSOR_FIELDS
 

@@ -22,8 +22,8 @@ import enum
 import math
 from dataclasses import dataclass
 
-from sma_beam_model.config import require
 from sma_beam_model.statespace import Matrix
+from sma_beam_model.typed_config import require
 
 from .measurements import SENSOR_FIELDS, THERMAL_SENSORS, Measurements, Reading
 from .plausibility import Plausibility

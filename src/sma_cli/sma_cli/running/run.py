@@ -42,8 +42,8 @@ from rclpy.node import Node
 from std_srvs.srv import Trigger
 
 from sma_beam_model.catalog import LoadedScenario, load_scenario, model_path, shipped_models
-from sma_beam_model.config import to_mapping
 from sma_beam_model.scenario import Mode, Scenario, ThermalKind
+from sma_beam_model.typed_config import to_mapping
 from sma_cli.errors import RunError
 from sma_cli.reporting.report import RIG_FILE, RIG_STATS, SIM_STATS, summary, write_report
 from sma_cli.running.rig import Rig, bridge_device_parameters, check_calibration, parse_rig
