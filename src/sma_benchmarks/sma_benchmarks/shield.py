@@ -175,7 +175,11 @@ def bench_shield(scenario: str) -> list[TripResult]:
                 if trip == "OVER_TEMPERATURE":
                     controller.cause_ns, controller.heating = None, True
                     latched = before[Trip.OVER_TEMPERATURE] + 1
-                    spin_until(executor, lambda latched=latched: controller.trips[Trip.OVER_TEMPERATURE] >= latched,
+
+                    def latched_again(latched: int = latched) -> bool:
+                        return controller.trips[Trip.OVER_TEMPERATURE] >= latched
+
+                    spin_until(executor, latched_again,
                                 f"bench-shield: no over-temperature trip at {HEATING_VOLTAGE_V} V", HEATING_TIMEOUT_S)
                     controller.heating = False
                 else:
