@@ -10,6 +10,9 @@ bridge) delivers every sample and the run stays deterministic. A reliable subscr
 match a best-effort publisher (a driver with rclpy's sensor-data QoS), so the first time one
 appears the middleware reports the incompatibility and the subscription is made again best
 effort, which matches both.
+
+Its publishers are counted (`sources.Sources`): `on_several(True)` runs when a second one
+matches, `on_several(False)` when one is left.
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ from rclpy.subscription import Subscription
 
 from . import topics
 from .cdr import stamped_value
+from .sources import Sources
 
 # on_reading(header.stamp.sec, header.stamp.nanosec, value)
 ReadingCallback = Callable[[int, int, float], None]
@@ -33,15 +37,16 @@ class SensorSubscription:
     """`msg_type` begins with a std_msgs/Header followed by the float64 the callback is given."""
 
     def __init__(self, node: Node, msg_type: Any, topic: str, on_reading: ReadingCallback,
-                 every_sample: bool) -> None:
+                 every_sample: bool, on_several: Callable[[bool], None]) -> None:
         self._node, self._msg_type, self._topic, self._on_reading = node, msg_type, topic, on_reading
+        self.sources = Sources(node, on_several)
         self.best_effort = not every_sample
         self.malformed = 0  # messages dropped because their bytes are not a well-formed message
         self._switch_timer: Any = None
         self.subscription = self._subscribe(topics.REALTIME_SENSOR_QOS if self.best_effort else topics.SUBSCRIBER_QOS)
 
     def _subscribe(self, qos: Any) -> Subscription:
-        events = SubscriptionEventCallbacks(incompatible_qos=self._on_incompatible_qos)
+        events = SubscriptionEventCallbacks(incompatible_qos=self._on_incompatible_qos, matched=self.sources.on_matched)
         return self._node.create_subscription(self._msg_type, self._topic, self._on_bytes, qos,
                                               event_callbacks=events, raw=True)
 

@@ -52,12 +52,12 @@ from sma_beam_model.settings import options_from_parameters, parameter_specs_of
 from sma_beam_model.wire_guard import WireGuard, WireGuardLimits
 from sma_common import topics
 from sma_common.cdr import stamped_value
-from sma_common.command_sources import CommandSources
 from sma_common.lifecycle import refuse_impossible_transitions
 from sma_common.log_throttle import LogThrottle
 from sma_common.node_main import run_node
 from sma_common.parameters import declare
 from sma_common.sensors import SENSORS, SampleSink, SensorPublishers
+from sma_common.sources import Sources
 from sma_common.stamps import NANOSECONDS_PER_SECOND, from_nanoseconds
 from sma_interfaces.msg import ShieldStatus, VoltageCommand
 
@@ -114,7 +114,7 @@ class HardwareBridgeNode(LifecycleNode):
         self._sensors: SensorPublishers | None = None  # the sensors' publishers, once configured
         self._commands: Any = None  # the voltage_command subscription, unless a controller hands them over
         self._commands_direct = False
-        self._sources: CommandSources | None = None  # who publishes voltage_command (not with a direct controller)
+        self._sources: Sources | None = None  # who publishes voltage_command (not with a direct controller)
         self._sample_sinks: list[SampleSink] = []  # replaced whole: the control thread reads it
         self._log = LogThrottle()  # for the warnings that may come with every sample
         self._reset_counts()
@@ -170,7 +170,7 @@ class HardwareBridgeNode(LifecycleNode):
                                          tuple(s for s in SENSORS if not s.optional or has_temperature))
         self._status = self.create_publisher(ShieldStatus, topics.SHIELD_STATUS, qos)
         if not self._commands_direct:
-            self._sources = CommandSources(self, self._on_command_sources)
+            self._sources = Sources(self, self._on_command_sources)
             self._commands = self.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND, self._on_command,
                                                       topics.SUBSCRIBER_QOS, raw=True,
                                                       event_callbacks=self._sources.event_callbacks())

@@ -44,6 +44,7 @@ uint8 SAFETY_ZERO_STALE_DATA=5
 uint8 SAFETY_ZERO_OVER_TEMPERATURE=6
 uint8 SAFETY_ZERO_IMPLAUSIBLE=7
 uint8 SAFETY_ZERO_BAD_STAMP=8
+uint8 SAFETY_ZERO_SEVERAL_SOURCES=9
 uint8 safety_action
 # True when the published voltage is not the solver's first planned input [-].
 bool fallback_active
@@ -73,3 +74,5 @@ uint32 invalid_solutions
 uint32 rejected_malformed
 # Times the real-time command watchdog published 0 V because no command had gone out for 3 periods [-].
 uint32 watchdog_trips
+# Ticks given 0 V because a sensor topic had more than one publisher [-].
+uint32 several_sources_ticks

@@ -134,9 +134,10 @@ class MpcController:
         return MpcController(config, self._injected_factory)
 
     def continue_from(self, previous: MpcController) -> None:
-        """Carry on from `previous`: its estimates, over-temperature latch, counters and stamps."""
+        """Carry on from `previous`: its estimates, over-temperature latch, sources, counters and stamps."""
         self._deformation.state, self._thermal.state = previous.estimates
         self.safety.over_temperature = previous.safety.over_temperature
+        self.safety.several_sources = previous.safety.several_sources
         self.safety.counters = previous.safety.counters
         self._last_stamps = dict(previous._last_stamps)
         self._applied_voltage = previous._applied_voltage

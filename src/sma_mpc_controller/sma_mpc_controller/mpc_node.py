@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Callable
+from functools import partial
 from typing import Any, Protocol
 
 from builtin_interfaces.msg import Time
@@ -182,7 +183,9 @@ class MpcNode(LifecycleNode):
         else:
             self._measurement_subscriptions = {
                 sensor.name: SensorSubscription(self, message_class(sensor.type_name), sensor.topic,
-                                                self._on_arrival(sensor.name), lockstep) for sensor in SENSORS}
+                                                self._on_arrival(sensor.name), lockstep,
+                                                partial(self._on_sensor_sources, sensor.name, sensor.topic))
+                for sensor in SENSORS}
         self._silence_timer = self.create_timer(self.config.scenario.sample_time_s, self._on_silence)
         self.get_logger().info(f"configured: {self.config.scenario.name}, solver {self.config.solver}, "
                                f"np {self.config.scenario.controller.horizon}")
@@ -281,6 +284,19 @@ class MpcNode(LifecycleNode):
                     self._on_reading(sensor, sec, nanosec, value, now)
 
     # -- ticks (now_s: the clock's time when the reading came) -----------------------------------------
+    def _on_sensor_sources(self, sensor: str, topic: str, several: bool) -> None:
+        """A second publisher of a sensor topic came (0 V until one is left: rule 0), or left."""
+        subscriptions = self._measurement_subscriptions
+        with self._lock:
+            if self.controller is not None:
+                self.controller.safety.several_sources = any(s.sources.several for s in subscriptions.values())
+        if several:
+            publishers = ", ".join(subscriptions[sensor].sources.names(topic))
+            self.get_logger().error(f"SEVERAL_SOURCES: several publishers of {topic} ({publishers}): "
+                                    "0 V until one is left")
+        else:
+            self.get_logger().info(f"{topic}: one publisher again")
+
     def _on_arrival(self, sensor: str) -> ReadingCallback:
         """A subscription's callback: the reading, with the clock read as its message arrives."""
         return lambda sec, nanosec, value: self._on_reading(sensor, sec, nanosec, value, self._now_s())
@@ -376,7 +392,7 @@ def _counts(counters: SafetyCounters, stamps_refused_on_arrival: int, malformed:
         rejected_bad_stamp=counters.rejected_bad_stamp + stamps_refused_on_arrival,
         rejected_implausible=counters.rejected_implausible, stale_data_ticks=counters.stale_data,
         over_temperature_ticks=counters.over_temperature, solver_failures=counters.solver_failures,
-        invalid_solutions=counters.invalid_solutions)
+        invalid_solutions=counters.invalid_solutions, several_sources_ticks=counters.several_sources)
 
 
 def _diagnostics(result: TickResult, prediction: Prediction | None, slacks: Slacks, solver: str) -> dict[str, Any]:

@@ -2,6 +2,8 @@
 
 The safe state of a heated SMA wire is 0 V. Never "hold the last output": the wire keeps heating.
 Rules, in order:
+  0. a sensor topic with more than one publisher (`several_sources`, set by the node): 0 V, as
+     long as it lasts (a second publisher's readings cannot be told from the sensor's);
   1. a non-finite reading (value or stamp): 0 V;
   2. a reading stamped further in the future than `future_tolerance_s`: 0 V;
   3. a reading outside its plausible range (`plausibility.py`): 0 V;
@@ -12,7 +14,7 @@ Rules, in order:
      previous plan shifted by one tick, for at most `max_shifted_ticks` ticks in a row, then 0 V;
   7. otherwise the plan's first voltage;
 and every command is clamped to the voltage limits, and replaced by 0 V if it is not finite.
-Rules 1-3 reject the tick's readings: they never reach the estimator. Each rule that acts is
+Rules 0-3 reject the tick's readings: they never reach the estimator. Each rule that acts is
 counted in `SafetyCounters` (published with the diagnostics).
 """
 
@@ -42,6 +44,7 @@ class SafetyAction(enum.IntEnum):
     ZERO_OVER_TEMPERATURE = 6
     ZERO_IMPLAUSIBLE = 7
     ZERO_BAD_STAMP = 8
+    ZERO_SEVERAL_SOURCES = 9
 
     @property
     def rejects_readings(self) -> bool:
@@ -49,7 +52,8 @@ class SafetyAction(enum.IntEnum):
         return self in _REJECTING
 
 
-_REJECTING = frozenset({SafetyAction.ZERO_NON_FINITE, SafetyAction.ZERO_BAD_STAMP, SafetyAction.ZERO_IMPLAUSIBLE})
+_REJECTING = frozenset({SafetyAction.ZERO_NON_FINITE, SafetyAction.ZERO_BAD_STAMP, SafetyAction.ZERO_IMPLAUSIBLE,
+                        SafetyAction.ZERO_SEVERAL_SOURCES})
 
 
 @dataclass(frozen=True)
@@ -84,6 +88,7 @@ class SafetyCounters:
     over_temperature: int = 0
     solver_failures: int = 0
     invalid_solutions: int = 0
+    several_sources: int = 0
 
     def count(self, action: SafetyAction) -> None:
         name = _COUNTED.get(action)
@@ -93,7 +98,8 @@ class SafetyCounters:
 
 _COUNTED = {SafetyAction.ZERO_NON_FINITE: "rejected_non_finite", SafetyAction.ZERO_BAD_STAMP: "rejected_bad_stamp",
             SafetyAction.ZERO_IMPLAUSIBLE: "rejected_implausible", SafetyAction.ZERO_STALE_DATA: "stale_data",
-            SafetyAction.ZERO_OVER_TEMPERATURE: "over_temperature"}
+            SafetyAction.ZERO_OVER_TEMPERATURE: "over_temperature",
+            SafetyAction.ZERO_SEVERAL_SOURCES: "several_sources"}
 
 
 def all_finite(values: Matrix) -> bool:
@@ -111,6 +117,7 @@ class SafetyLayer:
         self.limits = limits
         needed = {"deflection", *(THERMAL_SENSORS if limits.thermal_measurements_required else ())}
         self._needed = tuple(i for i, name in enumerate(SENSOR_FIELDS) if name in needed)  # must be fresh
+        self.several_sources = False  # the graph's state, not the run's: a reset keeps it
         self.reset()
 
     def reset(self) -> None:
@@ -120,7 +127,9 @@ class SafetyLayer:
         self.counters = SafetyCounters()
 
     def check_inputs(self, now_s: float, measurements: Measurements) -> SafetyAction | None:
-        """Rules 1-5, before any solving: the action that forces 0 V, or None."""
+        """Rules 0-5, before any solving: the action that forces 0 V, or None."""
+        if self.several_sources:
+            return self.zero(SafetyAction.ZERO_SEVERAL_SOURCES)
         if not math.isfinite(now_s):
             return self.zero(SafetyAction.ZERO_STALE_DATA)
         readings = measurements.readings()

@@ -194,6 +194,10 @@ def test_a_reconfigured_controller_carries_on_from_the_running_one():
     candidate.continue_from(running)
     a, b = commands(candidate, inputs[20:]), commands(reference, inputs[20:])
     assert max(abs(x.voltage - y.voltage) for x, y in zip(a, b, strict=True)) < 1e-6
+    running.safety.several_sources = True  # a second sensor publisher outlives a parameter change
+    candidate = running.reconfigured(replace(CONFIG, solver="reference"))
+    candidate.continue_from(running)
+    assert candidate.safety.several_sources
 
 
 def test_every_declared_setting_is_a_parameter_that_reaches_the_configuration():

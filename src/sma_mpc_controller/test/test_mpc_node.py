@@ -291,6 +291,31 @@ def test_malformed_sensor_bytes_are_counted_and_dropped_and_the_node_keeps_ticki
     assert rig.diagnostics[-1].status_name == "SOLVED" and rig.diagnostics[-1].rejected_malformed == mpc._malformed()
 
 
+def test_a_second_sensor_publisher_gives_zero_volts_until_it_leaves(graph):
+    """A rogue publisher of wire_temperature (50 degC, while the wire may be hotter): its readings
+    cannot be told from the sensor's, so nothing is obeyed while both are matched (rule 0)."""
+    executor, mpc, rig = active_after_one_tick(graph)
+    context = rig.node.context
+    rogue = rclpy.create_node("rogue_thermometer", context=context)
+    executor.add_node(rogue)
+    rogue.create_publisher(Temperature, topics.WIRE_TEMPERATURE, topics.STREAM_QOS)
+    assert spin_until(executor, lambda: mpc.controller.safety.several_sources)
+    stamp = rig.measure(executor, mpc)
+    assert spin_until(executor, lambda: rig.diagnostics and rig.diagnostics[-1].header.stamp == stamp)
+    diagnostics = rig.diagnostics[-1]
+    assert diagnostics.safety_action == MpcDiagnostics.SAFETY_ZERO_SEVERAL_SOURCES
+    assert diagnostics.several_sources_ticks == 1 and rig.commands[-1].voltage == 0.0
+    names = mpc._measurement_subscriptions["temperature"].sources.names(topics.WIRE_TEMPERATURE)
+    assert names == ["/rig", "/rogue_thermometer"]
+
+    executor.remove_node(rogue)
+    rogue.destroy_node()
+    assert spin_until(executor, lambda: not mpc.controller.safety.several_sources)
+    stamp = rig.measure(executor, mpc)
+    assert spin_until(executor, lambda: rig.diagnostics[-1].header.stamp == stamp)
+    assert rig.diagnostics[-1].status_name == "SOLVED" and rig.commands[-1].voltage != 0.0
+
+
 @pytest.mark.parametrize("lockstep", [False, True])
 def test_a_best_effort_sensor_publisher_is_met_and_commands_are_never_replayed_to_late_joiners(graph, lockstep):
     """REP-2003 sensor data (best effort) on wire_temperature is accepted; voltage_command is volatile.

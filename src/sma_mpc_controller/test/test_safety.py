@@ -72,6 +72,19 @@ def test_thermal_data_is_not_needed_without_thermal_limits():
     assert layer.check_inputs(1.0, Measurements(deflection=Reading(1e-3, 1.0))) is None
 
 
+def test_several_sources_give_zero_before_any_other_rule_and_the_readings_are_rejected():
+    layer = SafetyLayer(LIMITS)
+    layer.several_sources = True
+    for measurements in (fresh(), fresh(temperature=math.nan), fresh(temperature=500.0)):
+        assert layer.check_inputs(*measurements) is SafetyAction.ZERO_SEVERAL_SOURCES
+    assert layer.counters.several_sources == 3 and layer.counters.rejected_non_finite == 0
+    assert SafetyAction.ZERO_SEVERAL_SOURCES.rejects_readings  # a rogue's readings never reach the estimator
+    layer.reset()  # an activation does not forget the graph: a second publisher is still there
+    assert layer.check_inputs(*fresh()) is SafetyAction.ZERO_SEVERAL_SOURCES
+    layer.several_sources = False
+    assert layer.check_inputs(*fresh()) is None
+
+
 def test_over_temperature_latches_until_below_the_release():
     layer = SafetyLayer(LIMITS)
     assert layer.check_inputs(*fresh(temperature=60.5)) is SafetyAction.ZERO_OVER_TEMPERATURE

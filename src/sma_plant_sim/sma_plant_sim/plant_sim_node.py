@@ -43,11 +43,11 @@ from sma_beam_model.plant import PlantOutput
 from sma_beam_model.settings import options_from_parameters, parameter_specs_of
 from sma_common import topics
 from sma_common.cdr import MessageWriter
-from sma_common.command_sources import CommandSources
 from sma_common.log_throttle import LogThrottle
 from sma_common.node_main import run_node
 from sma_common.parameters import declare
 from sma_common.sensors import SampleSink, SensorPublishers
+from sma_common.sources import Sources
 from sma_common.stamps import NANOSECONDS_PER_SECOND, to_nanoseconds
 from sma_common.timing import Timing
 from sma_interfaces.msg import VoltageCommand
@@ -83,7 +83,7 @@ class PlantSimNode(Node):
         self._clock_publisher = self.create_publisher(Clock, topics.CLOCK, qos) if self.lockstep else None
         self._sensors = SensorPublishers(self.create_publisher)
         self._write_clock = MessageWriter(Clock)
-        self._sources = CommandSources(self, self._on_command_sources)
+        self._sources = Sources(self, self._on_command_sources)
         self._command_subscription = self.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND,
                                                               self._on_command, topics.SUBSCRIBER_QOS,
                                                               event_callbacks=self._sources.event_callbacks())
