@@ -73,16 +73,49 @@ class FakeTask:
         self.closed = True
 
 
+class FakeWatchdogTask:
+    """What the back end uses of nidaqmx.system.watchdog.WatchdogTask: a log of what was done to it."""
+
+    tasks: typing.ClassVar[list["FakeWatchdogTask"]] = []
+
+    def __init__(self, device_name, timeout):
+        self.device, self.timeout = device_name, timeout
+        self.log: list = []
+        FakeWatchdogTask.tasks.append(self)
+
+    def cfg_watchdog_ao_expir_states(self, states):
+        self.log.append(("expiration states", [(s.physical_channel, s.expiration_state, s.output_type)
+                                               for s in states]))
+
+    def start(self):
+        self.log.append("start")
+
+    def clear_expiration(self):
+        self.log.append("clear expiration")
+
+    def reset_timer(self):
+        self.log.append("reset")
+
+    def close(self):
+        self.log.append("close")
+
+
 @pytest.fixture
 def fake_nidaqmx(monkeypatch):
-    FakeTask.tasks = []
+    FakeTask.tasks, FakeWatchdogTask.tasks = [], []
     package = types.ModuleType("nidaqmx")
     package.Task = FakeTask
     constants = types.ModuleType("nidaqmx.constants")
     constants.AcquisitionType = types.SimpleNamespace(CONTINUOUS="continuous")
+    constants.WatchdogAOExpirState = types.SimpleNamespace(VOLTAGE="voltage")
     errors = types.ModuleType("nidaqmx.errors")
     errors.DaqError = DaqError
-    for name, module in (("nidaqmx", package), ("nidaqmx.constants", constants), ("nidaqmx.errors", errors)):
+    watchdog = types.ModuleType("nidaqmx.system.watchdog")
+    watchdog.WatchdogTask = FakeWatchdogTask
+    watchdog.AOExpirationState = lambda physical_channel, expiration_state, output_type: types.SimpleNamespace(
+        physical_channel=physical_channel, expiration_state=expiration_state, output_type=output_type)
+    for name, module in (("nidaqmx", package), ("nidaqmx.constants", constants), ("nidaqmx.errors", errors),
+                         ("nidaqmx.system", types.ModuleType("nidaqmx.system")), ("nidaqmx.system.watchdog", watchdog)):
         monkeypatch.setitem(sys.modules, name, module)
     return FakeTask
 
@@ -96,7 +129,7 @@ KEY = bytes(32)
 
 def opened(fake, **names):
     """A card with a session open, as the bridge opens it."""
-    device = DaqDevice(channels(**names), TS, RigSession(KEY, 3 * TS, 5.0))
+    device = DaqDevice(channels(**names), TS, RigSession(KEY, 3 * TS, 5.0), 3 * TS)
     device.open()
     inputs, output = fake.tasks
     device.send(BRIDGE.hello())
@@ -149,13 +182,28 @@ def test_a_command_is_written_to_the_analog_output_and_close_releases_both_tasks
     assert inputs.closed and output.closed
 
 
+def test_the_cards_own_watchdog_gives_zero_volts_unless_each_applied_command_resets_it(fake_nidaqmx):
+    """A dead host stops the resets: the card, not the bridge's process, then sets 0 V at the output."""
+    device, _inputs, _output = opened(fake_nidaqmx)
+    (watchdog,) = FakeWatchdogTask.tasks
+    assert (watchdog.device, watchdog.timeout) == ("Dev1", pytest.approx(3 * TS))
+    assert watchdog.log == [("expiration states", [("Dev1/ao0", 0.0, "voltage")]), "start", "clear expiration"]
+    genuine = BRIDGE.seal(0, 2.5)
+    device.send(genuine)
+    device.send(genuine)  # replayed: never applied, so no reset
+    device.send(BRIDGE.seal(0, 1.0))
+    assert watchdog.log[3:] == ["reset", "reset"]
+    device.close()
+    assert watchdog.log[-1] == "close"
+
+
 def test_a_card_that_cannot_be_set_up_is_one_clear_error(fake_nidaqmx, monkeypatch):
     def refuse(self, name, min_val, max_val):
         raise DaqError(f"Device identifier is invalid: {name}", -200220)
 
     monkeypatch.setattr(Channels, "add_ai_voltage_chan", refuse)
     with pytest.raises(DeviceError, match=r"nidaqmx: cannot set up Dev1/ai0.*Device identifier is invalid"):
-        DaqDevice(channels(), TS, RigSession(KEY, 3 * TS, 5.0)).open()
+        DaqDevice(channels(), TS, RigSession(KEY, 3 * TS, 5.0), 3 * TS).open()
 
 
 def calibration(temperature=True, power=False):

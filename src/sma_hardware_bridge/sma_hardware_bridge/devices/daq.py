@@ -8,8 +8,11 @@ the paper's rig sampled them; each scan becomes a sample frame (sequence = scan 
 A host that falls behind reads the scans that queued up in order; the bridge drops the stale ones.
 The analog output is written on demand with each command (the amplifier input, held by the DAC).
 The card speaks protocol 2 through a `RigSession` in this process, so the bridge treats it as it
-treats any rig; its watchdog runs only when the bridge reads or writes, so it is no protection
-against a dead host: that needs the card's own watchdog timer (docs/rig.md, residual risks).
+treats any rig. That session's watchdog runs only when the bridge reads or writes, so it is no
+protection against a dead host: the card's own watchdog timer is, and it is armed at `open` with
+the rig's watchdog timeout. Each command the session applies resets it; when none comes in time
+(the bridge's process died, stalled or lost the session) the card itself sets the analog output
+to 0 V, and holds it there until the next `open` clears the expiration.
 """
 
 from __future__ import annotations
@@ -45,10 +48,11 @@ class DaqChannels:
 
 
 class DaqDevice:
-    def __init__(self, channels: DaqChannels, sample_time_s: float, rig: RigSession) -> None:
-        self._channels, self._period_s, self._rig = channels, sample_time_s, rig
+    def __init__(self, channels: DaqChannels, sample_time_s: float, rig: RigSession, watchdog_s: float) -> None:
+        self._channels, self._period_s, self._rig, self._watchdog_s = channels, sample_time_s, rig, watchdog_s
         self._inputs: Any = None
         self._output: Any = None
+        self._watchdog: Any = None  # the card's watchdog timer task
         self._scans = 0
         self._frames: deque[bytes] = deque()
         self._timeout_code = SAMPLES_NOT_YET_AVAILABLE
@@ -58,8 +62,9 @@ class DaqDevice:
     def open(self) -> None:
         try:
             import nidaqmx
-            from nidaqmx.constants import AcquisitionType
+            from nidaqmx.constants import AcquisitionType, WatchdogAOExpirState
             from nidaqmx.errors import DaqError
+            from nidaqmx.system.watchdog import AOExpirationState, WatchdogTask
         except ImportError:
             raise DeviceError("nidaqmx: the nidaqmx package is not installed (pip install nidaqmx; it needs "
                               "NI's NI-DAQmx driver)") from None
@@ -76,6 +81,12 @@ class DaqDevice:
             self._output.ao_channels.add_ao_voltage_chan(c.output, min_val=-c.output_range_v,
                                                          max_val=c.output_range_v)
             self._output.write(0.0)
+            # The card's own watchdog: 0 V at the output when no command resets it in time.
+            self._watchdog = WatchdogTask(c.output.split("/")[0], timeout=self._watchdog_s)
+            self._watchdog.cfg_watchdog_ao_expir_states([AOExpirationState(
+                physical_channel=c.output, expiration_state=0.0, output_type=WatchdogAOExpirState.VOLTAGE)])
+            self._watchdog.start()
+            self._watchdog.clear_expiration()  # an expiry of an earlier process: this one writes again
             self._inputs.start()
         except DaqError as error:
             self.close()
@@ -83,10 +94,10 @@ class DaqDevice:
         self._scans = 0
 
     def close(self) -> None:
-        for task in (self._inputs, self._output):
+        for task in (self._inputs, self._output, self._watchdog):
             if task is not None:
                 task.close()
-        self._inputs = self._output = None
+        self._inputs = self._output = self._watchdog = None
 
     def receive(self, timeout_s: float) -> bytes | None:
         assert self._inputs is not None, "receive on a closed device"
@@ -124,14 +135,15 @@ class DaqDevice:
         if ack is not None:
             self._frames.append(ack)
         if command is not None:
+            self._watchdog.reset_timer()
             self._output.write(self._rig.output_v(now_s))
 
 
 def from_options(options: BridgeOptions, calibration: Calibration) -> DaqDevice:
     """A DAQ is the rig's own hardware: the bridge keys its session in this process."""
     assert calibration.key is not None, "the bridge keys a DAQ in its own process"
+    watchdog_s = calibration.watchdog_s(options.sample_time_s)
     return DaqDevice(DaqChannels(options.daq_laser_channel, options.daq_voltage_channel, options.daq_current_channel,
                                  options.daq_temperature_channel, options.daq_power_channel,
                                  options.daq_output_channel, calibration.output_range_v), options.sample_time_s,
-                     RigSession(calibration.key, calibration.watchdog_s(options.sample_time_s),
-                                calibration.output_range_v))
+                     RigSession(calibration.key, watchdog_s, calibration.output_range_v), watchdog_s)
