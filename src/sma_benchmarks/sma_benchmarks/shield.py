@@ -12,19 +12,25 @@ HEATING_VOLTAGE_V until the over-temperature latch trips. Then what lies below t
 a second publisher of ROGUE_VOLTAGE_V (SEVERAL_SOURCES), a forged command datagram to the rig
 (FORGED_FRAME: a wrong key, a far-ahead sequence, FORGED_OUTPUT_V; never to be applied), and last
 the host's death (HOST_DEATH: kill -9 of the bridge, which leaves the rig to its own watchdog).
+On a Joule-heated scenario (physical-simulation) a second rig and bridge follow: the rig's
+temperature channel stuck at STUCK_AT_C, the bridge given the scenario's wire model, and the
+stand-in heating at HEATING_VOLTAGE_V (STUCK_SENSOR: the measured cutoff never sees the heat, the
+wire model, fed only by the voltages written, must).
 The cause is the moment the bad command was published (for the watchdog: when its periods without
 a valid command ran out; for the latch: the stamp of the first sample measured above the cutoff;
-the rogue publisher's creation; the kill); the effect is the arrival at the rig of the first 0 V
-command after it (the rig logs every command it applies with its arrival on the host's monotonic
-clock), or for HOST_DEATH the first period the rig's own watchdog held 0 V. Each row gives the
-plant's wire temperature at its peak over the phase. The trips the bridge counted during the
-phase (shield_status) are printed beside the one caused: another one (IO_ERROR: the rig starved
-of CPU for device_timeout_periods) makes that row's figure doubtful.
+the rogue publisher's creation; the kill; the start of the heating on a stuck sensor); the effect
+is the arrival at the rig of the first 0 V command after it (the rig logs every command it applies
+with its arrival on the host's monotonic clock), or for HOST_DEATH the first period the rig's own
+watchdog held 0 V. Each row gives the plant's wire temperature at its peak over the phase. The
+trips the bridge counted during the phase (shield_status) are printed beside the one caused:
+another one (IO_ERROR: the rig starved of CPU for device_timeout_periods) makes that row's figure
+doubtful.
 """
 
 from __future__ import annotations
 
 import csv
+import dataclasses
 import math
 import os
 import signal
@@ -39,7 +45,8 @@ from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from sensor_msgs.msg import Temperature
 
-from sma_beam_model.catalog import load_scenario
+from sma_beam_model.catalog import load_scenario, model_path
+from sma_beam_model.scenario import Scenario, ThermalKind
 from sma_benchmarks.driver import activate, spin_for, spin_until
 from sma_common import topics
 from sma_common.executables import executable
@@ -66,6 +73,8 @@ FORGED_OUTPUT_V = 4.0  # DAQ volts: 8 V at the wire
 FORGED_SEQUENCE = 2**30  # far ahead: had it been taken, the real bridge's frames would be "old"
 DEATH_S = 0.5  # the rig runs on alone this long after the kill
 BELOW = ("SEVERAL_SOURCES", "FORGED_FRAME", "HOST_DEATH")  # what lies below the controller
+STUCK_AT_C = 50.0  # the lying channel's constant reading
+WIRE_MODEL_TRIPS = (Trip.MODEL_OVER_TEMPERATURE, Trip.SENSOR_DISAGREES)
 
 
 @dataclass(frozen=True)
@@ -145,74 +154,125 @@ class Controller:
 
 
 def bench_shield(scenario: str) -> list[TripResult]:
-    period_s = load_scenario(scenario).scenario.sample_time_s
+    loaded = load_scenario(scenario).scenario
     with tempfile.TemporaryDirectory() as tmp, ros_process(interrupt=True):
-        log = Path(tmp) / "rig.csv"
-        rig_port, bridge_port = free_udp_port(), free_udp_port()
-        calibration = str(with_new_key(virtual_rig_calibration(), Path(tmp)))
-        rig = subprocess.Popen([executable("sma_hardware_bridge", "virtual_rig"), "--scenario", scenario,
-                                "--calibration", calibration, "--log", str(log),
-                                "--listen", f"127.0.0.1:{rig_port}", "--bridge", f"127.0.0.1:{bridge_port}"],
-                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=os.environ.copy())
-        bridge = subprocess.Popen([executable("sma_hardware_bridge", "hardware_bridge_node"), "--ros-args",
-                                   "-p", f"calibration_file:={calibration}", "-p", f"sample_time_s:={period_s!r}",
-                                   "-p", f"watchdog_periods:={BENCH_WATCHDOG_PERIODS}",
-                                   "-p", "udp_local_host:=127.0.0.1", "-p", f"udp_local_port:={bridge_port}",
-                                   "-p", f"udp_rig_port:={rig_port}"],
-                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=os.environ.copy())
+        log, rig_port = Path(tmp) / "rig.csv", free_udp_port()
+        processes = _rig_and_bridge(loaded, Path(tmp), log, rig_port)
         node = Node("shield_bench")
         executor = EventsExecutor()
         executor.add_node(node)
         try:
-            controller = Controller(node, period_s)
+            controller = Controller(node, loaded.sample_time_s)
             activate(node, executor, "hardware_bridge")
             spin_until(executor, lambda: controller.samples > 0, "bench-shield: no sample from the bridge")
-            phases = []
-            for trip in TRIPS:
-                controller.answering = True
-                spin_for(executor, GOOD_S)
-                before = controller.trips
-                if trip == "OVER_TEMPERATURE":
-                    controller.cause_ns, controller.heating = None, True
-                    latched = before[Trip.OVER_TEMPERATURE] + 1
-
-                    def latched_again(latched: int = latched) -> bool:
-                        return controller.trips[Trip.OVER_TEMPERATURE] >= latched
-
-                    spin_until(executor, latched_again,
-                                f"bench-shield: no over-temperature trip at {HEATING_VOLTAGE_V} V", HEATING_TIMEOUT_S)
-                    controller.heating = False
-                else:
-                    controller.pending = trip
-                    spin_until(executor, lambda: controller.pending is None, "bench-shield: no sample to misbehave on")
-                spin_for(executor, QUIET_S)  # (a stale answer goes out meanwhile)
-                assert controller.cause_ns is not None
-                phases.append((trip, controller.cause_ns, _counted(before, controller.trips)))
-            phases += _below_the_controller(node, executor, controller, bridge, rig_port, period_s)
+            phases = [_phase(executor, controller, trip) for trip in TRIPS]
+            phases += _below_the_controller(node, executor, controller, processes[1], rig_port, loaded.sample_time_s)
         finally:
-            for process in (bridge, rig):
-                if process.poll() is None:
-                    process.send_signal(signal.SIGINT)
-                    process.wait(timeout=30)
+            _stop(processes)
             executor.shutdown()
             node.destroy_node()
-        zeros = _zero_arrivals(log.with_suffix(".commands.csv"))
-        periods = _periods(log)
-        results = []
-        for k, (trip, cause_ns, counted) in enumerate(phases):
-            end_ns = phases[k + 1][1] if k + 1 < len(phases) else math.inf
-            peak = max((c for t, c, _w in periods if cause_ns <= t < end_ns), default=math.nan)
-            if trip == "HOST_DEATH":
-                held = [t for t, _c, watchdog in periods if watchdog and t >= cause_ns]
-                results.append(TripResult(trip, counted, (held[0] - cause_ns) * 1e-9 if held else math.inf, peak,
-                                          "the rig's own watchdog"))
-            elif trip == "FORGED_FRAME":
-                applied = _forged_applied(log.with_suffix(".commands.csv"))
-                results.append(TripResult(trip, counted, math.nan, peak,
-                                          "applied!" if applied else "dropped by the rig, never applied"))
-            else:
-                results.append(TripResult(trip, counted, _first_after(zeros, cause_ns), peak))
+        results = _results(phases, log)
+        if loaded.thermal.kind is ThermalKind.JOULE:
+            results.append(_stuck_sensor(loaded, Path(tmp) / "stuck"))
         return results
+
+
+def _rig_and_bridge(scenario: Scenario, folder: Path, log: Path, rig_port: int, rig_args: tuple[str, ...] = (),
+                    bridge_args: tuple[str, ...] = ()) -> tuple[subprocess.Popen[bytes], subprocess.Popen[bytes]]:
+    """The virtual rig (logging to `log`) and a bridge pointed at it, over UDP on loopback."""
+    folder.mkdir(exist_ok=True)
+    bridge_port = free_udp_port()
+    calibration = str(with_new_key(virtual_rig_calibration(), folder))
+    rig = subprocess.Popen([executable("sma_hardware_bridge", "virtual_rig"), "--scenario", scenario.name,
+                            "--calibration", calibration, "--log", str(log),
+                            "--listen", f"127.0.0.1:{rig_port}", "--bridge", f"127.0.0.1:{bridge_port}", *rig_args],
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=os.environ.copy())
+    parameters = [f"calibration_file:={calibration}", f"sample_time_s:={scenario.sample_time_s!r}",
+                  f"watchdog_periods:={BENCH_WATCHDOG_PERIODS}", "udp_local_host:=127.0.0.1",
+                  f"udp_local_port:={bridge_port}", f"udp_rig_port:={rig_port}", *bridge_args]
+    bridge = subprocess.Popen([executable("sma_hardware_bridge", "hardware_bridge_node"), "--ros-args",
+                               *[a for p in parameters for a in ("-p", p)]],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=os.environ.copy())
+    return rig, bridge
+
+
+def _stop(processes: tuple[subprocess.Popen[bytes], ...]) -> None:
+    for process in processes:
+        if process.poll() is None:
+            process.send_signal(signal.SIGINT)
+            process.wait(timeout=30)
+
+
+def _phase(executor: EventsExecutor, controller: Controller, trip: str) -> tuple[str, int, tuple[str, ...]]:
+    """Good answers, then `trip`'s misbehaviour (or heating into the latch): (trip, cause, counted)."""
+    controller.answering = True
+    spin_for(executor, GOOD_S)
+    before = controller.trips
+    if trip == "OVER_TEMPERATURE":
+        controller.cause_ns, controller.heating = None, True
+        latched = before[Trip.OVER_TEMPERATURE] + 1
+        spin_until(executor, lambda: controller.trips[Trip.OVER_TEMPERATURE] >= latched,
+                   f"bench-shield: no over-temperature trip at {HEATING_VOLTAGE_V} V", HEATING_TIMEOUT_S)
+        controller.heating = False
+    else:
+        controller.pending = trip
+        spin_until(executor, lambda: controller.pending is None, "bench-shield: no sample to misbehave on")
+    spin_for(executor, QUIET_S)  # (a stale answer goes out meanwhile)
+    assert controller.cause_ns is not None
+    return trip, controller.cause_ns, _counted(before, controller.trips)
+
+
+def _stuck_sensor(scenario: Scenario, folder: Path) -> TripResult:
+    """A rig whose temperature channel reads STUCK_AT_C whatever the wire does, a bridge given the
+    wire's model, and the stand-in heating: from the start of the heating to 0 V at the device."""
+    log, rig_port = folder / "rig.csv", free_udp_port()
+    wire = (f"wire_model_file:={model_path(scenario.model)}", f"wire_ambient_c:={scenario.ambient_temperature_c!r}",
+            f"wire_start_c:={scenario.initial_temperature_c!r}")
+    processes = _rig_and_bridge(scenario, folder, log, rig_port, ("--temperature-fault", f"stuck:{STUCK_AT_C:g}"), wire)
+    node = Node("shield_bench_stuck_sensor")
+    executor = EventsExecutor()
+    executor.add_node(node)
+    try:
+        controller = Controller(node, scenario.sample_time_s)
+        activate(node, executor, "hardware_bridge")
+        controller.answering = True
+        spin_for(executor, GOOD_S)
+        before = controller.trips
+        controller.heating, controller.cause_ns = True, time.monotonic_ns()
+        spin_until(executor, lambda: any(controller.trips[t] > before[t] for t in WIRE_MODEL_TRIPS),
+                   f"bench-shield: the wire model did not trip at {HEATING_VOLTAGE_V} V on a stuck sensor",
+                   HEATING_TIMEOUT_S)
+        controller.heating = False
+        spin_for(executor, QUIET_S)
+        counted = _counted(before, controller.trips)
+    finally:
+        _stop(processes)
+        executor.shutdown()
+        node.destroy_node()
+    (result,) = _results([("STUCK_SENSOR", controller.cause_ns, counted)], log)
+    return dataclasses.replace(result, note=f"channel stuck at {STUCK_AT_C:g} degC; the wire model")
+
+
+def _results(phases: list[tuple[str, int, tuple[str, ...]]], log: Path) -> list[TripResult]:
+    """Each phase's figures from the rig's log: the first 0 V after its cause, the wire's peak until
+    the next phase's cause."""
+    zeros = _zero_arrivals(log.with_suffix(".commands.csv"))
+    periods = _periods(log)
+    results = []
+    for k, (trip, cause_ns, counted) in enumerate(phases):
+        end_ns = phases[k + 1][1] if k + 1 < len(phases) else math.inf
+        peak = max((c for t, c, _w in periods if cause_ns <= t < end_ns), default=math.nan)
+        if trip == "HOST_DEATH":
+            held = [t for t, _c, watchdog in periods if watchdog and t >= cause_ns]
+            results.append(TripResult(trip, counted, (held[0] - cause_ns) * 1e-9 if held else math.inf, peak,
+                                      "the rig's own watchdog"))
+        elif trip == "FORGED_FRAME":
+            applied = _forged_applied(log.with_suffix(".commands.csv"))
+            results.append(TripResult(trip, counted, math.nan, peak,
+                                      "applied!" if applied else "dropped by the rig, never applied"))
+        else:
+            results.append(TripResult(trip, counted, _first_after(zeros, cause_ns), peak))
+    return results
 
 
 def _counted(before: list[int], after: list[int]) -> tuple[str, ...]:

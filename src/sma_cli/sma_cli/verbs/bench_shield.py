@@ -13,9 +13,10 @@ NAME = "bench-shield"
 HELP = "from each shield trip's cause to 0 V at the device (hardware bridge and virtual rig over UDP)"
 DESCRIPTION = (
     "Each shield trip (non-finite, malformed, out-of-order, stale, future command, watchdog, over "
-    "temperature, several command sources, a forged frame, the host's death) forced through "
-    "hardware_bridge_node and the virtual rig over UDP: the trips counted, and the time from the "
-    "cause to 0 V at the device, in ms and periods."
+    "temperature, several command sources, a forged frame, the host's death; on a Joule-heated "
+    "scenario a temperature channel stuck while the wire heats) forced through hardware_bridge_node "
+    "and the virtual rig over UDP: the trips counted, the time from the cause to 0 V at the device, "
+    "in ms and periods, and the true wire's peak."
 )
 
 
