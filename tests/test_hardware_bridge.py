@@ -297,10 +297,10 @@ def test_the_rig_falls_to_zero_by_itself_when_the_bridge_is_stopped_or_killed(ro
     assert np.all(applied[long_holds[1][0]:] == 0.0)
 
 
-@pytest.mark.parametrize("fault", ["stuck:50", "offset:-15"])
+@pytest.mark.parametrize("fault", ["stuck:50", "offset:-15", "lag:2"])
 def test_a_lying_temperature_channel_through_the_rig_cannot_heat_the_wire_past_the_cutoff(ros_env, tmp_path, fault):
-    """physical-simulation through the virtual rig, its temperature channel stuck at 50 degC or
-    15 K low: the MPC believes it and heats on; the shield's wire model, fed only by the voltages
+    """physical-simulation through the virtual rig, its temperature channel stuck at 50 degC, 15 K
+    low or 2 s late: the MPC believes it and heats on; the shield's wire model, fed only by the voltages
     the bridge wrote, gives 0 V before the true wire (the rig's plant) passes cutoff + 2 K, and
     says why on shield_status."""
     guard_trips = (Trip.MODEL_OVER_TEMPERATURE, Trip.SENSOR_DISAGREES)

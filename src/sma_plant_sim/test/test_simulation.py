@@ -5,12 +5,14 @@ import math
 import numpy as np
 import pytest
 
-from sma_beam_model.catalog import load_scenario
+from sma_beam_model.catalog import load_scenario, shipped_scenarios
 from sma_beam_model.errors import ConfigError
+from sma_beam_model.scenario import Mode
 from sma_beam_model.wire_guard import GuardTrip
 from sma_mpc_controller.config import MpcConfig
 from sma_mpc_controller.controller import MpcController
 from sma_mpc_controller.measurements import Measurements
+from sma_mpc_controller.safety import SafetyAction
 from sma_plant_sim.simulation import CommandHold, Simulation
 
 
@@ -123,3 +125,26 @@ def test_an_honest_sensor_never_trips_the_amplifiers_thermal_limit():
         out = sim.sample().output
         sim.apply(controller.step(now, Measurements.at(now, out.deflection_m, out.temperature_c, out.power_w)).voltage)
     assert sim.guard is not None and sim.guard.trips == {} and sim.guard.peak_c < sim.guard.limits.cutoff_c
+
+
+CLOSED_LOOP_SCENARIOS = [name for name in shipped_scenarios() if load_scenario(name).scenario.mode is not Mode.CHIRP]
+
+
+@pytest.mark.parametrize("name", CLOSED_LOOP_SCENARIOS)
+def test_no_shipped_scenario_trips_any_protection_in_lockstep(name):
+    """No false trips: each shipped closed-loop scenario, whole, with an honest sensor: the MPC
+    never zeroes, the simulated amplifier never clips, its wire model never latches."""
+    loaded = load_scenario(name)
+    scenario = loaded.scenario
+    sim = Simulation(scenario, loaded.models)
+    controller = MpcController(MpcConfig(scenario, loaded.models))
+    zeroed = []
+    while not sim.done:
+        now = sim.tick * scenario.sample_time_s
+        out = sim.sample().output
+        result = controller.step(now, Measurements.at(now, out.deflection_m, out.temperature_c, out.power_w))
+        if result.safety_action not in (SafetyAction.NONE, SafetyAction.CLAMPED, SafetyAction.SHIFTED_PLAN):
+            zeroed.append((sim.tick, result.safety_action.name))
+        sim.apply(result.voltage)
+    assert zeroed == [] and sim.clipped_commands == 0
+    assert sim.guard_trip is None and (sim.guard is None or sim.guard.latched is None)
