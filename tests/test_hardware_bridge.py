@@ -19,6 +19,7 @@ from conftest import sma
 from lifecycle_msgs.msg import Transition
 from lifecycle_msgs.srv import ChangeState
 from rclpy.executors import SingleThreadedExecutor
+from sensor_msgs.msg import Temperature
 
 from sma_beam_model.catalog import load_scenario
 from sma_beam_model.plant import make_plant
@@ -295,6 +296,26 @@ def test_the_rig_falls_to_zero_by_itself_when_the_bridge_is_stopped_or_killed(ro
     stopped_end, killed_first = long_holds[0][1], long_holds[1][0]
     assert np.count_nonzero(applied[stopped_end:killed_first]) > DRIVE_S / period_s / 2  # control resumed
     assert np.all(applied[long_holds[1][0]:] == 0.0)
+
+
+def test_a_competing_temperature_publisher_through_the_rig_gives_zero_volts_until_it_leaves(ros_env, tmp_path):
+    """A stranger publishing 50 degC on wire_temperature beside the bridge, on physical-simulation:
+    the MPC cannot tell its readings from the rig's, so it answers 0 V (SEVERAL_SOURCES) as long as
+    both publish, and the rig gets 0 V; once the stranger leaves, control resumes."""
+    with rig_bridge_and_mpc(ros_env, tmp_path, "udp", scenario="physical-simulation") as (_processes, listener):
+        rogue = listener.node.create_publisher(Temperature, topics.WIRE_TEMPERATURE, topics.STREAM_QOS)
+        timer = listener.node.create_timer(0.01, lambda: rogue.publish(Temperature(temperature=50.0)))
+        heard = len(listener.commands)
+        listener.spin_until(lambda: len(listener.commands) > heard + 50, "the MPC's commands with the stranger")
+        # Discovery takes the graph's time: after it, every command is 0 V.
+        zeroed = [c.voltage for c in listener.commands[heard:]]
+        first_zero = zeroed.index(0.0)
+        assert set(zeroed[first_zero:]) == {0.0}, zeroed
+        listener.node.destroy_timer(timer)
+        listener.node.destroy_publisher(rogue)
+        heard = len(listener.commands)
+        listener.spin_until(lambda: any(c.voltage != 0.0 for c in listener.commands[heard:]),
+                            "the MPC driving again once the stranger left")
 
 
 @pytest.mark.parametrize("fault", ["stuck:50", "offset:-15", "lag:2"])
