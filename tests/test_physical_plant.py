@@ -9,6 +9,7 @@ from conftest import sma
 from rosbags.rosbag2 import Reader
 
 from sma_cli.reporting.wire_temperatures import wire_temperatures_c
+from sma_interfaces.msg import ShieldStatus
 from sma_recording.bag_format import typestore
 from sma_recording.reader import read_run
 
@@ -65,3 +66,20 @@ def test_the_amplifiers_wire_model_is_reported_in_real_time_without_a_false_trip
     guard = json.loads((out / "report.json").read_text())["amplifier"]["wire_guard"]
     assert guard["trips"] == {} and 55.0 < guard["peak_modelled_c"] < 60.0, guard
     assert "wire model peak" in result.stdout
+
+
+def test_the_amplifiers_trips_are_in_the_bag_and_the_report_in_lockstep(ros_env, tmp_path):
+    """An MPC allowed up to 59 degC holds the wires where the amplifier's wire model (the hot side
+    of its uncertainty) passes its 60 degC cutoff: the trip is published on shield_status when it
+    happens, recorded, and counted in the report, which a lockstep run has no stats file for."""
+    out = tmp_path / "tripped"
+    result = sma("run", "physical-simulation", "--set", "controller.temperature_max_c=59.0", "--set",
+                 "duration_s=5.0", "--out", str(out), env=ros_env)
+    assert result.returncode == 0, result.stderr
+    status = read_run(out / "closed_loop").get("shield_status")
+    trips = status.fields["trips"]
+    assert trips[0][ShieldStatus.TRIP_MODEL_OVER_TEMPERATURE] == 1  # sent as it tripped, early in the run
+    assert status.fields["samples"][0] < 500 and status.fields["samples"][-1] == 500  # then once at the end
+    report = json.loads((out / "report.json").read_text())
+    assert report["amplifier"]["trips"] == {"MODEL_OVER_TEMPERATURE": 1}, report["amplifier"]
+    assert "trips {'MODEL_OVER_TEMPERATURE': 1}" in result.stdout

@@ -45,12 +45,16 @@ def test_run_writes_both_bags_the_report_and_a_summary(paper_simulation_run):
 def test_message_counts_match_the_ticks(bags):
     closed = {topic: len(messages) for topic, messages in bags[CLOSED].items()}
     # One command per tick, and the MPC's 0 V when it was stopped; its settings once (no change).
+    # The simulated amplifier's status once, when the run was done (no trip on the way).
     assert closed == {"/tip_deflection": TICKS, "/wire_temperature": TICKS, "/wire_power": TICKS,
                       "/mpc_diagnostics": TICKS, "/clock": TICKS, "/voltage_command": TICKS + 1,
-                      "/mpc_settings": 1}
+                      "/mpc_settings": 1, "/shield_status": 1}
     assert bags[CLOSED]["/voltage_command"][-1][1].voltage == 0.0
+    status = bags[CLOSED]["/shield_status"][-1][1]
+    assert status.samples == TICKS and not any(status.trips) and status.last_trip_name == "NONE"
     opened = {topic: len(messages) for topic, messages in bags[OPEN].items()}
-    assert opened == {topic: TICKS for topic in ("/tip_deflection", "/wire_temperature", "/wire_power", "/clock")}
+    assert opened == {**{topic: TICKS for topic in ("/tip_deflection", "/wire_temperature", "/wire_power", "/clock")},
+                      "/shield_status": 1}
 
 
 def test_no_message_was_dropped(paper_simulation_run, report):

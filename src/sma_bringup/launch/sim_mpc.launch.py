@@ -47,8 +47,8 @@ def _beam(context: LaunchContext) -> list:
         "runs", "launch-" + time.strftime("%Y%m%d-%H%M%S") + (f"-{namespace}" if namespace else ""))
     clock = [("/clock", f"/{namespace}/clock")] if namespace else []
 
-    recorded = [*SENSOR_TOPICS, topics.VOLTAGE_COMMAND, topics.MPC_DIAGNOSTICS, topics.MPC_SETTINGS,
-                *([topics.CLOCK] if lockstep else [])]
+    recorded = [*SENSOR_TOPICS, topics.SHIELD_STATUS, topics.VOLTAGE_COMMAND, topics.MPC_DIAGNOSTICS,
+                topics.MPC_SETTINGS, *([topics.CLOCK] if lockstep else [])]
     mpc = LifecycleNode(
         package="sma_mpc_controller", executable="mpc_node", name="mpc_node", namespace=namespace,
         parameters=[LaunchConfiguration("mpc_params"), {"scenario": scenario, "use_sim_time": lockstep}],

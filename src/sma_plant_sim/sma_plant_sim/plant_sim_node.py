@@ -18,6 +18,10 @@ A controller in the same process (`sim_mpc`) may take the samples and hand back 
 direct calls (`attach`, `take_commands_directly`), as rclcpp's intra-process communication
 would; the topics are still published for every other subscriber. It counts as a subscriber. In
 lockstep its answers are applied in turn, not nested, the executor running between batches.
+
+The simulated amplifier reports on shield_status as the bridge's shield does: when it trips (its
+wire model latches, a second command source appears or leaves) and once more when the run is
+done, so that a bag holds every trip of the plant side and the samples it published.
 """
 
 from __future__ import annotations
@@ -41,6 +45,7 @@ from sma_beam_model.catalog import load_scenario
 from sma_beam_model.errors import ConfigError
 from sma_beam_model.plant import PlantOutput
 from sma_beam_model.settings import options_from_parameters, parameter_specs_of
+from sma_beam_model.wire_guard import GuardTrip
 from sma_common import topics
 from sma_common.cdr import MessageWriter
 from sma_common.log_throttle import LogThrottle
@@ -48,12 +53,18 @@ from sma_common.node_main import run_node
 from sma_common.parameters import declare
 from sma_common.sensors import SampleSink, SensorPublishers
 from sma_common.sources import Sources
-from sma_common.stamps import NANOSECONDS_PER_SECOND, to_nanoseconds
+from sma_common.stamps import NANOSECONDS_PER_SECOND, from_nanoseconds, to_nanoseconds
 from sma_common.timing import Timing
-from sma_interfaces.msg import VoltageCommand
+from sma_interfaces.msg import ShieldStatus, VoltageCommand
 
 from .options import SimulatorOptions
 from .simulation import COMMAND_TIMEOUT_PERIODS, CommandHold, Sample, Simulation
+
+# shield_status's trip numbers and names, and the amplifier's trips among them.
+TRIP_NAMES = {getattr(ShieldStatus, name): name.removeprefix("TRIP_") for name in dir(ShieldStatus)
+              if name.startswith("TRIP_")}
+GUARD_TRIPS = {GuardTrip.MODEL_OVER_TEMPERATURE: ShieldStatus.TRIP_MODEL_OVER_TEMPERATURE,
+               GuardTrip.SENSOR_DISAGREES: ShieldStatus.TRIP_SENSOR_DISAGREES}
 
 AUTOSTART_CHECK_S = 0.01  # how often autostart looks for its subscribers (wall time)
 FINAL_SAMPLES_ACK_TIMEOUT = Duration(seconds=10.0)
@@ -83,6 +94,8 @@ class PlantSimNode(Node):
         self._clock_publisher = self.create_publisher(Clock, topics.CLOCK, qos) if self.lockstep else None
         self._sensors = SensorPublishers(self.create_publisher)
         self._write_clock = MessageWriter(Clock)
+        self._status = self.create_publisher(ShieldStatus, topics.SHIELD_STATUS, qos)
+        self._last_trip = ShieldStatus.TRIP_NONE
         self._sources = Sources(self, self._on_command_sources)
         self._command_subscription = self.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND,
                                                               self._on_command, topics.SUBSCRIBER_QOS,
@@ -107,7 +120,7 @@ class PlantSimNode(Node):
     def stop_safely(self) -> None:
         """Before the process goes: every sample delivered to every subscriber (a process that
         exits at once takes its unsent tail with it, and the recorder never sees it), then the stats."""
-        publishers = list(self._sensors.publishers.values())
+        publishers = [*self._sensors.publishers.values(), self._status]
         publishers += [self._clock_publisher] if self._clock_publisher is not None else []
         for publisher in publishers:
             if not publisher.wait_for_all_acked(FINAL_SAMPLES_ACK_TIMEOUT):
@@ -206,6 +219,9 @@ class PlantSimNode(Node):
         """A second voltage_command publisher: 0 V (held in real time, applied in lockstep) until one is left."""
         names = ", ".join(self._sources.names(topics.VOLTAGE_COMMAND))
         if several:
+            self._last_trip = ShieldStatus.TRIP_SEVERAL_SOURCES
+        self._send_status()
+        if several:
             self._hold.command(0.0, time.monotonic())
             self.get_logger().error(f"SEVERAL_SOURCES: several publishers of {topics.VOLTAGE_COMMAND} ({names}): "
                                     "none is obeyed, 0 V until one is left")
@@ -255,6 +271,8 @@ class PlantSimNode(Node):
         trip, self.sim.guard_trip = self.sim.guard_trip, None
         guard = self.sim.guard
         if trip is not None and guard is not None:
+            self._last_trip = GUARD_TRIPS[trip]
+            self._send_status()
             self.get_logger().error(f"{trip.value}: the amplifier's wire model reached {guard.modelled_c:.1f} degC "
                                     f"(cutoff {guard.limits.cutoff_c:g}): 0 V until it has cooled below the "
                                     "re-enable level")
@@ -267,6 +285,7 @@ class PlantSimNode(Node):
 
     def _finish(self) -> None:
         self._finished = True
+        self._send_status()
         self.get_logger().info(f"run complete: {self.sim.ticks} ticks")
 
     # -- messages ------------------------------------------------------------------------------------
@@ -281,6 +300,23 @@ class PlantSimNode(Node):
         self._sensors.publish(divmod(stamp_ns, NANOSECONDS_PER_SECOND), sample.output)
         if self.lockstep:  # once /clock and the sample are out, as through the graph
             self._hand_over(stamp_ns, sample.output)
+
+    def _send_status(self) -> None:
+        """The amplifier's shield_status: its trips so far, what it gives, the samples published."""
+        trips = [0] * (max(TRIP_NAMES) + 1)
+        trips[ShieldStatus.TRIP_SEVERAL_SOURCES] = self._sources.several_times
+        guard = self.sim.guard
+        for trip, count in ({} if guard is None else guard.trips).items():
+            trips[GUARD_TRIPS[trip]] = count
+        msg = ShieldStatus(last_trip=self._last_trip, last_trip_name=TRIP_NAMES[self._last_trip], trips=trips,
+                           clamped_commands=self.sim.clipped_commands, active=self._started and not self._finished,
+                           over_temperature_latched=guard is not None and guard.latched is not None,
+                           wire_guard=guard is not None, modelled_temperature=math.nan if guard is None
+                           else guard.modelled_c, output_voltage=self.sim.applied_v, samples=self.sim.tick,
+                           command_sources=self._sources.names(topics.VOLTAGE_COMMAND) if self._sources.several
+                           else [])
+        msg.header.stamp = from_nanoseconds(self.sim.stamp_ns if self.lockstep else self.get_clock().now().nanoseconds)
+        self._status.publish(msg)
 
     def _hand_over(self, stamp_ns: int, output: PlantOutput) -> None:
         for take_sample in self._sample_sinks:

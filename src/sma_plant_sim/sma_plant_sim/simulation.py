@@ -42,6 +42,7 @@ class Simulation:
         self.tick = 0
         self.amplifier_limit_v = scenario.amplifier_limit_v
         self.clipped_commands = 0  # voltages beyond the amplifier's range, clipped
+        self.applied_v = 0.0  # what the amplifier gives now
         self.guard = (WireGuard(JouleWires.from_eq5(models.thermal, self.plant.step_s),
                                 scenario.ambient_temperature_c, scenario.initial_temperature_c, WireGuardLimits())
                       if scenario.plant.kind is PlantKind.PHYSICAL and scenario.plant.wire_guard else None)
@@ -55,7 +56,7 @@ class Simulation:
         return 0.0 if self.guard is not None and self.guard.latched is not None else clipped
 
     def _advance(self, voltage_v: float, duration_s: float) -> None:
-        applied = self.amplifier(voltage_v)
+        applied = self.applied_v = self.amplifier(voltage_v)
         self.plant.advance(applied, duration_s)
         if self.guard is not None:
             self.guard_trip = self.guard.applied(applied, duration_s) or self.guard_trip

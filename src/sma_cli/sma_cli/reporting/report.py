@@ -22,9 +22,6 @@ from sma_recording.reader import RunBag, read_run
 
 SIM_STATS = "plant_sim_stats.json"  # real-time runs: the simulator's command latencies
 RIG_STATS = "rig_stats.json"  # runs on the virtual rig: the timing at the device, alike
-# What the simulator's amplifier did in real time (clipped, refused a second source, its wire
-# model's trips); in lockstep its log says it (not yet recorded in the bag)
-AMPLIFIER_STATS = ("clipped_commands", "several_sources_trips", "wire_guard")
 RIG_FILE = "rig.json"  # runs through the hardware bridge: which rig, which calibration
 
 
@@ -121,18 +118,27 @@ def compute_report(closed: RunBag, opened: RunBag, run_dir: Path | None = None) 
         report["tick_time_us"] = Timing.of_seconds(diagnostics.fields["tick_time"]).as_dict()
         report["deadline_misses"] = int(diagnostics.fields["deadline_misses"].max())
         report["fallback_ticks"] = int(np.sum(diagnostics.fields["fallback_active"]))
+    on_rig = run_dir is not None and (run_dir / RIG_FILE).is_file()
+    if not on_rig and closed.get(topics.SHIELD_STATUS) is not None:
+        report["amplifier"] = _amplifier(closed)
     if run_dir is not None:
         for stats in (SIM_STATS, RIG_STATS):
             if (run_dir / stats).is_file():
                 figures = json.loads((run_dir / stats).read_text())
                 report["realtime"] = figures
-                amplifier = {key: figures[key] for key in AMPLIFIER_STATS if key in figures}
-                if amplifier:
-                    report["amplifier"] = amplifier
-        if (run_dir / RIG_FILE).is_file():
+                if "wire_guard" in figures:  # its peak, which only the simulator's stats keep
+                    report.setdefault("amplifier", {})["wire_guard"] = figures["wire_guard"]
+        if on_rig:
             report["rig"] = {**json.loads((run_dir / RIG_FILE).read_text()),
                              **{phase: _shield(bag) for phase, bag in ((CLOSED, closed), (OPEN, opened))}}
     return report
+
+
+def _amplifier(bag: RunBag) -> dict[str, Any]:
+    """What the simulated amplifier did in the closed loop, from its last status (sent when done)."""
+    shield = _shield(bag)
+    return {"clipped_commands": shield["clamped_commands"],
+            "several_sources_trips": shield["trips"].get("SEVERAL_SOURCES", 0), "trips": shield["trips"]}
 
 
 def _shield(bag: RunBag) -> dict[str, Any]:
@@ -216,9 +222,9 @@ def summary(report: dict[str, Any]) -> str:
     if amplifier:
         guard = amplifier.get("wire_guard")
         lines.append(f"amplifier: {amplifier.get('clipped_commands', 0)} commands clipped, "
-                     f"{amplifier.get('several_sources_trips', 0)} times a second command source"
-                     + (f"; wire model peak {guard['peak_modelled_c']:.1f} degC, trips {guard['trips'] or 'none'}"
-                        if guard else ""))
+                     f"{amplifier.get('several_sources_trips', 0)} times a second command source, trips "
+                     f"{amplifier.get('trips') or 'none'}"
+                     + (f"; wire model peak {guard['peak_modelled_c']:.1f} degC" if guard else ""))
     realtime = report.get("realtime", {})
     if "command_latency_us" in realtime:
         latency = realtime["command_latency_us"]

@@ -51,6 +51,7 @@ from sma_cli.running.scheduling import Scheduling, check_rt_priority
 from sma_common import topics
 from sma_common.executables import executable
 from sma_common.process import ros_process
+from sma_common.sensors import SENSORS
 from sma_hardware_bridge.calibration import load_calibration, virtual_rig_calibration, with_new_key
 from sma_hardware_bridge.devices.udp import free_udp_port
 from sma_mpc_controller.parameters import config_from_parameters, parameter_specs, parameter_values
@@ -257,13 +258,11 @@ class Orchestrator:
         self.stop_all()
 
     def _recorded_topics(self, closed: bool) -> list[str]:
-        """What a phase's recorder records: the measurements (temperature where there is a channel,
-        the shield's status on a rig), the controller's topics when it runs, the clock in lockstep."""
-        measured = [topics.TIP_DEFLECTION, topics.WIRE_POWER]
-        if self.measures_temperature:
-            measured.insert(1, topics.WIRE_TEMPERATURE)
-        if self.rig is not None:
-            measured.append(topics.SHIELD_STATUS)
+        """What a phase's recorder records: every sensor of the table (an optional one, the
+        temperature, where there is a channel), the plant side's status (the shield's, the simulated
+        amplifier's), the controller's topics when it runs, the clock in lockstep."""
+        measured = [sensor.topic for sensor in SENSORS if self.measures_temperature or not sensor.optional]
+        measured.append(topics.SHIELD_STATUS)
         controlled = [topics.VOLTAGE_COMMAND, topics.MPC_DIAGNOSTICS, topics.MPC_SETTINGS] if closed else []
         return measured + controlled + ([] if self.realtime else [topics.CLOCK])
 
