@@ -16,9 +16,11 @@ from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 
+import yaml
 from mcap.exceptions import McapError
 from mcap.records import Channel, Message, Metadata, Schema
 from mcap.stream_reader import CRCValidationError, StreamReader
+from rosbags.rosbag2 import Reader, ReaderError
 from zstandard import ZstdError
 
 from sma_common import topics
@@ -39,23 +41,40 @@ class Recovered:
 
 
 def bags_of(source: Path) -> list[Path]:
-    """The bag directories of a run directory, or `source` itself when it is one."""
+    """The bag directories of a run directory, or `source` itself when it is one. A phase's
+    directory without an MCAP file (only a `.partial` one, say) is an error, not skipped."""
     if list(source.glob("*.mcap")):
         return [source]
-    bags = [source / phase for phase in PHASES if list((source / phase).glob("*.mcap"))]
+    bags = [source / phase for phase in PHASES if (source / phase).is_dir()]
     if not bags:
         raise BagError(f"{source}: no MCAP file here nor in {' or '.join(PHASES)}/")
+    for bag in bags:
+        if not list(bag.glob("*.mcap")):
+            held = ", ".join(sorted(path.name for path in bag.iterdir())) or "nothing"
+            raise BagError(f"{bag}: no MCAP file to recover (it holds {held})")
     return bags
 
 
 def needs_recovery(bag: Path) -> bool:
-    if not (bag / "metadata.yaml").is_file():
+    """Whether `bag` is unfinished or damaged: no readable metadata.yaml naming its MCAP file (an
+    empty or truncated one is damage too, as every reader refuses it), or an MCAP whose CRCs fail."""
+    if not _metadata_readable(bag):
         return True
     try:
         check_integrity(bag)
     except BagError:
         return True
     return False
+
+
+def _metadata_readable(bag: Path) -> bool:
+    """Whether metadata.yaml reads as rosbag2's, whole, naming files that are there (rosbags'
+    reader checks it as every reader would)."""
+    try:
+        with Reader(bag):
+            return True
+    except (ReaderError, OSError, UnicodeDecodeError, yaml.YAMLError, TypeError, KeyError, ValueError):
+        return False
 
 
 def recover(bag: Path) -> Recovered:

@@ -15,6 +15,7 @@ metadata.yaml is written on `close()`, as rosbag2 Jazzy writes it.
 from __future__ import annotations
 
 import enum
+import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -101,11 +102,16 @@ class BagWriter:
             self._flushed = now
 
     def close(self, custom_data: dict[str, str]) -> None:
-        """Finish the MCAP (summary, indexes, CRCs) and write metadata.yaml with `custom_data`."""
+        """Finish the MCAP (summary, indexes, CRCs) and write metadata.yaml with `custom_data`.
+        The MCAP is on the disk (fsync) before metadata.yaml appears, and metadata.yaml appears
+        whole or not at all: a power loss leaves either a finalised bag or one `sma recover` sees
+        as unfinished, never an empty or half-written metadata.yaml beside a finished file."""
         self._writer.finish()  # type: ignore[no-untyped-call]
+        self._stream.flush()
+        os.fsync(self._stream.fileno())
         self._stream.close()
-        (self.path / "metadata.yaml").write_text(yaml.safe_dump(self._metadata({**self._run_data, **custom_data}),
-                                                                sort_keys=False))
+        write_atomically(self.path / "metadata.yaml",
+                         yaml.safe_dump(self._metadata({**self._run_data, **custom_data}), sort_keys=False))
 
     def _metadata(self, custom_data: dict[str, str]) -> dict[str, Any]:
         start = self._first_ns or 0
@@ -129,3 +135,19 @@ class BagWriter:
             "custom_data": custom_data,
             "ros_distro": "jazzy",
         }}
+
+
+def write_atomically(path: Path, text: str) -> None:
+    """`text` into `path` by a temporary file beside it, synced, then renamed over it (and the
+    directory synced, so that the rename itself survives a power loss)."""
+    temporary = path.with_name(f".{path.name}.writing")
+    with temporary.open("w") as stream:
+        stream.write(text)
+        stream.flush()
+        os.fsync(stream.fileno())
+    temporary.replace(path)
+    directory = os.open(path.parent, os.O_RDONLY)
+    try:
+        os.fsync(directory)
+    finally:
+        os.close(directory)
