@@ -44,7 +44,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"sma {args.command}: {error}", file=sys.stderr)
         return 1
     except OSError as error:  # a file or directory the user named
-        cause = f"disk full: {error.filename}" if error.errno == errno.ENOSPC else str(error)
+        cause = str(error)
+        if error.errno == errno.ENOSPC:
+            cause = f"disk full: {error.filename or 'no space left on the device'}"
         print(f"sma {args.command}: error: {cause}", file=sys.stderr)
         return 2
 

@@ -158,3 +158,27 @@ def test_a_bad_stall_timeout_is_a_one_line_usage_error_before_anything_runs(caps
     code, err = run_cli(capsys, "run", "paper-simulation", "--stall-timeout", value, "--out", str(tmp_path / "r"))
     assert code == 2 and err.count("\n") == 0 and "--stall-timeout: must be a positive number" in err
     assert not (tmp_path / "r").exists()
+
+
+def test_an_output_directory_holding_a_run_or_inside_a_bag_is_a_usage_error(capsys, tmp_path):
+    (tmp_path / "run" / "closed_loop").mkdir(parents=True)
+    code, err = run_cli(capsys, "run", "paper-simulation", "--out", str(tmp_path / "run"))
+    assert code == 2 and err.count("\n") == 0 and "closed_loop exists already" in err
+    bag = tmp_path / "bag"
+    bag.mkdir()
+    (bag / "metadata.yaml").write_text("rosbag2_bagfile_information: {}\n")
+    code, err = run_cli(capsys, "run", "paper-simulation", "--out", str(bag / "runs" / "one"))
+    assert code == 2 and err.count("\n") == 0 and f"inside the bag {bag}" in err
+    assert not (bag / "runs").exists()  # refused before anything was made
+
+
+@pytest.mark.parametrize("path", ["/tmp/a #b/scenario.yaml", "/tmp/key: value/scenario.yaml", "/tmp/'quoted\"",
+                                  "/tmp/[list]/{map}", "/tmp/yes", "/tmp/0.5"])
+def test_a_path_handed_to_a_node_reads_back_as_exactly_that_string(path):
+    """A node's `-p NAME:=VALUE` and a parameter file read VALUE as YAML: a path with " #" or ": "
+    would be cut or read as a mapping, so the orchestrator hands paths over as YAML strings."""
+    import yaml
+
+    from sma_cli.running.run import _yaml_string
+
+    assert yaml.safe_load(_yaml_string(path)) == path

@@ -85,6 +85,16 @@ def recover(bag: Path) -> Recovered:
         raise BagError(f"{partial_source}: holds no run data (not written by this recorder, or empty)")
     staging = bag.parent / f".{bag.name}.recovering"
     shutil.rmtree(staging, ignore_errors=True)
+    try:
+        recovered = _rebuild(bag, staging, partial_source, run_data, schemas, channels, messages)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)  # a failed rebuild (a full disk) leaves nothing behind
+    return recovered
+
+
+def _rebuild(bag: Path, staging: Path, partial_source: Path, run_data: dict[str, dict[str, str]],
+             schemas: dict[int, Schema], channels: dict[int, Channel], messages: list[Message]) -> Recovered:
+    """The finalised bag written in `staging` from the complete records, then moved into `bag`."""
     writer = BagWriter(staging / bag.name, run_data[RUN_METADATA])
     keys = {}
     for channel in channels.values():
@@ -109,7 +119,6 @@ def recover(bag: Path) -> Recovered:
     partial_source.rename(partial)
     for path in (staging / bag.name).iterdir():
         path.replace(bag / path.name)
-    shutil.rmtree(staging)
     return Recovered(bag, len(messages), last_stamp, partial)
 
 

@@ -61,3 +61,20 @@ def test_metadata_is_written_whole_or_not_at_all(tmp_path, monkeypatch):
     with pytest.raises(OSError, match="power lost"):
         write_atomically(target, "second: 2\n")
     assert target.read_text() == "first: 1\n"  # the old one whole, never a half-written new one
+
+
+def test_a_rebuild_that_fails_leaves_the_bag_as_it_was_and_no_staging_behind(tmp_path, monkeypatch):
+    import errno
+
+    bag = finished_bag(tmp_path)
+    (bag / "metadata.yaml").write_text("")
+    before = (bag / "closed_loop.mcap").read_bytes()
+
+    def disk_full(self, _custom_data):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(BagWriter, "close", disk_full)
+    with pytest.raises(OSError, match="No space left"):
+        recover(bag)
+    assert (bag / "closed_loop.mcap").read_bytes() == before
+    assert [path.name for path in tmp_path.iterdir()] == ["closed_loop"]  # no .closed_loop.recovering

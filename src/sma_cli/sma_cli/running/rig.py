@@ -11,6 +11,7 @@ the virtual ones use the calibration the virtual rig ships with.
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 from pathlib import Path
 from urllib.parse import urlsplit
@@ -54,7 +55,7 @@ def parse_rig(text: str) -> Rig:
 def bridge_device_parameters(rig: Rig, bridge_port: int | None = None) -> dict[str, str]:
     """The bridge's parameters that point it at the rig, as NAME -> YAML text (as `-p` takes them)."""
     if rig.link == "serial":
-        return {"device": "serial", "serial_port": rig.serial_port}
+        return {"device": "serial", "serial_port": json.dumps(rig.serial_port)}  # a YAML string, whatever it holds
     local = {} if bridge_port is None else {"udp_local_host": "127.0.0.1", "udp_local_port": str(bridge_port)}
     return {"device": "udp", "udp_rig_host": rig.host, "udp_rig_port": str(rig.port), **local}
 

@@ -42,6 +42,7 @@ from rclpy.node import Node
 from std_srvs.srv import Trigger
 
 from sma_beam_model.catalog import LoadedScenario, load_scenario, model_path, shipped_models
+from sma_beam_model.errors import ConfigError
 from sma_beam_model.scenario import Mode, Scenario, ThermalKind
 from sma_beam_model.typed_config import to_mapping
 from sma_cli.errors import RunError
@@ -128,9 +129,7 @@ def prepare(options: RunOptions) -> tuple[LoadedScenario, Path, tuple[Rig, Path]
         given = {name: yaml.safe_load(text) for name, text in options.mpc_parameters.items()}
         config_from_parameters(parameter_values(parameter_specs(loaded, options.scenario, ""), given))
     out = options.out or Path("runs") / f"{loaded.scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
-    for phase in (CLOSED, OPEN):
-        if (out / phase).exists():
-            raise RunError(f"{out / phase} exists already: choose another --out")
+    check_output_directory(out)
     out.mkdir(parents=True, exist_ok=True)
     # The run's own scenario file, with the overrides applied and a model file's path made absolute
     # (a shipped model keeps its name), so that every node reads the same settings.
@@ -143,6 +142,16 @@ def prepare(options: RunOptions) -> tuple[LoadedScenario, Path, tuple[Rig, Path]
     if rig is not None:
         (out / RIG_FILE).write_text(json.dumps({"rig": options.rig, "calibration": str(rig[1])}, indent=2))
     return loaded, out, rig
+
+
+def check_output_directory(out: Path) -> None:
+    """ConfigError (a usage error) for an --out that holds a run already or lies inside a bag."""
+    for phase in (CLOSED, OPEN):
+        if (out / phase).exists():
+            raise ConfigError("--out", f"{out / phase} exists already: choose another directory")
+    for directory in (out, *out.resolve().parents):
+        if (directory / "metadata.yaml").is_file() or any(directory.glob("*.mcap")):
+            raise ConfigError("--out", f"{out} is inside the bag {directory}: give a directory of its own")
 
 
 class Orchestrator:
@@ -217,10 +226,11 @@ class Orchestrator:
             "--run", phase, "--ready-file", str(ready), "--compression", self.compression,
             *[a for t in self._recorded_topics(closed) for a in ("--topic", t)]])
         # Each node's parameters as NAME -> YAML text, as `-p NAME:=TEXT` gives them.
-        mpc = {"scenario": self.scenario_file, "use_sim_time": str(not self.realtime), **self.mpc_parameters}
-        plant = {"scenario": self.scenario_file, "lockstep": str(not self.realtime), "open_loop": str(not closed),
+        scenario_file = _yaml_string(self.scenario_file)
+        mpc = {"scenario": scenario_file, "use_sim_time": str(not self.realtime), **self.mpc_parameters}
+        plant = {"scenario": scenario_file, "lockstep": str(not self.realtime), "open_loop": str(not closed),
                  "expected_subscribers": str(2 if closed else 1),
-                 **({"stats_file": str(self.out / SIM_STATS)} if self.realtime and closed else {})}
+                 **({"stats_file": _yaml_string(str(self.out / SIM_STATS))} if self.realtime and closed else {})}
         if self.rig is not None:
             start_file, done_file = (self.out / "logs" / f"{phase}-rig.{event}" for event in ("start", "done"))
             bridge = self._start_rig(phase, closed, start_file, done_file, scenario)
@@ -301,11 +311,12 @@ class Orchestrator:
                 rig = dataclasses.replace(rig, host="127.0.0.1", port=rig_port)
         # Joule-heated wires: the shield guards them with their model too (the paper's linear eq. 5
         # has no wire temperature to bound).
-        wire_model = ({"wire_model_file": str(model_path(scenario.model, Path(self.scenario_file).parent).resolve()),
+        wire_model_file = model_path(scenario.model, Path(self.scenario_file).parent).resolve()
+        wire_model = ({"wire_model_file": _yaml_string(str(wire_model_file)),
                        "wire_ambient_c": repr(scenario.ambient_temperature_c),
                        "wire_start_c": repr(scenario.initial_temperature_c)}
                       if scenario.thermal.kind is ThermalKind.JOULE else {})
-        return {"calibration_file": str(self.calibration), "sample_time_s": repr(scenario.sample_time_s),
+        return {"calibration_file": _yaml_string(str(self.calibration)), "sample_time_s": repr(scenario.sample_time_s),
                 **wire_model, **bridge_device_parameters(rig, bridge_port)}
 
     def _wait_until(self, condition: Callable[[], bool], failure: str) -> None:
@@ -417,6 +428,12 @@ class Orchestrator:
 
 def _ros_args(parameters: dict[str, str]) -> list[str]:
     return ["--ros-args", *[a for name, text in parameters.items() for a in ("-p", f"{name}:={text}")]]
+
+
+def _yaml_string(text: str) -> str:
+    """`text` as a YAML string whatever it holds (a path with " #" or ": " is not YAML as it is):
+    what `-p NAME:=VALUE` and a parameter file read as exactly `text`."""
+    return json.dumps(text)
 
 
 def run(options: RunOptions, progress: Callable[[str], None] | None = None) -> dict[str, Any]:
