@@ -34,6 +34,9 @@ SCENARIO_KEY = "sma.scenario"  # the scenario file (YAML) the run was made with
 MODEL_KEY = "sma.model"  # its model file (YAML), so that a bag needs nothing beside it
 RUN_KEY = "sma.run"  # closed_loop or open_loop
 RECORDER_KEY = "sma.recorder"  # JSON: messages received and dropped per topic
+# The MCAP metadata record, written first, with the run's own data (scenario, model, phase): under
+# the data section's CRC, so it, not metadata.yaml, is what readers believe.
+RUN_METADATA = "sma"
 
 
 @cache

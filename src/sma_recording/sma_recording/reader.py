@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import json
 import struct
+import zlib
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -13,6 +14,7 @@ from typing import Any
 import numpy as np
 import yaml
 from mcap.exceptions import EndOfFile, InvalidMagic, McapError
+from mcap.records import Metadata
 from mcap.stream_reader import CRCValidationError, StreamReader
 from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.rosbag2 import ReaderError
@@ -23,7 +25,15 @@ from sma_beam_model.scenario import Scenario, parse_scenario
 from sma_beam_model.statespace import Matrix
 from sma_common import topics
 from sma_common.sensors import SENSOR_FIELDS
-from sma_recording.bag_format import MODEL_KEY, RECORDER_KEY, RUN_KEY, SCENARIO_KEY, stamp_ns, typestore
+from sma_recording.bag_format import (
+    MODEL_KEY,
+    RECORDER_KEY,
+    RUN_KEY,
+    RUN_METADATA,
+    SCENARIO_KEY,
+    stamp_ns,
+    typestore,
+)
 from sma_recording.errors import BagError
 
 
@@ -76,8 +86,8 @@ def read_run(path: Path) -> RunBag:
 
 
 def _read_run(path: Path) -> RunBag:
-    series, counts = _read_series(path, FIELDS)
-    custom = _custom_data(path)
+    series, counts, recorded = _read_series(path, FIELDS)
+    custom = _custom_data(path, recorded)
     text = custom[SCENARIO_KEY]
     return RunBag(path, custom[RUN_KEY], parse_scenario(yaml.safe_load(text)), text,
                   parse_models(yaml.safe_load(custom[MODEL_KEY])), json.loads(custom[RECORDER_KEY]), counts, series)
@@ -96,32 +106,51 @@ def bag_errors(path: Path) -> Iterator[None]:
     """A bag that cannot be read, as one BagError naming it and the cause."""
     try:
         yield
-    except (AnyReaderError, ReaderError, yaml.YAMLError) as error:
-        raise BagError(f"{path}: cannot read the bag: {' '.join(str(error).split())}") from None
+    except (AnyReaderError, ReaderError, yaml.YAMLError, ZstdError, UnicodeDecodeError) as error:
+        raise BagError(f"{path}: cannot read the bag: {' '.join(str(error).split())}{RECOVER_HINT}") from None
 
 
 PROGRESS_EVERY = 50_000  # messages
 
 
-def check_integrity(path: Path) -> None:
-    """The bag's MCAP files read through against their CRCs (every chunk, and the data section as a
-    whole; a bag written without CRCs, 0, passes): a flipped bit is a BagError, not a wrong number
-    in a report."""
+RECOVER_HINT = " (`sma recover` rebuilds the bag from what is intact)"
+FOOTER_BYTES = 1 + 8 + 20 + 8  # the footer record (opcode, length, two offsets, the CRC) and the magic
+
+
+def check_integrity(path: Path) -> dict[str, str]:
+    """The bag's MCAP files read through against their CRCs (every chunk, the data section as a
+    whole, and the summary section; a bag written without CRCs, 0, passes): a flipped bit is a
+    BagError, not a wrong number in a report. Returns the run's own record (scenario, model,
+    phase; empty when the file has none), which only these CRCs protect."""
+    recorded: dict[str, str] = {}
     for mcap_file in sorted(path.glob("*.mcap")):
         try:
             with mcap_file.open("rb") as stream:
-                for _ in StreamReader(stream, validate_crcs=True).records:
-                    pass
-        except (EndOfFile, InvalidMagic):
-            raise BagError(f"{mcap_file}: truncated: its recorder never finalised it "
-                           "(`sma recover` rebuilds the bag from what it holds)") from None
-        except (McapError, CRCValidationError, ZstdError, RuntimeError, struct.error) as error:
-            raise BagError(f"{mcap_file}: corrupt: {' '.join(str(error).split())}") from None
+                for record in StreamReader(stream, validate_crcs=True).records:
+                    if isinstance(record, Metadata) and record.name == RUN_METADATA:
+                        recorded = dict(record.metadata)
+            _check_summary_crc(mcap_file)
+        except (EndOfFile, InvalidMagic, struct.error):
+            raise BagError(f"{mcap_file}: truncated: its recorder never finalised it{RECOVER_HINT}") from None
+        except (McapError, CRCValidationError, ZstdError, RuntimeError, UnicodeDecodeError) as error:
+            raise BagError(f"{mcap_file}: corrupt: {' '.join(str(error).split())}{RECOVER_HINT}") from None
+    return recorded
+
+
+def _check_summary_crc(mcap_file: Path) -> None:
+    """The summary section (the indexes and counts readers seek by) against the footer's CRC,
+    which the mcap library's stream reader does not check."""
+    data = mcap_file.read_bytes()
+    footer = len(data) - FOOTER_BYTES
+    summary_start, _summary_offset_start, summary_crc = struct.unpack_from("<QQI", data, footer + 9)
+    if summary_start and summary_crc and zlib.crc32(data[summary_start:footer + 9 + 16]) != summary_crc:
+        raise McapError("crc validation failed in the summary section")
 
 
 def _read_series(path: Path, fields: Mapping[str, tuple[str, ...]], progress: Callable[[float], None] | None = None
-                 ) -> tuple[dict[str, Series], dict[str, int]]:
-    check_integrity(path)
+                 ) -> tuple[dict[str, Series], dict[str, int], dict[str, str]]:
+    """Each topic's series, the messages read per topic, and the run's own record."""
+    recorded = check_integrity(path)
     with AnyReader([path], default_typestore=typestore()) as reader:
         wanted = {_base_name(name): names for name, names in fields.items()}
         columns: dict[str, dict[str, list[Any]]] = {topic: {f: [] for f in names} for topic, names in wanted.items()}
@@ -143,7 +172,7 @@ def _read_series(path: Path, fields: Mapping[str, tuple[str, ...]], progress: Ca
     series = {topic: Series(np.array(stamps[topic], dtype=np.int64),
                             {name: np.array(values) for name, values in columns[topic].items()})
               for topic in wanted if stamps[topic]}
-    return series, counts
+    return series, counts, recorded
 
 
 def _base_name(topic: str) -> str:
@@ -151,10 +180,26 @@ def _base_name(topic: str) -> str:
     return "/" + topic.rsplit("/", 1)[-1]
 
 
-def _custom_data(path: Path) -> dict[str, str]:
-    metadata = yaml.safe_load((path / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
-    custom = metadata.get("custom_data") or {}
-    missing = [key for key in (SCENARIO_KEY, MODEL_KEY, RUN_KEY, RECORDER_KEY) if key not in custom]
+def _custom_data(path: Path, recorded: dict[str, str]) -> dict[str, str]:
+    """The run's data as its CRC-protected MCAP record has it (metadata.yaml adds the recorder's
+    counts); a metadata.yaml that says otherwise is damaged, and is reported, not believed."""
+    custom = _metadata_custom_data(path)
+    missing = [key for key in (SCENARIO_KEY, MODEL_KEY, RUN_KEY, RECORDER_KEY) if key not in {**custom, **recorded}]
     if missing:
         raise BagError(f"{path}: not a bag of `sma run` (metadata lacks {', '.join(missing)})")
-    return dict(custom)
+    disagreeing = metadata_disagreements(path, recorded)
+    if disagreeing:
+        raise BagError(f"{path}: metadata.yaml disagrees with the bag's own record on {', '.join(disagreeing)}: "
+                       f"it is damaged{RECOVER_HINT}")
+    return {**custom, **recorded}
+
+
+def metadata_disagreements(path: Path, recorded: dict[str, str]) -> list[str]:
+    """The keys of the run's own record on which metadata.yaml's custom data says otherwise."""
+    custom = _metadata_custom_data(path)
+    return [key for key, value in recorded.items() if key in custom and custom[key] != value]
+
+
+def _metadata_custom_data(path: Path) -> dict[str, str]:
+    metadata = yaml.safe_load((path / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    return dict(metadata.get("custom_data") or {})

@@ -18,16 +18,15 @@ from pathlib import Path
 
 import yaml
 from mcap.exceptions import McapError
-from mcap.records import Channel, Message, Metadata, Schema
+from mcap.records import Channel, DataEnd, Message, Metadata, Schema
 from mcap.stream_reader import CRCValidationError, StreamReader
 from rosbags.rosbag2 import Reader, ReaderError
 from zstandard import ZstdError
 
-from sma_common import topics
-from sma_recording.bag_format import PHASES, RECORDER_KEY, TOPIC_TYPES
+from sma_recording.bag_format import PHASES, RECORDER_KEY, RUN_METADATA, TOPIC_TYPES
 from sma_recording.errors import BagError
-from sma_recording.reader import check_integrity
-from sma_recording.writer import RUN_METADATA, BagWriter
+from sma_recording.reader import check_integrity, metadata_disagreements
+from sma_recording.writer import BagWriter
 
 RECOVERED_KEY = "sma.recovered"  # custom data of a recovered bag: what was recovered, from what
 
@@ -58,13 +57,13 @@ def bags_of(source: Path) -> list[Path]:
 def needs_recovery(bag: Path) -> bool:
     """Whether `bag` is unfinished or damaged: no readable metadata.yaml naming its MCAP file (an
     empty or truncated one is damage too, as every reader refuses it), or an MCAP whose CRCs fail."""
-    if not _metadata_readable(bag):
-        return True
     try:
-        check_integrity(bag)
+        recorded = check_integrity(bag)  # first: a damaged summary can send other readers astray
     except BagError:
         return True
-    return False
+    if not _metadata_readable(bag):
+        return True
+    return bool(metadata_disagreements(bag, recorded))  # metadata.yaml says otherwise than the MCAP
 
 
 def _metadata_readable(bag: Path) -> bool:
@@ -98,10 +97,10 @@ def _rebuild(bag: Path, staging: Path, partial_source: Path, run_data: dict[str,
     writer = BagWriter(staging / bag.name, run_data[RUN_METADATA])
     keys = {}
     for channel in channels.values():
-        msgtype = schemas[channel.schema_id].name
-        if msgtype not in TOPIC_TYPES.values():
-            raise BagError(f"{partial_source}: unknown message type {msgtype} on {channel.topic}")
-        keys[channel.id] = writer.add_topic(channel.topic, msgtype, topics.publisher_qos(channel.topic))
+        schema = schemas[channel.schema_id]
+        if schema.name not in TOPIC_TYPES.values():
+            raise BagError(f"{partial_source}: unknown message type {schema.name} on {channel.topic}")
+        keys[channel.id] = writer.copy_topic(schema, channel)  # the definitions its messages were written with
     received: Counter[str] = Counter()
     last_sequence: Counter[str] = Counter()
     for message in messages:
@@ -139,6 +138,10 @@ def _read_complete_records(path: Path) -> tuple[dict[str, dict[str, str]], dict[
                     channels[record.id] = record
                 elif isinstance(record, Message):
                     messages.append(record)
-        except (McapError, CRCValidationError, ZstdError, RuntimeError, struct.error, EOFError):
+        except CRCValidationError as error:
+            if isinstance(error.record, DataEnd):  # a record outside the chunks (the run's own) is damaged
+                raise BagError(f"{path}: the data section fails its CRC, so the run's own record may be "
+                               "damaged: not rebuilt from it") from None
+        except (McapError, ZstdError, RuntimeError, struct.error, EOFError, UnicodeDecodeError):
             pass  # the end of what was written out whole
     return run_data, schemas, channels, messages

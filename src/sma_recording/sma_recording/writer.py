@@ -22,15 +22,15 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from mcap.records import Channel, Schema
 from mcap.writer import CompressionType, Writer
 from rclpy.qos import QoSProfile
 from rosbags.rosbag2.metadata import dump_qos_v9
 
-from sma_recording.bag_format import offered_qos, typestore
+from sma_recording.bag_format import RUN_METADATA, offered_qos, typestore
 
 CHUNK_SIZE = 64 * 1024  # bytes; a chunk also closes every FLUSH_PERIOD_S
 FLUSH_PERIOD_S = 0.05
-RUN_METADATA = "sma"  # name of the MCAP metadata record with the run's custom data
 
 
 class Compression(enum.Enum):
@@ -85,6 +85,18 @@ class BagWriter:
         channel = self._writer.register_channel(topic, "cdr", self._schemas[msgtype], metadata)
         self._topics[topic] = _Topic(topic, msgtype, profiles, type_hash, channel)
         return topic
+
+    def copy_topic(self, schema: Schema, channel: Channel) -> str:
+        """Register a topic as another MCAP file has it: its own message definition (which may be
+        older than today's), its QoS and type hash; returns its key for `write`."""
+        if schema.name not in self._schemas:
+            self._schemas[schema.name] = self._writer.register_schema(schema.name, schema.encoding, schema.data)
+        profiles = yaml.safe_load(channel.metadata.get("offered_qos_profiles", "[]"))
+        type_hash = channel.metadata.get("topic_type_hash", "")
+        channel_id = self._writer.register_channel(channel.topic, channel.message_encoding,
+                                                   self._schemas[schema.name], dict(channel.metadata))
+        self._topics[channel.topic] = _Topic(channel.topic, schema.name, profiles, type_hash, channel_id)
+        return channel.topic
 
     def write(self, topic: str, stamp_ns: int, data: bytes, sequence: int = 0) -> None:
         entry = self._topics[topic]

@@ -174,8 +174,12 @@ def messages_lost_at_end(bag: RunBag, ticks: int) -> dict[str, int]:
     lost = {}
     for name in expected:
         topic = recorded.get(name.lstrip("/"))
-        if topic is not None and bag.recorder[topic]["received"] < ticks:
-            lost[topic] = ticks - bag.recorder[topic]["received"]
+        if topic is None:
+            continue
+        # What the bag holds, read, not only what the recorder says it received.
+        held = min(bag.recorder[topic]["received"], bag.message_counts.get(topic, 0))
+        if held < ticks:
+            lost[topic] = ticks - held
     return lost
 
 

@@ -1,0 +1,108 @@
+"""A corpus of damaged copies of the shipped paper-simulation run, each through `sma report`,
+`sma replay-controller` and `sma recover`: never a traceback, never exit 0 with figures other than
+the undamaged run's; a damaged metadata.yaml is rebuilt from the bag's own (CRC-protected) record."""
+
+import json
+import shutil
+import struct
+from pathlib import Path
+
+import pytest
+
+from sma_cli import main as cli
+
+SHIPPED = Path(__file__).resolve().parents[3] / "bags" / "paper-simulation"
+MCAP = Path("closed_loop") / "closed_loop.mcap"
+METADATA = Path("closed_loop") / "metadata.yaml"
+
+
+def _flip(data: bytes, offset: int, mask: int = 0x01) -> bytes:
+    return data[:offset] + bytes([data[offset] ^ mask]) + data[offset + 1:]
+
+
+def _summary_start(data: bytes) -> int:
+    return struct.unpack_from("<Q", data, len(data) - 37 + 9)[0]  # the footer's first field
+
+
+def _sample_time_in_record(data: bytes) -> int:
+    return data.index(b"sample_time_s: 0.01")  # in the run's own record, the file's first
+
+
+# name -> what it does to the closed loop's MCAP bytes
+MCAP_DAMAGE = {
+    "truncated to 10 %": lambda d: d[: len(d) // 10],
+    "truncated to 50 %": lambda d: d[: len(d) // 2],
+    "truncated by 100 bytes": lambda d: d[:-100],
+    "truncated by 1 byte": lambda d: d[:-1],
+    "a bit flipped in a chunk": lambda d: _flip(d, len(d) // 2, 0x10),
+    "a bit flipped in the chunk index": lambda d: _flip(d, _summary_start(d) + 200),
+    "a bit flipped late in the summary": lambda d: _flip(d, (_summary_start(d) + len(d)) // 2),
+    "a digit changed in the run's record": lambda d: d.replace(b"sample_time_s: 0.01", b"sample_time_s: 0.02", 1),
+    "0xFF in the run's record": lambda d: _flip(d, _sample_time_in_record(d), 0xFF ^ ord("s")),
+    "4 KiB zeroed at 5.6 %": lambda d: d[: int(len(d) * 0.056)] + bytes(4096) + d[int(len(d) * 0.056) + 4096:],
+    "the magic flipped": lambda d: _flip(d, 0),
+}
+# name -> what it does to the closed loop's metadata.yaml text
+METADATA_DAMAGE = {
+    "metadata.yaml: a digit of the scenario changed": lambda t: t.replace("sample_time_s: 0.01", "sample_time_s: 0.02",
+                                                                          1),
+    "metadata.yaml: empty": lambda _t: "",
+    "metadata.yaml: half": lambda t: t[: len(t) // 2],
+}
+
+
+def _sma(capsys, *argv):
+    code = cli.main([str(a) for a in argv])
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err.strip()
+
+
+def _copy(tmp_path: Path, name: str) -> Path:
+    run = tmp_path / name.replace(" ", "_").replace(":", "").replace("%", "pc")
+    shutil.copytree(SHIPPED, run, ignore=shutil.ignore_patterns("report.*"))
+    return run
+
+
+@pytest.fixture(scope="module")
+def undamaged(tmp_path_factory):
+    run = _copy(tmp_path_factory.mktemp("undamaged"), "run")
+    assert cli.main(["report", str(run), "--json"]) == 0
+    return json.loads((run / "report.json").read_text())
+
+
+def _damaged(tmp_path, name):
+    run = _copy(tmp_path, name)
+    if name in MCAP_DAMAGE:
+        (run / MCAP).write_bytes(MCAP_DAMAGE[name]((run / MCAP).read_bytes()))
+    else:
+        (run / METADATA).write_text(METADATA_DAMAGE[name]((run / METADATA).read_text()))
+    return run
+
+
+@pytest.mark.parametrize("name", [*MCAP_DAMAGE, *METADATA_DAMAGE])
+def test_a_damaged_bag_is_one_line_exit_2_or_the_undamaged_figures_never_a_wrong_figure(capsys, tmp_path, name,
+                                                                                      undamaged):
+    run = _damaged(tmp_path, name)
+    code, out, err = _sma(capsys, "report", run, "--json")
+    if code == 0:
+        assert json.loads(out) == undamaged, name
+    else:
+        assert code == 2 and err.count("\n") == 0 and str(run / "closed_loop") in err, (name, err)
+    code, out, err = _sma(capsys, "replay-controller", run / "closed_loop")
+    assert code in (0, 2) and err.count("\n") == 0, (name, err)
+    if code == 0:
+        assert "identical: 3000" in out, (name, out)
+
+
+@pytest.mark.parametrize("name", [*MCAP_DAMAGE, *METADATA_DAMAGE])
+def test_recover_rebuilds_or_refuses_in_one_line_and_what_it_rebuilds_reads(capsys, tmp_path, name, undamaged):
+    run = _damaged(tmp_path, name)
+    code, _out, err = _sma(capsys, "recover", run)
+    assert code in (0, 2) and err.count("\n") == 0, (name, err)
+    code, out, err = _sma(capsys, "report", run, "--json")
+    assert code in (0, 2) and err.count("\n") == 0, (name, err)
+    if name.startswith("metadata.yaml"):  # rebuilt from the MCAP, whose record is intact: the same run
+        assert code == 0 and {k: v for k, v in json.loads(out).items() if k != "messages"} == {
+            k: v for k, v in undamaged.items() if k != "messages"}, name
+    if name == "a digit changed in the run's record":  # only the data section's CRC could tell: refused
+        assert code == 2, name
