@@ -106,3 +106,25 @@ def test_recover_rebuilds_or_refuses_in_one_line_and_what_it_rebuilds_reads(caps
             k: v for k, v in undamaged.items() if k != "messages"}, name
     if name == "a digit changed in the run's record":  # only the data section's CRC could tell: refused
         assert code == 2, name
+
+
+def _closed_loop_messages(run: Path) -> int:
+    from rosbags.rosbag2 import Reader
+
+    with Reader(run / "closed_loop") as reader:
+        return reader.message_count
+
+
+@pytest.mark.parametrize(("name", "kept_at_least"), [("4 KiB zeroed at 5.6 %", 0.9), ("a bit flipped in a chunk", 0.9),
+                                                     ("truncated to 50 %", 0.45)])
+def test_recover_keeps_every_intact_chunk_after_the_damage_and_names_the_gap(capsys, tmp_path, name, kept_at_least):
+    """Not the first damaged chunk's stop: each chunk after it that passes its CRC is kept too; a
+    damaged stretch inside the run is named as a time range."""
+    whole = _closed_loop_messages(SHIPPED)
+    run = _damaged(tmp_path, name)
+    code, out, err = _sma(capsys, "recover", run)
+    assert code == 0, err
+    kept = _closed_loop_messages(run)
+    assert kept_at_least * whole <= kept < whole, (name, kept, whole)
+    if not name.startswith("truncated"):
+        assert "damaged stretches lost between" in out, out

@@ -1,31 +1,30 @@
-"""`sma recover RUN_OR_BAG`: rebuild a bag that its recorder never finalised (killed, power lost).
+"""`sma recover RUN_OR_BAG`: rebuild a bag that its recorder never finalised (killed, power lost)
+or that was damaged afterwards.
 
 The recorder's MCAP file is a stream of complete chunks, each written out at least every
-FLUSH_PERIOD_S and each with its CRC, after the run's own data (an MCAP metadata record). What a
-killed recorder leaves is read chunk by chunk up to the first incomplete or damaged one; a new,
-finalised bag is written from it (summary, indexes, metadata.yaml with the counts, which the
-publishers' sequence numbers give), and the damaged file is kept beside it as `*.mcap.partial`.
+FLUSH_PERIOD_S and each with its CRC, after the run's own data (an MCAP metadata record). Every
+chunk whose CRC passes is kept, before and after any damage (`salvage.py`); a new, finalised bag
+is written from them (summary, indexes, metadata.yaml with the counts, which the publishers'
+sequence numbers give), the gaps are reported as time ranges, and the damaged file is kept beside
+it as `*.mcap.partial`. The run's own record has no CRC of its own: in a file whose data section
+fails its CRC it is believed only where metadata.yaml, its second copy, agrees.
 """
 
 from __future__ import annotations
 
 import json
 import shutil
-import struct
 from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 
 import yaml
-from mcap.exceptions import McapError
-from mcap.records import Channel, DataEnd, Message, Metadata, Schema
-from mcap.stream_reader import CRCValidationError, StreamReader
 from rosbags.rosbag2 import Reader, ReaderError
-from zstandard import ZstdError
 
 from sma_recording.bag_format import PHASES, RECORDER_KEY, RUN_METADATA, TOPIC_TYPES
 from sma_recording.errors import BagError
 from sma_recording.reader import check_integrity, metadata_disagreements
+from sma_recording.salvage import Salvage, salvage
 from sma_recording.writer import BagWriter
 
 RECOVERED_KEY = "sma.recovered"  # custom data of a recovered bag: what was recovered, from what
@@ -37,6 +36,8 @@ class Recovered:
     messages: int
     last_stamp_ns: int
     partial_file: Path
+    gaps_ns: list[tuple[int, int]]  # (last message before, first after) of each damaged stretch; -1: none
+    orphans: int  # messages kept by their chunk whose channel's definition was lost
 
 
 def bags_of(source: Path) -> list[Path]:
@@ -77,71 +78,58 @@ def _metadata_readable(bag: Path) -> bool:
 
 
 def recover(bag: Path) -> Recovered:
-    """Rebuild `bag` from its (single) partial MCAP file."""
+    """Rebuild `bag` from what is intact in its (single) MCAP file."""
     (partial_source,) = sorted(bag.glob("*.mcap"))
-    run_data, schemas, channels, messages = _read_complete_records(partial_source)
-    if RUN_METADATA not in run_data:
-        raise BagError(f"{partial_source}: holds no run data (not written by this recorder, or empty)")
+    found = salvage(partial_source.read_bytes())
+    run_data = found.metadata.get(RUN_METADATA)
+    if run_data is None:
+        raise BagError(f"{partial_source}: holds no intact run data (not written by this recorder, or damaged there)")
+    if found.data_crc_failed and not _second_copy_agrees(bag, run_data):
+        raise BagError(f"{partial_source}: the data section fails its CRC and metadata.yaml cannot confirm the run's "
+                       "own record: not rebuilt from it")
     staging = bag.parent / f".{bag.name}.recovering"
     shutil.rmtree(staging, ignore_errors=True)
     try:
-        recovered = _rebuild(bag, staging, partial_source, run_data, schemas, channels, messages)
+        recovered = _rebuild(bag, staging, partial_source, run_data, found)
     finally:
         shutil.rmtree(staging, ignore_errors=True)  # a failed rebuild (a full disk) leaves nothing behind
     return recovered
 
 
-def _rebuild(bag: Path, staging: Path, partial_source: Path, run_data: dict[str, dict[str, str]],
-             schemas: dict[int, Schema], channels: dict[int, Channel], messages: list[Message]) -> Recovered:
-    """The finalised bag written in `staging` from the complete records, then moved into `bag`."""
-    writer = BagWriter(staging / bag.name, run_data[RUN_METADATA])
+def _second_copy_agrees(bag: Path, run_data: dict[str, str]) -> bool:
+    """Whether metadata.yaml, written at the clean close, holds the same run data."""
+    try:
+        return _metadata_readable(bag) and not metadata_disagreements(bag, run_data)
+    except (OSError, yaml.YAMLError, TypeError, KeyError):
+        return False
+
+
+def _rebuild(bag: Path, staging: Path, partial_source: Path, run_data: dict[str, str], found: Salvage) -> Recovered:
+    """The finalised bag written in `staging` from the intact records, then moved into `bag`."""
+    writer = BagWriter(staging / bag.name, run_data)
     keys = {}
-    for channel in channels.values():
-        schema = schemas[channel.schema_id]
-        if schema.name not in TOPIC_TYPES.values():
-            raise BagError(f"{partial_source}: unknown message type {schema.name} on {channel.topic}")
+    for channel in found.channels.values():
+        schema = found.schemas.get(channel.schema_id)
+        if schema is None or schema.name not in TOPIC_TYPES.values():
+            raise BagError(f"{partial_source}: no known message definition for {channel.topic}")
         keys[channel.id] = writer.copy_topic(schema, channel)  # the definitions its messages were written with
     received: Counter[str] = Counter()
     last_sequence: Counter[str] = Counter()
-    for message in messages:
-        topic = channels[message.channel_id].topic
+    for message in found.messages:
+        topic = found.channels[message.channel_id].topic
         writer.write(keys[message.channel_id], message.log_time, message.data, message.sequence)
         received[topic] += 1
         last_sequence[topic] = max(last_sequence[topic], message.sequence)
     counts = {topic: {"received": received[topic], "dropped": max(last_sequence[topic] - received[topic], 0)}
-              for topic in sorted(c.topic for c in channels.values())}
-    last_stamp = max((m.log_time for m in messages), default=0)
+              for topic in sorted(c.topic for c in found.channels.values())}
+    last_stamp = max((m.log_time for m in found.messages), default=0)
+    gaps = found.gap_times_ns()
     writer.close({RECORDER_KEY: json.dumps(counts), RECOVERED_KEY: json.dumps(
-        {"from": partial_source.name, "messages": len(messages), "last_stamp_ns": last_stamp,
-         "note": "what the recorder had not yet written out when it stopped is lost"})})
+        {"from": partial_source.name, "messages": len(found.messages), "last_stamp_ns": last_stamp,
+         "chunks": found.chunks, "gaps_ns": gaps, "orphans": found.orphans,
+         "note": "what the recorder had not yet written out, and each damaged stretch, is lost"})})
     partial = partial_source.with_name(partial_source.name + ".partial")
     partial_source.rename(partial)
     for path in (staging / bag.name).iterdir():
         path.replace(bag / path.name)
-    return Recovered(bag, len(messages), last_stamp, partial)
-
-
-def _read_complete_records(path: Path) -> tuple[dict[str, dict[str, str]], dict[int, Schema], dict[int, Channel],
-                                                 list[Message]]:
-    run_data: dict[str, dict[str, str]] = {}
-    schemas: dict[int, Schema] = {}
-    channels: dict[int, Channel] = {}
-    messages: list[Message] = []
-    with path.open("rb") as stream:
-        try:
-            for record in StreamReader(stream, validate_crcs=True).records:
-                if isinstance(record, Metadata):
-                    run_data[record.name] = dict(record.metadata)
-                elif isinstance(record, Schema):
-                    schemas[record.id] = record
-                elif isinstance(record, Channel):
-                    channels[record.id] = record
-                elif isinstance(record, Message):
-                    messages.append(record)
-        except CRCValidationError as error:
-            if isinstance(error.record, DataEnd):  # a record outside the chunks (the run's own) is damaged
-                raise BagError(f"{path}: the data section fails its CRC, so the run's own record may be "
-                               "damaged: not rebuilt from it") from None
-        except (McapError, ZstdError, RuntimeError, struct.error, EOFError, UnicodeDecodeError):
-            pass  # the end of what was written out whole
-    return run_data, schemas, channels, messages
+    return Recovered(bag, len(found.messages), last_stamp, partial, gaps, found.orphans)
