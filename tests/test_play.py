@@ -6,9 +6,10 @@ from pathlib import Path
 
 import pytest
 import rclpy
+from rosgraph_msgs.msg import Clock
 
 from sma_common import topics
-from sma_interfaces.msg import TipDeflection
+from sma_interfaces.msg import TipDeflection, WirePower
 from sma_testing.graph import ros_graph
 
 BAG = Path(__file__).resolve().parent.parent / "bags" / "paper-simulation" / "closed_loop"
@@ -49,3 +50,29 @@ def test_a_topic_the_bag_does_not_have_is_a_one_line_error(ros_env):
     assert result.returncode == 2
     assert "--topic: no recorded topic matches" in result.stderr and "/tip_deflection" in result.stderr
     assert "Traceback" not in result.stderr
+
+
+def test_play_with_clock_publishes_the_bag_time_once_per_time_step(ros_env):
+    """paper-simulation's closed loop holds 3000 time steps of 7 messages: /clock ticks 3000 times,
+    forward only, not once per message."""
+    clock_stamps: list[int] = []
+    with ros_graph(int(ros_env["ROS_DOMAIN_ID"])) as (context, executor, add):
+        node = rclpy.create_node("clock_listener", context=context)
+        node.create_subscription(Clock, topics.CLOCK, lambda msg: clock_stamps.append(
+            msg.clock.sec * 1_000_000_000 + msg.clock.nanosec), topics.RECORDER_QOS)
+        for msg_type, topic in ((TipDeflection, topics.TIP_DEFLECTION), (WirePower, topics.WIRE_POWER)):
+            node.create_subscription(msg_type, topic, lambda _msg: None, topics.RECORDER_QOS)
+        add(node)
+        player = subprocess.Popen(["sma", "play", str(BAG), "--rate", str(RATE), "--clock", "--wait-for", "1",
+                                   "--topic", "tip_deflection", "--topic", "wire_power"],
+                                  env=ros_env, stdout=subprocess.PIPE, text=True)
+        try:
+            deadline = time.monotonic() + 120
+            while (player.poll() is None or len(clock_stamps) < 3000) and time.monotonic() < deadline:
+                executor.spin_once(timeout_sec=0.05)
+                if player.poll() not in (None, 0):
+                    break
+        finally:
+            player.wait(timeout=60)
+    assert player.returncode == 0
+    assert len(clock_stamps) == 3000 and clock_stamps == sorted(set(clock_stamps))

@@ -304,7 +304,8 @@ def test_a_second_sensor_publisher_gives_zero_volts_until_it_leaves(graph):
     assert spin_until(executor, lambda: rig.diagnostics and rig.diagnostics[-1].header.stamp == stamp)
     diagnostics = rig.diagnostics[-1]
     assert diagnostics.safety_action == MpcDiagnostics.SAFETY_ZERO_SEVERAL_SOURCES
-    assert diagnostics.several_sources_ticks == 1 and rig.commands[-1].voltage == 0.0
+    # (the silence timer's ticks meanwhile count too)
+    assert diagnostics.several_sources_ticks >= 1 and rig.commands[-1].voltage == 0.0
     names = mpc._measurement_subscriptions["temperature"].sources.names(topics.WIRE_TEMPERATURE)
     assert names == ["/rig", "/rogue_thermometer"]
 
@@ -332,6 +333,8 @@ def test_a_best_effort_sensor_publisher_is_met_and_commands_are_never_replayed_t
     assert mpc.trigger_activate() == TransitionCallbackReturn.SUCCESS
     temperature = mpc._measurement_subscriptions["temperature"]
     assert spin_until(executor, lambda: temperature.best_effort and rig.temperature.get_subscription_count() > 0)
+    # The replaced publisher is gone from the graph (until then two sources: 0 V, rule 0).
+    assert spin_until(executor, lambda: not mpc.controller.safety.several_sources)
     # reliable publishers, lockstep: reliable
     assert mpc._measurement_subscriptions["deflection"].best_effort is not lockstep
     assert connected(executor, rig, mpc)

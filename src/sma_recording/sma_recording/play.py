@@ -48,15 +48,16 @@ def play(node: Node, bag_path: Path, rate: float = 1.0, clock: bool = False,
         publishers = {c.id: node.create_publisher(message_class(c.msgtype), c.topic, topics.publisher_qos(c.topic))
                       for c in wanted}
         clock_publisher = node.create_publisher(Clock, topics.CLOCK, topics.STREAM_QOS) if clock else None
-        _wait_for_subscribers(list(publishers.values()), wait_for)
-        wall_start, bag_start = time.monotonic(), None
+        _wait_for_subscribers([*publishers.values(), *([clock_publisher] if clock_publisher else [])], wait_for)
+        wall_start, bag_start, clock_ns = time.monotonic(), None, None
         for connection, timestamp, raw in reader.messages(connections=wanted):
             bag_start = timestamp if bag_start is None else bag_start
             delay = wall_start + (timestamp - bag_start) * 1e-9 / rate - time.monotonic()
             if delay > 0:
                 time.sleep(delay)  # pacing the replay, not waiting on an event
-            if clock_publisher is not None:
+            if clock_publisher is not None and timestamp != clock_ns:  # once per time step, not per message
                 clock_publisher.publish(Clock(clock=from_nanoseconds(timestamp)))
+                clock_ns = timestamp
             publishers[connection.id].publish(raw)
             sent += 1
     # Reliable delivery of the last samples needs this process alive until they are acknowledged.

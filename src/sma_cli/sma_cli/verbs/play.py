@@ -19,7 +19,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--clock", action="store_true", help="also publish /clock with the bag's time")
     parser.add_argument("--topic", dest="topics", action="append", help="only this topic (repeatable)")
     parser.add_argument("--wait-for", type=int, default=0, metavar="N",
-                        help="start once every topic has N subscribers")
+                        help="start once every topic (and /clock, with --clock) has N subscribers")
 
 
 def main(args: argparse.Namespace) -> int:
