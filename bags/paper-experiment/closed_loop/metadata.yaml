@@ -4,33 +4,11 @@ rosbag2_bagfile_information:
   relative_file_paths:
   - closed_loop.mcap
   duration:
-    nanoseconds: 4999000000
+    nanoseconds: 5000000000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 30002
+  message_count: 30003
   topics_with_message_count:
-  - topic_metadata:
-      name: /tip_deflection
-      type: sma_interfaces/msg/TipDeflection
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: keep_last
-        depth: 5000
-        reliability: reliable
-        durability: volatile
-        deadline:
-          sec: 0
-          nsec: 0
-        lifespan:
-          sec: 0
-          nsec: 0
-        liveliness: system_default
-        liveliness_lease_duration:
-          sec: 0
-          nsec: 0
-        avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_5cc96605c0616b35f770128a6cc1631294e61c6d604e7e9c02256851a0d21743
-    message_count: 5000
   - topic_metadata:
       name: /wire_temperature
       type: sensor_msgs/msg/Temperature
@@ -76,6 +54,50 @@ rosbag2_bagfile_information:
       type_description_hash: RIHS01_29a53a6736332b652a8ade1d99106bba9e12138a88ff0e09c0fbd13e41b7c584
     message_count: 5000
   - topic_metadata:
+      name: /tip_deflection
+      type: sma_interfaces/msg/TipDeflection
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 5000
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 0
+          nsec: 0
+        lifespan:
+          sec: 0
+          nsec: 0
+        liveliness: system_default
+        liveliness_lease_duration:
+          sec: 0
+          nsec: 0
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_5cc96605c0616b35f770128a6cc1631294e61c6d604e7e9c02256851a0d21743
+    message_count: 5000
+  - topic_metadata:
+      name: /shield_status
+      type: sma_interfaces/msg/ShieldStatus
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 5000
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 0
+          nsec: 0
+        lifespan:
+          sec: 0
+          nsec: 0
+        liveliness: system_default
+        liveliness_lease_duration:
+          sec: 0
+          nsec: 0
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_e02816679f58c4b1c678fcd9e69405fefcbfc9c3e7c41d44883dc5cbf99a5e18
+    message_count: 1
+  - topic_metadata:
       name: /voltage_command
       type: sma_interfaces/msg/VoltageCommand
       serialization_format: cdr
@@ -117,7 +139,7 @@ rosbag2_bagfile_information:
           sec: 0
           nsec: 0
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_5d0e018ba5745708a02b8355f617a21eba5cce54aa30fba3bc4f70571923f206
+      type_description_hash: RIHS01_f96934bb17d2ad2ba041498fbfd66a60b49187f16ffe6dc6fae3c72489f335c9
     message_count: 5000
   - topic_metadata:
       name: /mpc_settings
@@ -170,8 +192,8 @@ rosbag2_bagfile_information:
     starting_time:
       nanoseconds_since_epoch: 0
     duration:
-      nanoseconds: 4999000000
-    message_count: 30002
+      nanoseconds: 5000000000
+    message_count: 30003
   custom_data:
     sma.run: closed_loop
     sma.scenario: "format: sma-scenario/1\nname: paper-experiment\ndescription: 'Paper\
@@ -199,7 +221,8 @@ rosbag2_bagfile_information:
       \ [[1.0, 0.0], [0.0, 1.0]]\n"
     sma.recorder: '{"/clock": {"received": 5000, "dropped": 0}, "/mpc_diagnostics":
       {"received": 5000, "dropped": 0}, "/mpc_settings": {"received": 1, "dropped":
-      0}, "/tip_deflection": {"received": 5000, "dropped": 0}, "/voltage_command":
-      {"received": 5001, "dropped": 0}, "/wire_power": {"received": 5000, "dropped":
-      0}, "/wire_temperature": {"received": 5000, "dropped": 0}}'
+      0}, "/shield_status": {"received": 1, "dropped": 0}, "/tip_deflection": {"received":
+      5000, "dropped": 0}, "/voltage_command": {"received": 5001, "dropped": 0}, "/wire_power":
+      {"received": 5000, "dropped": 0}, "/wire_temperature": {"received": 5000, "dropped":
+      0}}'
   ros_distro: jazzy

@@ -4,33 +4,11 @@ rosbag2_bagfile_information:
   relative_file_paths:
   - open_loop.mcap
   duration:
-    nanoseconds: 29990000000
+    nanoseconds: 30000000000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 12000
+  message_count: 12001
   topics_with_message_count:
-  - topic_metadata:
-      name: /tip_deflection
-      type: sma_interfaces/msg/TipDeflection
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: keep_last
-        depth: 5000
-        reliability: reliable
-        durability: volatile
-        deadline:
-          sec: 0
-          nsec: 0
-        lifespan:
-          sec: 0
-          nsec: 0
-        liveliness: system_default
-        liveliness_lease_duration:
-          sec: 0
-          nsec: 0
-        avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_5cc96605c0616b35f770128a6cc1631294e61c6d604e7e9c02256851a0d21743
-    message_count: 3000
   - topic_metadata:
       name: /wire_temperature
       type: sensor_msgs/msg/Temperature
@@ -76,6 +54,50 @@ rosbag2_bagfile_information:
       type_description_hash: RIHS01_29a53a6736332b652a8ade1d99106bba9e12138a88ff0e09c0fbd13e41b7c584
     message_count: 3000
   - topic_metadata:
+      name: /tip_deflection
+      type: sma_interfaces/msg/TipDeflection
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 5000
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 0
+          nsec: 0
+        lifespan:
+          sec: 0
+          nsec: 0
+        liveliness: system_default
+        liveliness_lease_duration:
+          sec: 0
+          nsec: 0
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_5cc96605c0616b35f770128a6cc1631294e61c6d604e7e9c02256851a0d21743
+    message_count: 3000
+  - topic_metadata:
+      name: /shield_status
+      type: sma_interfaces/msg/ShieldStatus
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 5000
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 0
+          nsec: 0
+        lifespan:
+          sec: 0
+          nsec: 0
+        liveliness: system_default
+        liveliness_lease_duration:
+          sec: 0
+          nsec: 0
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_e02816679f58c4b1c678fcd9e69405fefcbfc9c3e7c41d44883dc5cbf99a5e18
+    message_count: 1
+  - topic_metadata:
       name: /clock
       type: rosgraph_msgs/msg/Clock
       serialization_format: cdr
@@ -104,8 +126,8 @@ rosbag2_bagfile_information:
     starting_time:
       nanoseconds_since_epoch: 0
     duration:
-      nanoseconds: 29990000000
-    message_count: 12000
+      nanoseconds: 30000000000
+    message_count: 12001
   custom_data:
     sma.run: open_loop
     sma.scenario: "format: sma-scenario/1\nname: physical-simulation\ndescription:\
@@ -131,7 +153,8 @@ rosbag2_bagfile_information:
       \ 0.0]]\nthermal:\n  time: continuous\n  units: {state: [W, K], input: V, output:\
       \ [W, K]}\n  A: [[0.0, 0.0], [1.004, -2.909e-2]]\n  B: [[1.830], [0.0]]\n  C:\
       \ [[1.0, 0.0], [0.0, 1.0]]\n"
-    sma.recorder: '{"/clock": {"received": 3000, "dropped": 0}, "/tip_deflection":
-      {"received": 3000, "dropped": 0}, "/wire_power": {"received": 3000, "dropped":
-      0}, "/wire_temperature": {"received": 3000, "dropped": 0}}'
+    sma.recorder: '{"/clock": {"received": 3000, "dropped": 0}, "/shield_status":
+      {"received": 1, "dropped": 0}, "/tip_deflection": {"received": 3000, "dropped":
+      0}, "/wire_power": {"received": 3000, "dropped": 0}, "/wire_temperature": {"received":
+      3000, "dropped": 0}}'
   ros_distro: jazzy
