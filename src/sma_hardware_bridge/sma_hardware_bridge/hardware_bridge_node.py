@@ -43,6 +43,7 @@ from collections.abc import Callable, Iterator
 from functools import partial
 from typing import Any
 
+from rclpy.duration import Duration
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 
 from sma_beam_model.catalog import load_model
@@ -71,6 +72,7 @@ from .shield import Shield, ShieldLimits, Trip
 
 STATUS_PERIOD_S = 1.0
 POLL_S = 0.05  # the I/O thread's longest wait for a frame (so that it stops promptly)
+FINAL_ACK_TIMEOUT_S = 3.0  # on stopping: for the last samples and status to be published and acknowledged
 ANSWERABLE_SAMPLES = 256  # stamps of recent samples, to tell the rig which sample a command answers
 OUTBOX_MESSAGES = 1000  # what the I/O thread may queue for publishing; when full, the oldest goes
 HELLO_INTERVAL_S = 0.1  # how often the bridge asks a rig that has not answered for a session
@@ -218,8 +220,24 @@ class HardwareBridgeNode(LifecycleNode):
         return False
 
     def stop_safely(self) -> None:
-        """0 V at the device before the node goes (also from SIGINT/SIGTERM), then release it."""
-        self._release()
+        """0 V at the device before the node goes (also from SIGINT/SIGTERM); then every sample it
+        took from the rig is published and, with the final status (whose `samples` counts them),
+        acknowledged by every subscriber, within FINAL_ACK_TIMEOUT: a recorder that lags loses no
+        tail. Then the device is released."""
+        with self._lock:
+            self._active = False  # no sample taken from now on is published
+            self._write(0.0)
+        deadline = time.monotonic() + FINAL_ACK_TIMEOUT_S
+        while not self._outbox.empty() and self._publisher_thread is not None and time.monotonic() < deadline:
+            time.sleep(POLL_S / 10)  # the publisher thread empties it
+        self._release()  # trips STOPPED, stops the threads
+        self._publish_status()  # the final status, after any the publisher thread still had
+        publishers = [*(self._sensors.publishers.values() if self._sensors is not None else []), self._status]
+        for publisher in publishers:
+            if publisher is not None and not publisher.wait_for_all_acked(
+                    Duration(seconds=max(deadline - time.monotonic(), 0.1))):
+                self.get_logger().warning(f"{publisher.topic_name}: not every subscriber acknowledged the last "
+                                          f"messages within {FINAL_ACK_TIMEOUT_S:g} s")
 
     def destroy_node(self) -> None:
         self._release()  # the I/O thread must not outlive the publishers it uses

@@ -4,6 +4,7 @@ device, and every shield trip giving 0 V at the device."""
 import math
 import queue
 import struct
+import threading
 import time
 from pathlib import Path
 
@@ -480,3 +481,25 @@ def test_an_impossible_transition_is_refused_and_the_bridge_stays_in_its_state(g
         future = client.call_async(ChangeState.Request(transition=Transition(label=label)))
         assert spin_until(executor, future.done) and not future.result().success, label
         assert bridge._state_machine.current_state[1] == "unconfigured"
+
+
+def test_stopping_publishes_every_sample_taken_and_a_final_status_that_counts_them(graph):
+    """The publisher thread is held while the rig sends 20 samples; stopping (SIGINT's path) waits
+    for it to publish them all before it goes, and the last status says how many there were, so a
+    recorder's tail can be checked against it."""
+    executor, bridge, controller, rig, _device = bridge_on(graph)
+    gate, publish_sample = threading.Event(), bridge._publish_sample
+
+    def held(*sample):
+        gate.wait(timeout=TIMEOUT_S)
+        publish_sample(*sample)
+
+    bridge._publish_sample = held
+    for _ in range(20):
+        rig.sample()
+    assert spin_until(executor, lambda: bridge._outbox.qsize() >= 19)  # one taken, held; 19 waiting
+    gate.set()
+    bridge.stop_safely()
+    assert spin_until(executor, lambda: len(controller.samples) == 20 and controller.status
+                      and controller.status[-1].last_trip_name == "STOPPED")
+    assert controller.status[-1].samples == 20
