@@ -29,6 +29,7 @@ doubtful.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import dataclasses
 import math
@@ -38,6 +39,7 @@ import socket
 import subprocess
 import tempfile
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -158,19 +160,10 @@ def bench_shield(scenario: str) -> list[TripResult]:
     with tempfile.TemporaryDirectory() as tmp, ros_process(interrupt=True):
         log, rig_port = Path(tmp) / "rig.csv", free_udp_port()
         processes = _rig_and_bridge(loaded, Path(tmp), log, rig_port)
-        node = Node("shield_bench")
-        executor = EventsExecutor()
-        executor.add_node(node)
-        try:
-            controller = Controller(node, loaded.sample_time_s)
-            activate(node, executor, "hardware_bridge")
+        with _driving("shield_bench", processes, loaded.sample_time_s) as (node, executor, controller):
             spin_until(executor, lambda: controller.samples > 0, "bench-shield: no sample from the bridge")
             phases = [_phase(executor, controller, trip) for trip in TRIPS]
             phases += _below_the_controller(node, executor, controller, processes[1], rig_port, loaded.sample_time_s)
-        finally:
-            _stop(processes)
-            executor.shutdown()
-            node.destroy_node()
         results = _results(phases, log)
         if loaded.thermal.kind is ThermalKind.JOULE:
             results.append(_stuck_sensor(loaded, Path(tmp) / "stuck"))
@@ -194,6 +187,24 @@ def _rig_and_bridge(scenario: Scenario, folder: Path, log: Path, rig_port: int, 
                                *[a for p in parameters for a in ("-p", p)]],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=os.environ.copy())
     return rig, bridge
+
+
+@contextlib.contextmanager
+def _driving(name: str, processes: tuple[subprocess.Popen[bytes], ...], period_s: float
+             ) -> Iterator[tuple[Node, EventsExecutor, Controller]]:
+    """The stand-in controller on a node of its own, the bridge brought up; on leaving, the
+    processes stopped and the node destroyed, however the bench ended."""
+    node = Node(name)
+    executor = EventsExecutor()
+    executor.add_node(node)
+    try:
+        controller = Controller(node, period_s)
+        activate(node, executor, "hardware_bridge")
+        yield node, executor, controller
+    finally:
+        _stop(processes)
+        executor.shutdown()
+        node.destroy_node()
 
 
 def _stop(processes: tuple[subprocess.Popen[bytes], ...]) -> None:
@@ -229,12 +240,7 @@ def _stuck_sensor(scenario: Scenario, folder: Path) -> TripResult:
     wire = (f"wire_model_file:={model_path(scenario.model)}", f"wire_ambient_c:={scenario.ambient_temperature_c!r}",
             f"wire_start_c:={scenario.initial_temperature_c!r}")
     processes = _rig_and_bridge(scenario, folder, log, rig_port, ("--temperature-fault", f"stuck:{STUCK_AT_C:g}"), wire)
-    node = Node("shield_bench_stuck_sensor")
-    executor = EventsExecutor()
-    executor.add_node(node)
-    try:
-        controller = Controller(node, scenario.sample_time_s)
-        activate(node, executor, "hardware_bridge")
+    with _driving("shield_bench_stuck_sensor", processes, scenario.sample_time_s) as (_node, executor, controller):
         controller.answering = True
         spin_for(executor, GOOD_S)
         before = controller.trips
@@ -245,10 +251,6 @@ def _stuck_sensor(scenario: Scenario, folder: Path) -> TripResult:
         controller.heating = False
         spin_for(executor, QUIET_S)
         counted = _counted(before, controller.trips)
-    finally:
-        _stop(processes)
-        executor.shutdown()
-        node.destroy_node()
     (result,) = _results([("STUCK_SENSOR", controller.cause_ns, counted)], log)
     return dataclasses.replace(result, note=f"channel stuck at {STUCK_AT_C:g} degC; the wire model")
 
