@@ -24,6 +24,20 @@ def _summary_start(data: bytes) -> int:
     return struct.unpack_from("<Q", data, len(data) - 37 + 9)[0]  # the footer's first field
 
 
+def _inside_the_middle_chunk(data: bytes) -> int:
+    """An offset in the compressed data of the file's middle chunk (whatever lies between chunks)."""
+    chunks, position = [], 8
+    while position + 9 <= len(data):
+        opcode, length = struct.unpack_from("<BQ", data, position)
+        if opcode == 0x06:  # a chunk record
+            chunks.append((position, length))
+        if opcode == 0x0F:  # the end of the data section
+            break
+        position += 9 + length
+    position, length = chunks[len(chunks) // 2]
+    return position + 9 + length // 2
+
+
 def _sample_time_in_record(data: bytes) -> int:
     return data.index(b"sample_time_s: 0.01")  # in the run's own record, the file's first
 
@@ -34,7 +48,7 @@ MCAP_DAMAGE = {
     "truncated to 50 %": lambda d: d[: len(d) // 2],
     "truncated by 100 bytes": lambda d: d[:-100],
     "truncated by 1 byte": lambda d: d[:-1],
-    "a bit flipped in a chunk": lambda d: _flip(d, len(d) // 2, 0x10),
+    "a bit flipped in a chunk": lambda d: _flip(d, _inside_the_middle_chunk(d), 0x10),
     "a bit flipped in the chunk index": lambda d: _flip(d, _summary_start(d) + 200),
     "a bit flipped late in the summary": lambda d: _flip(d, (_summary_start(d) + len(d)) // 2),
     "a digit changed in the run's record": lambda d: d.replace(b"sample_time_s: 0.01", b"sample_time_s: 0.02", 1),
