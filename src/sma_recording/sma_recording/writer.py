@@ -1,12 +1,14 @@
 """Writing a bag: a rosbag2 directory (format 9, MCAP storage) that `ros2 bag`, rosbags and the mcap
 tools read, written with the mcap library so that it has what rosbags' writer lacks:
 
-- CRCs on every chunk and on the data section, checked on reading (`bag_reader.check_integrity`);
+- CRCs on every chunk, the data section and the summary, checked on reading (`reader.check_integrity`);
 - compressed chunks (zstd by default, lz4 or none);
-- crash safety: chunks are closed and written to the file at least every FLUSH_PERIOD_S (and
-  whenever CHUNK_SIZE is reached), straight to the operating system, so a recorder killed with
-  SIGKILL loses at most the last FLUSH_PERIOD_S; the run's own data (scenario, model, phase) is
-  written first, as an MCAP metadata record, so `sma recover` can rebuild a bag from what is left;
+- crash safety: chunks are closed and written to the file at least every FLUSH_PERIOD_S of wall
+  time and every FLUSH_PERIOD_S of bag time (a lockstep run goes faster than the clock), and
+  whenever CHUNK_SIZE is reached, straight to the operating system, so a recorder killed with
+  SIGKILL loses at most the last FLUSH_PERIOD_S of the run, whatever its speed; the run's own data
+  (scenario, model, phase) is written first, as an MCAP metadata record, so `sma recover` can
+  rebuild a bag from what is left;
 - each message keeps its publisher's sequence number, so losses can be counted from the bag alone.
 
 metadata.yaml is written on `close()`, as rosbag2 Jazzy writes it.
@@ -31,6 +33,7 @@ from sma_recording.bag_format import RUN_METADATA, offered_qos, typestore
 
 CHUNK_SIZE = 64 * 1024  # bytes; a chunk also closes every FLUSH_PERIOD_S
 FLUSH_PERIOD_S = 0.05
+FLUSH_PERIOD_NS = round(FLUSH_PERIOD_S * 1e9)
 
 
 class Compression(enum.Enum):
@@ -72,6 +75,7 @@ class BagWriter:
         self._first_ns: int | None = None
         self._last_ns = 0
         self._flushed = time.monotonic()
+        self._chunk_first_ns: int | None = None  # bag time of the chunk in progress's first message
 
     def add_topic(self, topic: str, msgtype: str, qos: QoSProfile) -> str:
         """Register a topic with its type and the QoS its publishers offer; returns its key for `write`."""
@@ -99,6 +103,11 @@ class BagWriter:
         return channel.topic
 
     def write(self, topic: str, stamp_ns: int, data: bytes, sequence: int = 0) -> None:
+        if self._chunk_first_ns is None:
+            self._chunk_first_ns = stamp_ns
+        elif stamp_ns - self._chunk_first_ns >= FLUSH_PERIOD_NS:  # the chunk spans its bag time: out with it
+            self._flush()
+            self._chunk_first_ns = stamp_ns
         entry = self._topics[topic]
         self._writer.add_message(entry.channel_id, log_time=stamp_ns, data=data, publish_time=stamp_ns,
                                  sequence=sequence)
@@ -108,10 +117,13 @@ class BagWriter:
 
     def flush_if_due(self) -> None:
         """Close the chunk in progress if it is FLUSH_PERIOD_S old (the crash-loss bound)."""
-        now = time.monotonic()
-        if now - self._flushed >= FLUSH_PERIOD_S:
-            self._writer.flush()  # type: ignore[no-untyped-call]
-            self._flushed = now
+        if time.monotonic() - self._flushed >= FLUSH_PERIOD_S:
+            self._flush()
+            self._chunk_first_ns = None
+
+    def _flush(self) -> None:
+        self._writer.flush()  # type: ignore[no-untyped-call]
+        self._flushed = time.monotonic()
 
     def close(self, custom_data: dict[str, str]) -> None:
         """Finish the MCAP (summary, indexes, CRCs) and write metadata.yaml with `custom_data`.

@@ -69,3 +69,22 @@ def test_what_is_flushed_is_on_disk_before_the_bag_is_closed(tmp_path):
             messages += [record] if isinstance(record, Message) else []
     assert len(messages) == 100
     writer.close({})
+
+
+def test_a_chunk_never_spans_more_than_the_flush_period_of_bag_time_however_fast_it_is_written():
+    """Lockstep runs faster than the clock: 2 s of messages written at once still close a chunk
+    every FLUSH_PERIOD_S of bag time, so a kill loses no more of the run than that."""
+    import tempfile
+    from pathlib import Path
+
+    with tempfile.TemporaryDirectory() as folder:
+        bag = Path(folder) / "closed_loop"
+        writer = BagWriter(bag, {"sma.run": "closed_loop"})
+        topic = writer.add_topic("/tip_deflection", TYPE, topics.STREAM_QOS)
+        for tick in range(2000):  # 1 ms apart, written in no time
+            writer.write(topic, tick * 1_000_000, deflection(0.0), tick + 1)
+        writer.close({})
+        chunks = [record for record in StreamReader(str(bag / "closed_loop.mcap"), emit_chunks=True).records
+                  if isinstance(record, Chunk)]
+    spans_ns = [chunk.message_end_time - chunk.message_start_time for chunk in chunks]
+    assert len(chunks) >= 2.0 / FLUSH_PERIOD_S and max(spans_ns) < FLUSH_PERIOD_S * 1e9
