@@ -67,7 +67,8 @@ def test_sigint_to_the_run_leaves_finalised_readable_bags(ros_env, tmp_path):
 def test_a_node_that_dies_stops_the_run_naming_it_and_keeps_the_recording(ros_env, tmp_path):
     out = tmp_path / "mpc-dies"
     process = start_run(out, ros_env)
-    killed = subprocess.run(["pkill", "-KILL", "-f", f"mpc_node.*scenario:={out}"], check=False)
+    # (the path goes over as a YAML string: quoted)
+    killed = subprocess.run(["pkill", "-KILL", "-f", f"mpc_node.*scenario:=\"{out}"], check=False)
     assert killed.returncode == 0, "no mpc_node process found"
     _, stderr = process.communicate(timeout=120)
     assert process.returncode == 1
