@@ -179,6 +179,6 @@ def test_a_path_handed_to_a_node_reads_back_as_exactly_that_string(path):
     would be cut or read as a mapping, so the orchestrator hands paths over as YAML strings."""
     import yaml
 
-    from sma_cli.running.run import _yaml_string
+    from sma_cli.running.rig import yaml_string
 
-    assert yaml.safe_load(_yaml_string(path)) == path
+    assert yaml.safe_load(yaml_string(path)) == path

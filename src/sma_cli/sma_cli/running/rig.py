@@ -52,10 +52,16 @@ def parse_rig(text: str) -> Rig:
     raise RunError(f"--rig {text!r}: not a rig; give {FORMS}")
 
 
+def yaml_string(text: str) -> str:
+    """`text` as a YAML string whatever it holds (a path with " #" or ": " is not YAML as it is):
+    what `-p NAME:=VALUE` and a parameter file read as exactly `text`."""
+    return json.dumps(text)
+
+
 def bridge_device_parameters(rig: Rig, bridge_port: int | None = None) -> dict[str, str]:
     """The bridge's parameters that point it at the rig, as NAME -> YAML text (as `-p` takes them)."""
     if rig.link == "serial":
-        return {"device": "serial", "serial_port": json.dumps(rig.serial_port)}  # a YAML string, whatever it holds
+        return {"device": "serial", "serial_port": yaml_string(rig.serial_port)}
     local = {} if bridge_port is None else {"udp_local_host": "127.0.0.1", "udp_local_port": str(bridge_port)}
     return {"device": "udp", "udp_rig_host": rig.host, "udp_rig_port": str(rig.port), **local}
 

@@ -47,7 +47,7 @@ from sma_beam_model.scenario import Mode, Scenario, ThermalKind
 from sma_beam_model.typed_config import to_mapping
 from sma_cli.errors import RunError
 from sma_cli.reporting.report import RIG_FILE, RIG_STATS, SIM_STATS, summary, write_report
-from sma_cli.running.rig import Rig, bridge_device_parameters, check_calibration, parse_rig
+from sma_cli.running.rig import Rig, bridge_device_parameters, check_calibration, parse_rig, yaml_string
 from sma_cli.running.scheduling import Scheduling, check_rt_priority
 from sma_common import topics
 from sma_common.executables import executable
@@ -226,11 +226,11 @@ class Orchestrator:
             "--run", phase, "--ready-file", str(ready), "--compression", self.compression,
             *[a for t in self._recorded_topics(closed) for a in ("--topic", t)]])
         # Each node's parameters as NAME -> YAML text, as `-p NAME:=TEXT` gives them.
-        scenario_file = _yaml_string(self.scenario_file)
+        scenario_file = yaml_string(self.scenario_file)
         mpc = {"scenario": scenario_file, "use_sim_time": str(not self.realtime), **self.mpc_parameters}
         plant = {"scenario": scenario_file, "lockstep": str(not self.realtime), "open_loop": str(not closed),
                  "expected_subscribers": str(2 if closed else 1),
-                 **({"stats_file": _yaml_string(str(self.out / SIM_STATS))} if self.realtime and closed else {})}
+                 **({"stats_file": yaml_string(str(self.out / SIM_STATS))} if self.realtime and closed else {})}
         if self.rig is not None:
             start_file, done_file = (self.out / "logs" / f"{phase}-rig.{event}" for event in ("start", "done"))
             bridge = self._start_rig(phase, closed, start_file, done_file, scenario)
@@ -312,11 +312,11 @@ class Orchestrator:
         # Joule-heated wires: the shield guards them with their model too (the paper's linear eq. 5
         # has no wire temperature to bound).
         wire_model_file = model_path(scenario.model, Path(self.scenario_file).parent).resolve()
-        wire_model = ({"wire_model_file": _yaml_string(str(wire_model_file)),
+        wire_model = ({"wire_model_file": yaml_string(str(wire_model_file)),
                        "wire_ambient_c": repr(scenario.ambient_temperature_c),
                        "wire_start_c": repr(scenario.initial_temperature_c)}
                       if scenario.thermal.kind is ThermalKind.JOULE else {})
-        return {"calibration_file": _yaml_string(str(self.calibration)), "sample_time_s": repr(scenario.sample_time_s),
+        return {"calibration_file": yaml_string(str(self.calibration)), "sample_time_s": repr(scenario.sample_time_s),
                 **wire_model, **bridge_device_parameters(rig, bridge_port)}
 
     def _wait_until(self, condition: Callable[[], bool], failure: str) -> None:
@@ -429,11 +429,6 @@ class Orchestrator:
 def _ros_args(parameters: dict[str, str]) -> list[str]:
     return ["--ros-args", *[a for name, text in parameters.items() for a in ("-p", f"{name}:={text}")]]
 
-
-def _yaml_string(text: str) -> str:
-    """`text` as a YAML string whatever it holds (a path with " #" or ": " is not YAML as it is):
-    what `-p NAME:=VALUE` and a parameter file read as exactly `text`."""
-    return json.dumps(text)
 
 
 def run(options: RunOptions, progress: Callable[[str], None] | None = None) -> dict[str, Any]:
