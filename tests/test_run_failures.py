@@ -12,6 +12,8 @@ import yaml
 from conftest import sma
 from rosbags.rosbag2 import Reader
 
+from sma_common import topics
+
 START_TIMEOUT_S = 120.0
 
 
@@ -20,12 +22,8 @@ def start_run(out, env, own_group=False):
     process = subprocess.Popen(["sma", "run", "paper-experiment", "--out", str(out)], env=env,
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                start_new_session=own_group)
-    deadline = time.monotonic() + START_TIMEOUT_S
-    for line in process.stderr:  # progress lines; waits on the run's own output
-        if line.startswith("closed_loop:") and "ticks" in line and not line.startswith("closed_loop:   0.0%"):
-            return process
-        assert time.monotonic() < deadline, "the run did not get under way"
-    raise AssertionError(f"the run ended before it got under way: {process.wait()}")
+    wait_for_progress(process, "ticks")
+    return process
 
 
 def assert_finalised_bag(bag):
@@ -86,6 +84,23 @@ def test_bad_values_are_refused_before_anything_starts(ros_env, tmp_path):
     assert result.returncode == 2 and "no-such-scenario" in result.stderr
 
 
+def child_process(run, name):
+    """The process of the run `run` whose command names `name` (psutil)."""
+    import psutil
+
+    (child,) = [child for child in psutil.Process(run.pid).children(recursive=True)
+                if any(name in part for part in child.cmdline()[:3])]
+    return child
+
+
+def wait_for_progress(run, needle):
+    """Until the run prints a progress line of its closed loop past 0 % that contains `needle`."""
+    for line in run.stderr:  # progress lines; waits on the run's own output
+        if line.startswith("closed_loop:") and needle in line and "  0.0%" not in line:
+            return
+    raise AssertionError(f"the run ended before it got under way: {run.wait()}")
+
+
 def test_a_recorder_paused_at_the_end_is_caught_losing_the_tail(ros_env, tmp_path):
     """SIGSTOP of the recorder for longer than the simulator waits for its acknowledgements: the
     simulator ends without it, the bag lacks the run's last samples, and the run says so."""
@@ -94,13 +109,8 @@ def test_a_recorder_paused_at_the_end_is_caught_losing_the_tail(ros_env, tmp_pat
     out = tmp_path / "run"
     process = subprocess.Popen(["sma", "run", "paper-simulation", "--out", str(out)], env=ros_env,
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    for line in process.stderr:  # progress lines; waits on the run's own output
-        if line.startswith("closed_loop:") and "ticks" in line and not line.startswith("closed_loop:   0.0%"):
-            break
-    (recorder,) = [child for child in psutil.Process(process.pid).children(recursive=True)
-                   if any("recorder" in part for part in child.cmdline()[:3])]
-    (simulator,) = [child for child in psutil.Process(process.pid).children(recursive=True)
-                    if any("plant_sim_node" in part for part in child.cmdline()[:3])]
+    wait_for_progress(process, "ticks")
+    recorder, simulator = child_process(process, "recorder"), child_process(process, "plant_sim_node")
     recorder.suspend()
     try:
         # Until the simulator has ended its run without the recorder's acknowledgements (10 s).
@@ -112,6 +122,38 @@ def test_a_recorder_paused_at_the_end_is_caught_losing_the_tail(ros_env, tmp_pat
     assert "this run is incomplete" in stderr
     report = json.loads((out / "report.json").read_text())
     assert report["messages_lost_at_end"]["closed_loop"], report["messages_lost_at_end"]
+
+
+def test_a_recorder_paused_mid_run_through_the_rig_loses_nothing_unreported(ros_env, tmp_path):
+    """The recorder stopped 6 s of a 1 kHz run through the virtual rig (more samples than any
+    publisher keeps for it): whatever the bag lacks against what each node says it published is
+    reported with exit 1, a complete bag exits 0; the MPC's final 0 V is in the bag either way."""
+    from sma_recording.reader import read_run
+
+    out = tmp_path / "rig-run"
+    process = subprocess.Popen(["sma", "run", "paper-experiment", "--rig", "virtual-udp", "--set", "duration_s=12",
+                                "--out", str(out)], env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               text=True)
+    wait_for_progress(process, "virtual-udp")
+    recorder = child_process(process, "recorder")
+    recorder.suspend()
+    time.sleep(6.0)  # the pause under test, not a wait for an event
+    recorder.resume()
+    stdout, stderr = process.communicate(timeout=START_TIMEOUT_S)
+    report = json.loads((out / "report.json").read_text())
+    published = {}
+    for counts in (out / "published" / "closed_loop").glob("*.json"):
+        published.update(json.loads(counts.read_text()))
+    bag = read_run(out / "closed_loop")
+    missing = {topic: count - bag.message_counts.get(topic, 0) for topic, count in published.items()
+               if bag.message_counts.get(topic, 0) < count}
+    if missing:
+        assert process.returncode == 1 and "this run is incomplete" in stderr, (missing, stderr)
+        assert report["dropped_messages"] >= sum(missing.values())
+    else:
+        assert process.returncode == 0, stdout + stderr
+    assert report["messages"]["closed_loop"]["/tip_deflection"] > 0
+    assert bag.get(topics.VOLTAGE_COMMAND).fields["voltage"][-1] == 0.0
 
 
 @contextlib.contextmanager

@@ -1,9 +1,11 @@
-"""The run report counts a lost tail: sequence numbers cannot show it, the number of ticks can."""
+"""The run report counts a lost tail: sequence numbers cannot show it; what the nodes say they
+published can, and for a bag without their counts, the number of ticks."""
 
 import dataclasses
+import json
 from pathlib import Path
 
-from sma_cli.reporting.report import compute_report, messages_lost_at_end
+from sma_cli.reporting.report import compute_report, messages_lost_at_end, published_counts_path
 from sma_recording.bag_format import CLOSED, OPEN
 from sma_recording.reader import read_run
 
@@ -34,3 +36,34 @@ def test_in_real_time_the_controllers_answers_are_not_expected_one_per_tick():
     fewer_answers = {topic: dict(count, received=count["received"] - (3 if topic == "/mpc_diagnostics" else 0))
                      for topic, count in without_clock.items()}
     assert messages_lost_at_end(dataclasses.replace(closed, recorder=fewer_answers), 3000) == {}
+
+
+def write_counts(run_dir, phase, node, counts):
+    path = published_counts_path(run_dir, phase, node)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(counts))
+
+
+def test_the_nodes_own_counts_show_a_tail_the_ticks_cannot(tmp_path):
+    """In real time the controller's answers are not one per tick, so a lost tail of commands and
+    diagnostics shows only against what the MPC says it published; each topic is held to its own."""
+    closed, opened = read_run(BAGS / CLOSED), read_run(BAGS / OPEN)
+    held = closed.message_counts
+    write_counts(tmp_path, CLOSED, "mpc_node", {"/voltage_command": held["/voltage_command"] + 7,
+                                                 "/mpc_diagnostics": held["/mpc_diagnostics"],
+                                                 "/mpc_settings": held["/mpc_settings"]})
+    write_counts(tmp_path, CLOSED, "plant_sim", {topic: held[topic] for topic in
+                                                  ("/clock", "/tip_deflection", "/wire_temperature", "/wire_power")})
+    write_counts(tmp_path, OPEN, "plant_sim", {topic: opened.message_counts[topic] + 1 for topic in opened.recorder})
+    report = compute_report(closed, opened, tmp_path)
+    assert report["messages_lost_at_end"] == {CLOSED: {"/voltage_command": 7},
+                                              OPEN: {topic: 1 for topic in opened.recorder}}
+    assert report["dropped_messages"] == 7 + len(opened.recorder)
+
+
+def test_with_the_nodes_counts_a_bag_holding_all_they_published_lost_nothing(tmp_path):
+    closed, opened = read_run(BAGS / CLOSED), read_run(BAGS / OPEN)
+    for phase, bag in ((CLOSED, closed), (OPEN, opened)):
+        write_counts(tmp_path, phase, "all", dict(bag.message_counts))
+    report = compute_report(closed, opened, tmp_path)
+    assert report["messages_lost_at_end"] == {} and report["dropped_messages"] == 0

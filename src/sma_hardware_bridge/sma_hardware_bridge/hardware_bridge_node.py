@@ -57,6 +57,7 @@ from sma_common.lifecycle import refuse_impossible_transitions
 from sma_common.log_throttle import LogThrottle
 from sma_common.node_main import run_node
 from sma_common.parameters import declare
+from sma_common.published_counts import PublishedCounts
 from sma_common.sensors import SENSORS, SampleSink, SensorPublishers
 from sma_common.sources import Sources
 from sma_common.stamps import NANOSECONDS_PER_SECOND, from_nanoseconds
@@ -114,6 +115,7 @@ class HardwareBridgeNode(LifecycleNode):
         self._device_clock = DeviceClock()
         self._status: Any = None  # the shield_status publisher, once configured
         self._sensors: SensorPublishers | None = None  # the sensors' publishers, once configured
+        self._published = PublishedCounts()
         self._commands: Any = None  # the voltage_command subscription, unless a controller hands them over
         self._commands_direct = False
         self._sources: Sources | None = None  # who publishes voltage_command (not with a direct controller)
@@ -168,9 +170,9 @@ class HardwareBridgeNode(LifecycleNode):
             return TransitionCallbackReturn.FAILURE
         qos = topics.STREAM_QOS
         has_temperature = self.calibration.temperature is not None
-        self._sensors = SensorPublishers(self.create_lifecycle_publisher,
+        self._sensors = SensorPublishers(self._published.counting(self.create_lifecycle_publisher),
                                          tuple(s for s in SENSORS if not s.optional or has_temperature))
-        self._status = self.create_publisher(ShieldStatus, topics.SHIELD_STATUS, qos)
+        self._status = self._published.counting(self.create_publisher)(ShieldStatus, topics.SHIELD_STATUS, qos)
         if not self._commands_direct:
             self._sources = Sources(self, self._on_command_sources)
             self._commands = self.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND, self._on_command,
@@ -238,12 +240,17 @@ class HardwareBridgeNode(LifecycleNode):
                     Duration(seconds=max(deadline - time.monotonic(), 0.1))):
                 self.get_logger().warning(f"{publisher.topic_name}: not every subscriber acknowledged the last "
                                           f"messages within {FINAL_ACK_TIMEOUT_S:g} s")
+        self._published.write(self.options.published_counts_file)
 
     def destroy_node(self) -> None:
         self._release()  # the I/O thread must not outlive the publishers it uses
         super().destroy_node()
 
     def _release(self) -> None:
+        """0 V, the threads stopped, the device closed; once released (no device), nothing to do and
+        nothing more published: the final status stays the last."""
+        if self.device is None:
+            return
         self._to_zero(Trip.STOPPED)
         self._stop_io.set()
         for thread in (self._io_thread, self._publisher_thread, self._control_thread):
@@ -265,9 +272,9 @@ class HardwareBridgeNode(LifecycleNode):
             self._commands = None
         if self._sensors is not None:
             for publisher in self._sensors.publishers.values():
-                self.destroy_lifecycle_publisher(publisher)
+                self.destroy_lifecycle_publisher(publisher.publisher)
             self._sensors = None
-        self.destroy_publisher(self._status)
+        self.destroy_publisher(self._status.publisher)
         self._status = None
 
     def _to_zero(self, reason: Trip) -> None:

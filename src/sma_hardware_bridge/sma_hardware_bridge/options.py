@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 from sma_beam_model.errors import ConfigError
 from sma_beam_model.settings import check_ranges, setting
+from sma_common import published_counts
 
 from .calibration import Calibration
 from .devices import DEVICES, backend
@@ -39,6 +40,7 @@ class BridgeOptions:
     daq_power_channel: str = setting("", "nidaqmx: a power transducer's input (calibration: power); empty: none",
                                      read_only=True)
     daq_output_channel: str = setting("Dev1/ao0", "nidaqmx: the analog output driving the amplifier", read_only=True)
+    published_counts_file: str = setting("", published_counts.DESCRIPTION, read_only=True)
     wire_model_file: str = setting("", "Model YAML (or a shipped model) of the rig's Joule-heated wires: the shield's "
                                    "thermal limit that does not trust the temperature channel; empty: none",
                                    read_only=True)

@@ -40,7 +40,7 @@ from rclpy.time import Time as ClockTime
 from sma_beam_model.catalog import load_scenario
 from sma_beam_model.errors import ConfigError
 from sma_beam_model.settings import ParameterSpec, ParameterValue
-from sma_common import topics
+from sma_common import published_counts, topics
 from sma_common.cdr import MessageWriter
 from sma_common.lifecycle import refuse_impossible_transitions
 from sma_common.log_throttle import LogThrottle
@@ -89,6 +89,8 @@ class MpcNode(LifecycleNode):
         # The scenario gives every other parameter its default, so it is declared first.
         scenario = self._declare_text("scenario", DEFAULT_SCENARIO, SCENARIO_DESCRIPTION)
         model_file = self._declare_text("model_file", "", MODEL_FILE_DESCRIPTION)
+        self._published_counts_file = self._declare_text(published_counts.PARAMETER, "", published_counts.DESCRIPTION)
+        self._published = published_counts.PublishedCounts()
         try:
             loaded = load_scenario(scenario, model=model_file or None)
             self._specs = {spec.name: spec for spec in parameter_specs(loaded, scenario, model_file)}
@@ -118,7 +120,8 @@ class MpcNode(LifecycleNode):
         self._log = LogThrottle()  # the watchdog's warning may come every few periods
         self._watchdog = CommandWatchdog(WATCHDOG_PERIODS * self.config.scenario.sample_time_s, self._on_watchdog)
         refuse_impossible_transitions(self)
-        self._settings_pub = self.create_publisher(ControllerSettings, topics.MPC_SETTINGS, topics.SETTINGS_QOS)
+        self._settings_pub = self._published.counting(self.create_publisher)(ControllerSettings, topics.MPC_SETTINGS,
+                                                                              topics.SETTINGS_QOS)
         self._publish_settings()
 
     def _declare_text(self, name: str, default: str, description: str) -> str:
@@ -172,10 +175,9 @@ class MpcNode(LifecycleNode):
         except ConfigError as error:  # DesignError and SolverUnavailableError too
             self.get_logger().error(f"configure failed: {error}")
             return TransitionCallbackReturn.FAILURE
-        self._command_pub = self.create_lifecycle_publisher(VoltageCommand, topics.VOLTAGE_COMMAND,
-                                                            topics.STREAM_QOS)
-        self._diagnostics_pub = self.create_lifecycle_publisher(MpcDiagnostics, topics.MPC_DIAGNOSTICS,
-                                                                topics.STREAM_QOS)
+        create_publisher = self._published.counting(self.create_lifecycle_publisher)
+        self._command_pub = create_publisher(VoltageCommand, topics.VOLTAGE_COMMAND, topics.STREAM_QOS)
+        self._diagnostics_pub = create_publisher(MpcDiagnostics, topics.MPC_DIAGNOSTICS, topics.STREAM_QOS)
         self._lockstep = lockstep = bool(self.get_parameter("use_sim_time").value)  # every sample must arrive
         if self._sample_source is not None:
             self._sample_source.attach(self.take_sample)
@@ -227,7 +229,8 @@ class MpcNode(LifecycleNode):
     def stop_safely(self) -> None:
         """0 V on the wire before the node goes (also from the SIGINT/SIGTERM path), and a wait until
         every subscriber has it and the last diagnostics: a process that exits at once can take an
-        unsent sample with it (with asynchronous publication, several)."""
+        unsent sample with it (with asynchronous publication, several). Then the counts of what it
+        published."""
         if self._active:
             with self._lock:  # no tick after this 0 V
                 self._active = self._measuring = False
@@ -235,6 +238,7 @@ class MpcNode(LifecycleNode):
             self._watchdog.stop()
             for publisher in (self._command_pub, self._diagnostics_pub):
                 publisher.wait_for_all_acked(FINAL_ACK_TIMEOUT)
+        self._published.write(self._published_counts_file)
 
     def destroy_node(self) -> None:
         self._watchdog.stop()  # its thread must not outlive the publisher it uses
@@ -248,8 +252,8 @@ class MpcNode(LifecycleNode):
         if self._sample_source is not None:
             self._sample_source.detach(self.take_sample)
         self.destroy_timer(self._silence_timer)
-        self.destroy_lifecycle_publisher(self._command_pub)
-        self.destroy_lifecycle_publisher(self._diagnostics_pub)
+        self.destroy_lifecycle_publisher(self._command_pub.publisher)
+        self.destroy_lifecycle_publisher(self._diagnostics_pub.publisher)
         self.controller = None
 
     # -- a simulator in this process -----------------------------------------------------------------

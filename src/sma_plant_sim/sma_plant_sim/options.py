@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from sma_beam_model.settings import check_ranges, setting
+from sma_common import published_counts
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -19,6 +20,7 @@ class SimulatorOptions:
     autostart: bool = setting(False, "Start as soon as every measurement topic has expected_subscribers "
                               "subscribers, instead of waiting for ~/start", read_only=True)
     stats_file: str = setting("", "Where to write the run's statistics (JSON); empty: nowhere", read_only=True)
+    published_counts_file: str = setting("", published_counts.DESCRIPTION, read_only=True)
     expected_subscribers: int = setting(0, "~/start and autostart wait until every measurement topic has this "
                                         "many subscribers", low=0, high=1000, read_only=True)
     open_loop_period_s: float = setting(0.0005, "Lockstep open loop: wall time between samples (nothing to "

@@ -51,6 +51,7 @@ from sma_common.cdr import MessageWriter
 from sma_common.log_throttle import LogThrottle
 from sma_common.node_main import run_node
 from sma_common.parameters import declare
+from sma_common.published_counts import PublishedCounts
 from sma_common.sensors import SampleSink, SensorPublishers
 from sma_common.sources import Sources
 from sma_common.stamps import NANOSECONDS_PER_SECOND, from_nanoseconds, to_nanoseconds
@@ -86,15 +87,18 @@ class PlantSimNode(Node):
             raise SystemExit(f"plant_sim: {error}") from None
         self.lockstep = options.lockstep
         self._stats_file = options.stats_file
+        self._published_counts_file = options.published_counts_file
         self._expected_subscribers = options.expected_subscribers
         self._open_loop_period_s = options.open_loop_period_s
         open_loop, autostart = options.open_loop, options.autostart
         self.sim = Simulation(loaded.scenario, loaded.models, open_loop)
         qos = topics.STREAM_QOS
-        self._clock_publisher = self.create_publisher(Clock, topics.CLOCK, qos) if self.lockstep else None
-        self._sensors = SensorPublishers(self.create_publisher)
+        self._published = PublishedCounts()
+        create_publisher = self._published.counting(self.create_publisher)
+        self._clock_publisher = create_publisher(Clock, topics.CLOCK, qos) if self.lockstep else None
+        self._sensors = SensorPublishers(create_publisher)
         self._write_clock = MessageWriter(Clock)
-        self._status = self.create_publisher(ShieldStatus, topics.SHIELD_STATUS, qos)
+        self._status = create_publisher(ShieldStatus, topics.SHIELD_STATUS, qos)
         self._last_trip = ShieldStatus.TRIP_NONE
         self._sources = Sources(self, self._on_command_sources)
         self._command_subscription = self.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND,
@@ -126,6 +130,7 @@ class PlantSimNode(Node):
             if not publisher.wait_for_all_acked(FINAL_SAMPLES_ACK_TIMEOUT):
                 self.get_logger().warning(f"{publisher.topic_name}: not every subscriber acknowledged the last "
                                           f"samples within {FINAL_SAMPLES_ACK_TIMEOUT.nanoseconds * 1e-9:.0f} s")
+        self._published.write(self._published_counts_file)
         self._write_stats()
 
     # -- a controller in this process ----------------------------------------------------------------

@@ -29,6 +29,7 @@ from mcap.writer import CompressionType, Writer
 from rclpy.qos import QoSProfile
 from rosbags.rosbag2.metadata import dump_qos_v9
 
+from sma_common.atomic_file import write_atomically
 from sma_recording.bag_format import RUN_METADATA, offered_qos, typestore
 
 CHUNK_SIZE = 64 * 1024  # bytes; a chunk also closes every FLUSH_PERIOD_S
@@ -159,19 +160,3 @@ class BagWriter:
             "custom_data": custom_data,
             "ros_distro": "jazzy",
         }}
-
-
-def write_atomically(path: Path, text: str) -> None:
-    """`text` into `path` by a temporary file beside it, synced, then renamed over it (and the
-    directory synced, so that the rename itself survives a power loss)."""
-    temporary = path.with_name(f".{path.name}.writing")
-    with temporary.open("w") as stream:
-        stream.write(text)
-        stream.flush()
-        os.fsync(stream.fileno())
-    temporary.replace(path)
-    directory = os.open(path.parent, os.O_RDONLY)
-    try:
-        os.fsync(directory)
-    finally:
-        os.close(directory)

@@ -10,7 +10,7 @@ from rosbags.rosbag2 import Reader
 from sma_common import topics
 from sma_recording.errors import BagError
 from sma_recording.recover import bags_of, needs_recovery, recover
-from sma_recording.writer import BagWriter, write_atomically
+from sma_recording.writer import BagWriter
 
 TYPE = "sma_interfaces/msg/TipDeflection"
 MESSAGES = 300
@@ -48,19 +48,6 @@ def test_a_phase_without_an_mcap_file_is_an_error_not_skipped(tmp_path):
     (bag / "closed_loop.mcap").rename(bag / "closed_loop.mcap.partial")
     with pytest.raises(BagError, match=r"closed_loop: no MCAP file to recover \(it holds closed_loop.mcap.partial"):
         bags_of(tmp_path)
-
-
-def test_metadata_is_written_whole_or_not_at_all(tmp_path, monkeypatch):
-    target = tmp_path / "metadata.yaml"
-    write_atomically(target, "first: 1\n")
-
-    def power_lost(self, _other):
-        raise OSError("power lost")
-
-    monkeypatch.setattr(Path, "replace", power_lost)
-    with pytest.raises(OSError, match="power lost"):
-        write_atomically(target, "second: 2\n")
-    assert target.read_text() == "first: 1\n"  # the old one whole, never a half-written new one
 
 
 def test_a_rebuild_that_fails_leaves_the_bag_as_it_was_and_no_staging_behind(tmp_path, monkeypatch):

@@ -15,6 +15,7 @@ from sma_beam_model.statespace import Matrix
 from sma_cli.replay import recorded_configs
 from sma_cli.reporting.wire_temperatures import wire_temperatures_c
 from sma_common import topics
+from sma_common.published_counts import read_published_counts
 from sma_common.timing import Timing
 from sma_hardware_bridge.shield import Trip
 from sma_recording.bag_format import CLOSED, OPEN
@@ -23,6 +24,11 @@ from sma_recording.reader import RunBag, read_run
 SIM_STATS = "plant_sim_stats.json"  # real-time runs: the simulator's command latencies
 RIG_STATS = "rig_stats.json"  # runs on the virtual rig: the timing at the device, alike
 RIG_FILE = "rig.json"  # runs through the hardware bridge: which rig, which calibration
+PUBLISHED_DIR = "published"  # PHASE/NODE.json: what each node published, per topic (sma run's nodes write it)
+
+
+def published_counts_path(run_dir: Path, phase: str, node: str) -> Path:
+    return run_dir / PUBLISHED_DIR / phase / f"{node}.json"
 
 
 def settling_time_5pct_s(time_s: Matrix, deflection_m: Matrix) -> float:
@@ -99,7 +105,7 @@ def compute_report(closed: RunBag, opened: RunBag, run_dir: Path | None = None) 
     # Against the ticks the run was to make, not those recorded: a tail lost on every topic alike
     # (a recorder stalled at the end) leaves the recorded counts agreeing with each other.
     lost_at_end = {phase: missing for phase, bag in ((CLOSED, closed), (OPEN, opened))
-                   if (missing := messages_lost_at_end(bag, bag.scenario.ticks))}
+                   if (missing := messages_lost_at_end(bag, bag.scenario.ticks, _published(run_dir, phase)))}
     report["messages_lost_at_end"] = lost_at_end
     report["dropped_messages"] = (sum(t["dropped"] for bag in (closed, opened) for t in bag.recorder.values())
                                   + sum(n for missing in lost_at_end.values() for n in missing.values()))
@@ -162,25 +168,34 @@ SAMPLE_TOPICS = (topics.TIP_DEFLECTION, topics.WIRE_TEMPERATURE, topics.WIRE_POW
 LOCKSTEP_TOPICS = (topics.CLOCK, topics.MPC_DIAGNOSTICS, topics.VOLTAGE_COMMAND)
 
 
-def messages_lost_at_end(bag: RunBag, ticks: int) -> dict[str, int]:
+def messages_lost_at_end(bag: RunBag, ticks: int, published: dict[str, int] | None = None) -> dict[str, int]:
     """Per recorded topic, how many of a completed run's messages the bag lacks. Sequence numbers
-    cannot show a missing tail (nothing after it arrives), the count of ticks can. Through a rig
-    the ticks are the samples the bridge published (its last status says, sent as it stopped)."""
-    status = bag.get(topics.SHIELD_STATUS)
-    if status is not None:
-        ticks = int(status.fields["samples"][-1])
-    recorded = {topic.rsplit("/", 1)[-1]: topic for topic in bag.recorder}
-    expected = SAMPLE_TOPICS + (LOCKSTEP_TOPICS if topics.CLOCK.lstrip("/") in recorded else ())
+    cannot show a missing tail (nothing after it arrives); what the nodes published can: where they
+    wrote their counts (`published`, topic -> messages: `sma run`'s nodes do), the bag must hold
+    every message of every topic they published. A bag without them is held to the run's ticks
+    (through a rig: the samples the bridge's last recorded status counts)."""
+    if published:
+        expected = {topic: published[topic] for topic in bag.recorder if topic in published}
+    else:
+        status = bag.get(topics.SHIELD_STATUS)
+        if status is not None:
+            ticks = int(status.fields["samples"][-1])
+        recorded = {topic.rsplit("/", 1)[-1]: topic for topic in bag.recorder}
+        names = SAMPLE_TOPICS + (LOCKSTEP_TOPICS if topics.CLOCK.lstrip("/") in recorded else ())
+        expected = {recorded[name.lstrip("/")]: ticks for name in names if name.lstrip("/") in recorded}
     lost = {}
-    for name in expected:
-        topic = recorded.get(name.lstrip("/"))
-        if topic is None:
-            continue
+    for topic, count in expected.items():
         # What the bag holds, read, not only what the recorder says it received.
         held = min(bag.recorder[topic]["received"], bag.message_counts.get(topic, 0))
-        if held < ticks:
-            lost[topic] = ticks - held
+        if held < count:
+            lost[topic] = count - held
     return lost
+
+
+def _published(run_dir: Path | None, phase: str) -> dict[str, int] | None:
+    """What the nodes of a run's phase published, per topic; None where they wrote nothing."""
+    directory = None if run_dir is None else run_dir / PUBLISHED_DIR / phase
+    return read_published_counts(directory) if directory is not None and directory.is_dir() else None
 
 
 def report_from_run_dir(run_dir: Path) -> tuple[dict[str, Any], RunBag, RunBag]:

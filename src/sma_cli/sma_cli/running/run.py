@@ -46,10 +46,10 @@ from sma_beam_model.errors import ConfigError
 from sma_beam_model.scenario import Mode, Scenario, ThermalKind
 from sma_beam_model.typed_config import to_mapping
 from sma_cli.errors import RunError
-from sma_cli.reporting.report import RIG_FILE, RIG_STATS, SIM_STATS, summary, write_report
+from sma_cli.reporting.report import RIG_FILE, RIG_STATS, SIM_STATS, published_counts_path, summary, write_report
 from sma_cli.running.rig import Rig, bridge_device_parameters, check_calibration, parse_rig, yaml_string
 from sma_cli.running.scheduling import Scheduling, check_rt_priority
-from sma_common import topics
+from sma_common import published_counts, topics
 from sma_common.executables import executable
 from sma_common.process import ros_process
 from sma_common.sensors import SENSORS
@@ -172,6 +172,7 @@ class Orchestrator:
         self.executor = EventsExecutor()
         self.executor.add_node(self.node)
         self.processes: list[Process] = []
+        self._expected_counts: list[Path] = []  # the published_counts files of every node started
 
     def close(self) -> None:
         self.executor.shutdown()
@@ -227,8 +228,10 @@ class Orchestrator:
             *[a for t in self._recorded_topics(closed) for a in ("--topic", t)]])
         # Each node's parameters as NAME -> YAML text, as `-p NAME:=TEXT` gives them.
         scenario_file = yaml_string(self.scenario_file)
-        mpc = {"scenario": scenario_file, "use_sim_time": str(not self.realtime), **self.mpc_parameters}
+        mpc = {"scenario": scenario_file, "use_sim_time": str(not self.realtime), **self._counted(phase, "mpc_node"),
+               **self.mpc_parameters}
         plant = {"scenario": scenario_file, "lockstep": str(not self.realtime), "open_loop": str(not closed),
+                 **self._counted(phase, "plant_sim"),
                  "expected_subscribers": str(2 if closed else 1),
                  **({"stats_file": yaml_string(str(self.out / SIM_STATS))} if self.realtime and closed else {})}
         if self.rig is not None:
@@ -250,6 +253,9 @@ class Orchestrator:
             else:
                 self.start(f"{phase}-hardware_bridge", [executable("sma_hardware_bridge", "hardware_bridge_node"),
                                                         *_ros_args(bridge)])
+        plant_side = "plant_sim" if self.rig is None else "hardware_bridge"
+        self._expected_counts += [published_counts_path(self.out, phase, node)
+                                  for node in (["mpc_node"] if closed else []) + [plant_side]]
         for node in (["mpc_node"] if closed else []) + (["hardware_bridge"] if self.rig is not None else []):
             self._lifecycle(node, Transition.TRANSITION_CONFIGURE, State.PRIMARY_STATE_INACTIVE, "configure")
             self._lifecycle(node, Transition.TRANSITION_ACTIVATE, State.PRIMARY_STATE_ACTIVE, "activate")
@@ -317,7 +323,22 @@ class Orchestrator:
                        "wire_start_c": repr(scenario.initial_temperature_c)}
                       if scenario.thermal.kind is ThermalKind.JOULE else {})
         return {"calibration_file": yaml_string(str(self.calibration)), "sample_time_s": repr(scenario.sample_time_s),
-                **wire_model, **bridge_device_parameters(rig, bridge_port)}
+                **self._counted(phase, "hardware_bridge"), **wire_model, **bridge_device_parameters(rig, bridge_port)}
+
+    def _counted(self, phase: str, node: str) -> dict[str, str]:
+        """The parameter that has `node` write what it published as it stops, where the report
+        looks for it."""
+        path = published_counts_path(self.out, phase, node)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        return {published_counts.PARAMETER: yaml_string(str(path))}
+
+    def check_published_counts(self) -> None:
+        """RunError for a node that stopped without writing what it published: without its count
+        the bags cannot be proven complete."""
+        missing = [path for path in self._expected_counts if not path.is_file()]
+        if missing:
+            raise RunError(f"{', '.join(p.stem for p in missing)} wrote no count of what it published "
+                           f"({missing[0].parent}): the bags cannot be proven complete")
 
     def _wait_until(self, condition: Callable[[], bool], failure: str) -> None:
         deadline = time.monotonic() + STARTUP_TIMEOUT_S
@@ -443,6 +464,7 @@ def run(options: RunOptions, progress: Callable[[str], None] | None = None) -> d
         try:
             for phase in (OPEN,) if identification else (CLOSED, OPEN):
                 orchestrator.run_phase(phase, scenario)
+            orchestrator.check_published_counts()
         except KeyboardInterrupt:
             raise RunError(f"interrupted: the nodes were stopped, the bags so far are in {out}") from None
         finally:
