@@ -9,7 +9,7 @@ from sma_beam_model.catalog import load_scenario
 from sma_beam_model.settings import ParameterSpec, parameter_specs_of
 from sma_hardware_bridge.options import BridgeOptions
 from sma_hardware_bridge.shield import ShieldLimits
-from sma_mpc_controller.parameters import parameter_specs
+from sma_mpc_controller.parameters import NODE_SPECS, parameter_specs
 from sma_plant_sim.options import SimulatorOptions
 
 HEADER = "| parameter | default | range | live | description |\n|---|---|---|---|---|"
@@ -24,7 +24,7 @@ def _row(spec: ParameterSpec) -> str:
 def parameter_table(scenario: str) -> str:
     loaded = load_scenario(scenario)
     sections = [
-        (f"## `mpc_node` (defaults of scenario `{scenario}`)", parameter_specs(loaded, scenario, "")),
+        (f"## `mpc_node` (defaults of scenario `{scenario}`)", [*parameter_specs(loaded, scenario, ""), *NODE_SPECS]),
         ("## `plant_sim_node`", parameter_specs_of(SimulatorOptions())),
         ("## `hardware_bridge_node` (the rig's link, and the shield's limits, fixed at start)",
          parameter_specs_of(BridgeOptions()) + parameter_specs_of(ShieldLimits())),

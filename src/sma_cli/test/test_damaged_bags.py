@@ -1,13 +1,18 @@
 """A corpus of damaged copies of the shipped paper-simulation run, each through `sma report`,
-`sma replay-controller` and `sma recover`: never a traceback, never exit 0 with figures other than
-the undamaged run's; a damaged metadata.yaml is rebuilt from the bag's own (CRC-protected) record."""
+`sma replay-controller`, `sma play`, `sma identify` and `sma recover`: never a traceback, never exit
+0 with figures other than the undamaged run's; a damaged metadata.yaml is rebuilt from the bag's
+own (CRC-protected) record."""
 
+import contextlib
+import io
 import json
+import re
 import shutil
 import struct
 from pathlib import Path
 
 import pytest
+import yaml
 
 from sma_cli import main as cli
 
@@ -84,6 +89,50 @@ def undamaged(tmp_path_factory):
     return json.loads((run / "report.json").read_text())
 
 
+def _identified(capsys, bag: Path, out: Path):
+    """`sma identify BAG`: its exit code, its stderr, and the models it wrote (None unless exit 0)."""
+    code, _out, err = _sma(capsys, "identify", bag, "--out", out)
+    return code, err, _models(out) if code == 0 else None
+
+
+def _models(path: Path) -> dict:
+    model = yaml.safe_load(path.read_text())
+    return {key: model[key] for key in ("deformation", "thermal")}
+
+
+def _played(capsys, bag: Path):
+    """`sma play BAG` at 1000x (to no subscriber): its exit code, stderr and how many it sent."""
+    code, out, err = _sma(capsys, "play", bag, "--rate", "1000")
+    return code, err, _sent(out) if code == 0 else None
+
+
+def _sent(stdout: str) -> int:
+    (count,) = re.findall(r"sma play: (\d+) messages from", stdout)
+    return int(count)
+
+
+@pytest.fixture
+def ros_domain(monkeypatch):
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    monkeypatch.setenv("ROS_DOMAIN_ID", "12")  # play starts a node: this package's graph only
+
+
+@pytest.fixture(scope="module")
+def undamaged_reads(tmp_path_factory):
+    """The models identify fits to the undamaged closed loop, and how many messages play sends."""
+    folder = tmp_path_factory.mktemp("undamaged-reads")
+    bag = _copy(folder, "run") / "closed_loop"
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        patch.setenv("ROS_DOMAIN_ID", "12")
+        stdout = io.StringIO()
+        with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(io.StringIO()):
+            assert cli.main(["identify", str(bag), "--out", str(folder / "model.yaml")]) == 0
+            assert cli.main(["play", str(bag), "--rate", "1000"]) == 0
+    sent = _sent(stdout.getvalue())
+    return _models(folder / "model.yaml"), sent
+
+
 def _damaged(tmp_path, name):
     run = _copy(tmp_path, name)
     if name in MCAP_DAMAGE:
@@ -106,6 +155,25 @@ def test_a_damaged_bag_is_one_line_exit_2_or_the_undamaged_figures_never_a_wrong
     assert code in (0, 2) and err.count("\n") == 0, (name, err)
     if code == 0:
         assert "identical: 3000" in out, (name, out)
+
+
+@pytest.mark.parametrize("name", [*MCAP_DAMAGE, *METADATA_DAMAGE])
+def test_play_and_identify_of_a_damaged_bag_refuse_in_one_line_or_give_what_the_undamaged_gives(
+        capsys, tmp_path, name, ros_domain, undamaged_reads):
+    models, sent = undamaged_reads
+    bag = _damaged(tmp_path, name) / "closed_loop"
+    code, err, identified = _identified(capsys, bag, tmp_path / "model.yaml")
+    assert code in (0, 2) and "Traceback" not in err, (name, err)
+    if code == 0:
+        assert identified == models, name
+    else:
+        assert str(bag) in err.splitlines()[-1], (name, err)
+    code, err, played = _played(capsys, bag)
+    assert code in (0, 2) and err.count("\n") == 0, (name, err)
+    if code == 0:
+        assert played == sent, name
+    else:
+        assert str(bag) in err, (name, err)
 
 
 @pytest.mark.parametrize("name", [*MCAP_DAMAGE, *METADATA_DAMAGE])
@@ -142,3 +210,24 @@ def test_recover_keeps_every_intact_chunk_after_the_damage_and_names_the_gap(cap
     assert kept_at_least * whole <= kept < whole, (name, kept, whole)
     if not name.startswith("truncated"):
         assert "damaged stretches lost between" in out, out
+
+
+def test_a_damaged_magic_is_named_and_recover_restores_it_losing_nothing(capsys, tmp_path, undamaged):
+    run = _damaged(tmp_path, "the magic flipped")
+    code, _out, err = _sma(capsys, "report", run)
+    assert code == 2 and "does not start as an MCAP file does (damaged magic bytes)" in err, err
+    code, out, err = _sma(capsys, "recover", run)
+    assert code == 0 and "damaged magic bytes restored" in out, out + err
+    assert _closed_loop_messages(run) == _closed_loop_messages(SHIPPED)
+    code, out, _err = _sma(capsys, "report", run, "--json")
+    assert code == 0 and {k: v for k, v in json.loads(out).items() if k != "messages"} == {
+        k: v for k, v in undamaged.items() if k != "messages"}
+
+
+@pytest.mark.parametrize(("name", "said"), [("metadata.yaml: empty", "metadata.yaml: damaged: empty"),
+                                            ("metadata.yaml: half", "metadata.yaml: damaged: not YAML (line ")])
+def test_a_damaged_metadata_file_is_said_in_the_projects_words(capsys, tmp_path, name, said):
+    """Not the readers' internals ("'NoneType' object is not subscriptable", a parser's dump)."""
+    run = _damaged(tmp_path, name)
+    code, _out, err = _sma(capsys, "report", run)
+    assert code == 2 and said in err and "NoneType" not in err and "scanning" not in err, err

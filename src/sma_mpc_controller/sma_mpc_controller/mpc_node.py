@@ -57,6 +57,7 @@ from .controller import MpcController, Prediction, Slacks, TickResult
 from .measurements import Reading
 from .parameters import (
     MODEL_FILE_DESCRIPTION,
+    NODE_SPECS,
     SCENARIO_DESCRIPTION,
     config_from_parameters,
     parameter_specs,
@@ -89,7 +90,7 @@ class MpcNode(LifecycleNode):
         # The scenario gives every other parameter its default, so it is declared first.
         scenario = self._declare_text("scenario", DEFAULT_SCENARIO, SCENARIO_DESCRIPTION)
         model_file = self._declare_text("model_file", "", MODEL_FILE_DESCRIPTION)
-        self._published_counts_file = self._declare_text(published_counts.PARAMETER, "", published_counts.DESCRIPTION)
+        self._published_counts_file = str(declare(self, list(NODE_SPECS))[published_counts.PARAMETER])
         self._published = published_counts.PublishedCounts()
         try:
             loaded = load_scenario(scenario, model=model_file or None)

@@ -29,6 +29,7 @@ from sma_beam_model.settings import (
     parameter_specs_of,
     parameter_value,
 )
+from sma_common import published_counts
 
 from .config import HardCeilings, MpcConfig, SafetySettings
 from .estimator import EstimatorSettings
@@ -38,6 +39,8 @@ from .solvers import DEFAULT_SOLVER, SOLVERS
 SCENARIO_DESCRIPTION = "Shipped scenario name or scenario YAML file: the defaults of every other parameter"
 MODEL_FILE_DESCRIPTION = "Model YAML file or shipped model name; empty: the scenario's"
 SOLVER_DESCRIPTION = f"QP back end: {', '.join(SOLVERS)}"
+# The node's own parameters, outside the controller's configuration (not recorded with it).
+NODE_SPECS = (ParameterSpec(published_counts.PARAMETER, "", published_counts.DESCRIPTION, read_only=True),)
 
 
 # Where each group of declared settings lives: (dotted prefix in a scenario, or None for the

@@ -16,6 +16,7 @@ import yaml
 from mcap.exceptions import EndOfFile, InvalidMagic, McapError
 from mcap.records import Metadata
 from mcap.stream_reader import CRCValidationError, StreamReader
+from mcap.writer import MCAP0_MAGIC
 from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.rosbag2 import ReaderError
 from zstandard import ZstdError
@@ -123,7 +124,13 @@ def check_integrity(path: Path) -> dict[str, str]:
     BagError, not a wrong number in a report. Returns the run's own record (scenario, model,
     phase; empty when the file has none), which only these CRCs protect."""
     recorded: dict[str, str] = {}
+    check_metadata_file(path)
     for mcap_file in sorted(path.glob("*.mcap")):
+        with mcap_file.open("rb") as stream:
+            starts_as_mcap = stream.read(len(MCAP0_MAGIC)) == MCAP0_MAGIC
+        if not starts_as_mcap:
+            raise BagError(f"{mcap_file}: corrupt: it does not start as an MCAP file does (damaged magic bytes)"
+                           f"{RECOVER_HINT}")
         try:
             with mcap_file.open("rb") as stream:
                 for record in StreamReader(stream, validate_crcs=True).records:
@@ -132,9 +139,31 @@ def check_integrity(path: Path) -> dict[str, str]:
             _check_summary_crc(mcap_file)
         except (EndOfFile, InvalidMagic, struct.error):
             raise BagError(f"{mcap_file}: truncated: its recorder never finalised it{RECOVER_HINT}") from None
-        except (McapError, CRCValidationError, ZstdError, RuntimeError, UnicodeDecodeError) as error:
+        except UnicodeDecodeError:
+            raise BagError(f"{mcap_file}: corrupt: a record's text is not UTF-8 (a damaged byte)"
+                           f"{RECOVER_HINT}") from None
+        except (McapError, CRCValidationError, ZstdError, RuntimeError) as error:
             raise BagError(f"{mcap_file}: corrupt: {' '.join(str(error).split())}{RECOVER_HINT}") from None
     return recorded
+
+
+def check_metadata_file(path: Path) -> None:
+    """BagError, in words of its own, for a bag whose metadata.yaml is missing, empty, not YAML or
+    not rosbag2's (the readers' own messages name their internals)."""
+    metadata = path / "metadata.yaml"
+    if not metadata.is_file():
+        raise BagError(f"{path}: no metadata.yaml: its recorder never finalised the bag{RECOVER_HINT}")
+    try:
+        content = yaml.safe_load(metadata.read_text())
+    except (yaml.YAMLError, UnicodeDecodeError) as error:
+        where = getattr(error, "problem_mark", None)
+        line = f" (line {where.line + 1})" if where is not None else ""
+        raise BagError(f"{metadata}: damaged: not YAML{line}{RECOVER_HINT}") from None
+    if content is None:
+        raise BagError(f"{metadata}: damaged: empty{RECOVER_HINT}")
+    if not isinstance(content, dict) or not isinstance(content.get("rosbag2_bagfile_information"), dict):
+        raise BagError(f"{metadata}: damaged: not rosbag2 bag metadata (no rosbag2_bagfile_information)"
+                       f"{RECOVER_HINT}")
 
 
 def _check_summary_crc(mcap_file: Path) -> None:

@@ -38,6 +38,7 @@ class Recovered:
     partial_file: Path
     gaps_ns: list[tuple[int, int]]  # (last message before, first after) of each damaged stretch; -1: none
     orphans: int  # messages kept by their chunk whose channel's definition was lost
+    magic_restored: bool  # the file's damaged first 8 bytes put right
 
 
 def bags_of(source: Path) -> list[Path]:
@@ -126,10 +127,10 @@ def _rebuild(bag: Path, staging: Path, partial_source: Path, run_data: dict[str,
     gaps = found.gap_times_ns()
     writer.close({RECORDER_KEY: json.dumps(counts), RECOVERED_KEY: json.dumps(
         {"from": partial_source.name, "messages": len(found.messages), "last_stamp_ns": last_stamp,
-         "chunks": found.chunks, "gaps_ns": gaps, "orphans": found.orphans,
+         "chunks": found.chunks, "gaps_ns": gaps, "orphans": found.orphans, "magic_restored": found.magic_restored,
          "note": "what the recorder had not yet written out, and each damaged stretch, is lost"})})
     partial = partial_source.with_name(partial_source.name + ".partial")
     partial_source.rename(partial)
     for path in (staging / bag.name).iterdir():
         path.replace(bag / path.name)
-    return Recovered(bag, len(found.messages), last_stamp, partial, gaps, found.orphans)
+    return Recovered(bag, len(found.messages), last_stamp, partial, gaps, found.orphans, found.magic_restored)

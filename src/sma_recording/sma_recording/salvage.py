@@ -5,7 +5,9 @@ The file is walked record by record. Where a record does not parse (a zeroed blo
 tail, a length field gone wrong) or a chunk fails its CRC, the walk scans forward byte by byte to
 the next chunk that is whole and passes its CRC, and goes on from there; each skipped stretch is a
 gap. Channels and schemas lost with a damaged chunk are taken from the summary section when the
-file has one. Nothing is believed that a CRC says is damaged.
+file has one. A damaged magic (the 8 bytes every MCAP file starts with) in front of an intact
+header record is restored, so that the run's own record after it and the data section's CRC are
+read as written. Nothing is believed that a CRC says is damaged.
 """
 
 from __future__ import annotations
@@ -22,8 +24,8 @@ from mcap.exceptions import McapError
 from mcap.opcode import Opcode
 from mcap.records import Channel, Chunk, DataEnd, Message, Metadata, Schema
 from mcap.stream_reader import breakup_chunk
+from mcap.writer import MCAP0_MAGIC as MAGIC
 
-MAGIC = b"\x89MCAP0\r\n"
 RECORD_HEADER = 9  # opcode (1 byte) and content length (8 bytes)
 COMPRESSIONS = ("", "zstd", "lz4")
 LARGEST_CHUNK = 64 * 2**20  # bytes, uncompressed: a length beyond is damage, not a chunk to allocate
@@ -47,6 +49,7 @@ class Salvage:
     chunks: int = 0  # whole chunks kept
     data_crc_failed: bool = False  # the data section's CRC (a finalised file's) does not match
     orphans: int = 0  # messages of a channel whose definition was lost
+    magic_restored: bool = False  # the file's first 8 bytes were damaged, its header record after them intact
 
     def gap_times_ns(self) -> list[tuple[int, int]]:
         """Each gap as (the last message time before it, the first after it) [ns]; an end not
@@ -61,6 +64,9 @@ class Salvage:
 
 def salvage(data: bytes) -> Salvage:
     found = Salvage()
+    if not data.startswith(MAGIC) and len(data) > len(MAGIC) and data[len(MAGIC)] == Opcode.HEADER:
+        data = MAGIC + data[len(MAGIC):]
+        found.magic_restored = True
     position = len(MAGIC) if data.startswith(MAGIC) else _next_chunk(data, 0)
     if position != len(MAGIC):
         found.gaps.append((0, position))

@@ -31,6 +31,7 @@ def main(args: argparse.Namespace) -> int:
                   if before >= 0 and after >= 0]
         lost = f"; damaged stretches lost between {', '.join(inside)}" if inside else ""
         orphans = f"; {result.orphans} messages dropped with their channel's lost definition" if result.orphans else ""
+        magic = "; the file's damaged magic bytes restored" if result.magic_restored else ""
         print(f"{bag}: recovered {result.messages} messages up to stamp {result.last_stamp_ns * 1e-9:.3f} s{lost}"
-              f"{orphans}; the damaged or unfinished file is kept as {result.partial_file.name}")
+              f"{orphans}{magic}; the damaged or unfinished file is kept as {result.partial_file.name}")
     return 0
