@@ -16,3 +16,14 @@ def test_bench_graph_prints_the_floors_the_project_and_their_ratios_as_json(ros_
         assert set(figures[name]["latency_us"]) == {"median", "p99", "max"}
     for ratio in ("ratio", "ratio_composed", "ratio_design", "ratio_composed_design"):
         assert set(figures[ratio]) == {"latency_median", "latency_p99", "late_fraction", "round_trips"}
+
+
+def test_bench_recorder_gives_the_writers_growth_per_second_of_bag_time(ros_env):
+    """The growth is the summary's chunk index: one entry per 50 ms chunk, some hundred bytes each."""
+    result = sma("bench-recorder", "--seconds", "40", "--json", env=ros_env)
+    assert result.returncode == 0, result.stderr
+    figures = json.loads(result.stdout)
+    assert figures["chunks_per_s"] == 20 and sorted(figures["memory_mb"]) == ["10", "20", "40"]
+    assert 100 <= figures["growth_kb_per_s"] * 1e3 / figures["chunks_per_s"] <= 5000, figures
+    too_short = sma("bench-recorder", "--seconds", "5", env=ros_env)
+    assert too_short.returncode == 2 and "--seconds: must be at least 20" in too_short.stderr

@@ -7,6 +7,7 @@ from sma_cli.verbs import (
                            bench,
                            bench_flood,
                            bench_graph,
+                           bench_recorder,
                            bench_shield,
                            describe,
                            identify,
@@ -19,5 +20,5 @@ from sma_cli.verbs import (
                            run,
 )
 
-VERBS: tuple[ModuleType, ...] = (describe, bench, bench_flood, bench_shield, bench_graph, parameters, run, report, play,
-                                 identify, recover, replay_controller, rig_key)
+VERBS: tuple[ModuleType, ...] = (describe, bench, bench_flood, bench_shield, bench_graph, bench_recorder, parameters,
+                                 run, report, play, identify, recover, replay_controller, rig_key)
