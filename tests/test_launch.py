@@ -161,3 +161,49 @@ def test_two_namespaced_beams_in_real_time_each_answer_only_their_own_samples(ro
         assert answered.sum() >= 0.9 * len(samples)  # a command a sample (a late one may be skipped)
         # Had it heard the other beam too, about half its commands would answer that beam's samples.
         assert answered.mean() >= 0.8, (answered.sum(), stamps.size)
+
+
+# The recorder takes the last messages for up to 5 s, then finalises its bag (an fsync, which a
+# busy disk can stretch).
+RECORDER_CLOSE_S = 15.0
+
+
+def test_sigterm_to_launch_alone_ends_every_node_at_0_v(ros_env, tmp_path):
+    """What docker sends: SIGTERM to launch only. Upstream launch dies of it without signalling
+    its children (launch#666); each node then gets SIGTERM from the kernel as its parent dies and
+    stops as on Ctrl-C: the MPC's last command 0 V, the MPC and simulator gone within a second, the
+    recorder's bag finalised."""
+    import psutil
+
+    process = subprocess.Popen(["ros2", "launch", "sma_bringup", "sim_mpc.launch.py", "scenario:=paper-experiment",
+                                f"bag:={tmp_path / 'run'}"], env=ros_env, stdout=subprocess.PIPE,
+                               stderr=subprocess.STDOUT, text=True)
+    lines = []
+    for line in process.stdout:  # waits on the launch's own output
+        lines.append(line)
+        if "plant_sim" in line and "started" in line.lower():
+            break
+    nodes = psutil.Process(process.pid).children(recursive=True)
+    assert len(nodes) >= 3, nodes
+    names = {node.pid: node.name() for node in nodes}
+    # Until the loop runs (every node past its start-up, where it asks for the signal).
+    deadline = time.monotonic() + RUN_TIMEOUT_S
+    bag = tmp_path / "run" / "closed_loop"
+    while not list(bag.glob("*.mcap")) or next(bag.glob("*.mcap")).stat().st_size < 100_000:
+        assert time.monotonic() < deadline and process.poll() is None, "".join(lines)
+        time.sleep(0.2)  # until the recorder has written a first chunk; nothing to wait on
+    process.send_signal(signal.SIGTERM)
+    process.communicate(timeout=RUN_TIMEOUT_S)
+    launch_gone = time.monotonic()
+    gone_s = {}
+    while len(gone_s) < len(nodes) and time.monotonic() - launch_gone < RECORDER_CLOSE_S:
+        for node in nodes:
+            if node.pid not in gone_s and (not node.is_running() or node.status() == psutil.STATUS_ZOMBIE):
+                gone_s[node.pid] = time.monotonic() - launch_gone
+        time.sleep(0.01)  # polling the process table: there is no event for another's child's exit
+    assert len(gone_s) == len(nodes), f"still running {RECORDER_CLOSE_S:g} s after launch: {nodes}"
+    control = {names[pid]: round(seconds, 3) for pid, seconds in gone_s.items() if names[pid] != "recorder"}
+    assert all(seconds < 1.0 for seconds in control.values()), control
+    assert (bag / "metadata.yaml").is_file()  # the recorder finalised the bag
+    _, voltages = commands(bag)
+    assert voltages[-1] == 0.0 and len(voltages) > 1

@@ -58,3 +58,34 @@ def test_launch_files_load_where_launch_is_installed():
         assert isinstance(description, LaunchDescription)
         arguments = {a.name for a in description.get_launch_arguments()}
         assert "scenario" in arguments and "namespace" in arguments
+
+
+@pytest.mark.parametrize(("text", "said"), [
+    ("voltage_max_v: 6", "voltage_max_v: must be a double (6.0, not 6)"),
+    ("horizon: -3", "horizon: must be within 1 .. 200"),
+    ("scenario: 5", "scenario: must be a string"),
+])
+def test_a_parameter_file_with_a_wrong_type_or_range_is_one_line_naming_the_parameter_and_file(
+        ros_env, tmp_path, text, said):
+    import subprocess
+
+    from sma_common.executables import executable
+
+    path = tmp_path / "bad.yaml"
+    path.write_text(f"mpc_node:\n  ros__parameters:\n    {text}\n")
+    result = subprocess.run([executable("sma_mpc_controller", "mpc_node"), "--ros-args", "--params-file", str(path)],
+                            env=ros_env, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2, result.stderr
+    assert result.stderr.strip() == f"mpc_node: {said} (given by --params-file {path})"
+
+
+@pytest.mark.parametrize("name", sorted(PARAMETER_FILES))
+def test_a_node_composed_in_a_host_process_raises_the_projects_error_not_an_exit(name, context):
+    """A bad parameter in a host's own executor: NodeConfigError, which the host may catch; the
+    process and its other nodes live on."""
+    from sma_common.parameters import NodeConfigError
+
+    with pytest.raises(NodeConfigError, match=rf"^{name}: scenario: .*no-such-scenario"):
+        node_class(name)(context=context, parameter_overrides=[Parameter("scenario", value="no-such-scenario")])
+    node = node_class(name)(context=context)  # the same context: nothing was torn down
+    node.destroy_node()

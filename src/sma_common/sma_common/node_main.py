@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Callable, Sequence
 from typing import Protocol, runtime_checkable
 
@@ -10,6 +11,7 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 
+from .parameters import NodeConfigError
 from .process import ros_process
 
 
@@ -39,7 +41,17 @@ def run_nodes(makers: Sequence[Callable[[], Node]], args: Sequence[str] | None =
               connect: Callable[[list[Node]], None] | None = None) -> None:
     """`run_node` for several nodes in one process, on one executor, made in the order given (then
     handed to `connect`, on their executor): the process ends when any of them has finished its
-    job, each stopped safely, the last made first."""
+    job, each stopped safely, the last made first. A node that refuses its configuration ends
+    the process with that one line, exit code 2 (as `sma` does for a configuration error)."""
+    try:
+        _spin_nodes(makers, args, connect)
+    except NodeConfigError as error:
+        print(error, file=sys.stderr)
+        raise SystemExit(2) from None
+
+
+def _spin_nodes(makers: Sequence[Callable[[], Node]], args: Sequence[str] | None,
+                connect: Callable[[list[Node]], None] | None) -> None:
     with ros_process(args, exiting=True) as stop:
         nodes: list[Node] = []
         executor = EventsExecutor()

@@ -1,14 +1,31 @@
 """Node parameters declared from their specs (`sma_beam_model.settings.ParameterSpec`): the one
-place where a setting's description, range and read-only flag become a ParameterDescriptor."""
+place where a setting's description, range and read-only flag become a ParameterDescriptor, and
+where a value of the wrong type or range from a parameter file becomes one line naming both."""
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+import sys
+from collections.abc import Iterable, Sequence
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.node import Node
 
+from sma_beam_model.errors import ConfigError
 from sma_beam_model.settings import ParameterSpec, ParameterValue
+
+
+class NodeConfigError(ConfigError):
+    """A node refused its configuration (a parameter, a scenario or calibration file): what a host
+    process composing the node catches; the node's own executable prints it in one line, exit 2."""
+
+    def __init__(self, node: str, error: ConfigError) -> None:
+        super().__init__(error.field, error.problem, error.source)
+        self.node = node
+        self.args = (f"{node}: {error}",)
+
+    def __str__(self) -> str:
+        return str(self.args[0])
 
 
 def descriptor(spec: ParameterSpec) -> ParameterDescriptor:
@@ -26,8 +43,31 @@ def descriptor(spec: ParameterSpec) -> ParameterDescriptor:
 
 
 def declare(node: Node, specs: Iterable[ParameterSpec]) -> dict[str, ParameterValue]:
-    """Declare every spec on `node`; the values it starts with (defaults, or from files and -p)."""
+    """Declare every spec on `node`; the values it starts with (defaults, or from files and -p).
+    ConfigError for a given value of the wrong type or out of range, naming the parameter and
+    the parameter files the process was given."""
     values: dict[str, ParameterValue] = {}
     for spec in specs:
-        values[spec.name] = node.declare_parameter(spec.name, spec.default, descriptor(spec)).value
+        try:
+            values[spec.name] = node.declare_parameter(spec.name, spec.default, descriptor(spec)).value
+        except InvalidParameterTypeException:
+            raise ConfigError(spec.name, f"must be {_kind(spec.default)}{_given_by(sys.argv)}") from None
+        except InvalidParameterValueException:
+            assert spec.range is not None  # the only check a declaration makes of a value
+            raise ConfigError(spec.name, f"must be within {spec.range[0]:g} .. {spec.range[1]:g}"
+                                         f"{_given_by(sys.argv)}") from None
     return values
+
+
+def _kind(default: ParameterValue) -> str:
+    if isinstance(default, bool):
+        return "true or false"
+    if isinstance(default, float):
+        return "a double (6.0, not 6)"
+    return f"{'an integer' if isinstance(default, int) else 'a string'}"
+
+
+def _given_by(arguments: Sequence[str]) -> str:
+    """" (given by --params-file F, ...)" for the parameter files among a process's arguments."""
+    files = [arguments[i + 1] for i, argument in enumerate(arguments[:-1]) if argument == "--params-file"]
+    return f" (given by --params-file {', '.join(files)})" if files else " (as given)"

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import ctypes
 import os
 import signal
+import sys
 import threading
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
@@ -29,6 +31,23 @@ def configure_middleware() -> None:
             os.environ[name] = str(FASTDDS_PROFILE)
 
 
+PR_SET_PDEATHSIG = 1  # linux/prctl.h
+
+
+def stop_with_parent() -> bool:
+    """Have the kernel send this process SIGTERM when its parent dies (Linux; elsewhere nothing):
+    a launcher killed or stopped by SIGTERM (`ros2 launch` under systemd or docker, upstream
+    launch#666) leaves no node commanding a voltage, each stops safely at 0 V. False when the
+    parent died while this was being set (this process was handed to init or a subreaper).
+    Under systemd, whose services' parent is PID 1, nothing changes: PID 1 does not die."""
+    parent = os.getppid()
+    if sys.platform.startswith("linux"):
+        libc = ctypes.CDLL(None, use_errno=True)
+        if libc.prctl(PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0) != 0:
+            raise OSError(ctypes.get_errno(), "prctl(PR_SET_PDEATHSIG) failed")
+    return os.getppid() == parent
+
+
 @contextmanager
 def ros_process(args: Sequence[str] | None = None, interrupt: bool = False,
                 exiting: bool = False) -> Iterator[threading.Event]:
@@ -37,12 +56,24 @@ def ros_process(args: Sequence[str] | None = None, interrupt: bool = False,
     own handler, which would shut the middleware down before a node could publish its last 0 V or
     a recorder close its bag. With `exiting` (a node's process, which ends with the block) they are
     ignored afterwards instead of restored: a second signal while it shuts down (launch sends its
-    own SIGINT after the terminal's) would otherwise kill it by signal, exit code -2."""
+    own SIGINT after the terminal's) would otherwise kill it by signal, exit code -2; and the
+    process gets SIGTERM when its parent dies (see `stop_with_parent`)."""
     configure_middleware()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     stop = threading.Event()
+    if exiting and not stop_with_parent():
+        stop.set()  # the parent is gone already
+
+    signalled = False
 
     def on_signal(_signum: int, _frame: FrameType | None) -> None:
+        # Once only: a second signal runs this handler inside the first one's stop.set(), whose
+        # lock it would then wait for forever (a recorder hung so, after launch's SIGINT and the
+        # kernel's SIGTERM); and the stop under way must not be interrupted.
+        nonlocal signalled
+        if signalled:
+            return
+        signalled = True
         stop.set()
         if interrupt:
             raise KeyboardInterrupt

@@ -58,3 +58,45 @@ def test_fast_dds_reads_the_profile_without_a_parse_error(clean_environment):
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
     assert result.returncode == 0, result.stderr
     assert "XMLPARSER" not in result.stderr and "Error" not in result.stderr, result.stderr
+
+
+NODE_PROCESS = """
+from sma_common.process import ros_process
+with ros_process(exiting=True) as stop:
+    print('up', flush=True)
+    print('stopped by SIGTERM' if stop.wait(60) else 'never stopped', flush=True)
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="a parent-death signal is Linux's")
+def test_a_node_process_whose_launcher_is_killed_is_stopped_as_by_sigterm():
+    """The launcher killed -9 (nothing it could forward): its node process is told by the kernel."""
+    launcher = subprocess.Popen([sys.executable, "-c", "import subprocess, sys; "
+                                 f"subprocess.run([sys.executable, '-c', {NODE_PROCESS!r}])"],
+                                stdout=subprocess.PIPE, text=True, env={**os.environ, "ROS_DOMAIN_ID": "13"})
+    assert launcher.stdout.readline().strip() == "up"  # waits on the node's own output
+    launcher.kill()
+    launcher.wait()
+    assert launcher.stdout.readline().strip() == "stopped by SIGTERM"  # the pipe is the node's now
+
+
+NESTED_SIGNAL = """
+import signal
+from sma_common.process import ros_process
+with ros_process(exiting=True) as stop:
+    handler = signal.getsignal(signal.SIGTERM)
+    handler(signal.SIGTERM, None)
+    # A second signal whose handler runs while the first one's stop.set() holds the event's lock.
+    with stop._cond:
+        handler(signal.SIGTERM, None)
+print('stopped once', stop.is_set(), flush=True)
+"""
+
+
+def test_a_signal_handled_inside_the_handling_of_another_does_not_hang_the_process():
+    """A second signal's handler may run inside the first one's (Python runs handlers between
+    bytecodes): it must not wait for the lock the outer one holds. A recorder hung so, for good,
+    after launch's SIGINT and the kernel's SIGTERM."""
+    result = subprocess.run([sys.executable, "-c", NESTED_SIGNAL], capture_output=True, text=True, timeout=60,
+                            env={**os.environ, "ROS_DOMAIN_ID": "13"})
+    assert result.returncode == 0 and result.stdout.strip() == "stopped once True", result.stderr

@@ -56,7 +56,7 @@ from sma_common.cdr import stamped_value
 from sma_common.lifecycle import refuse_impossible_transitions
 from sma_common.log_throttle import LogThrottle
 from sma_common.node_main import run_node
-from sma_common.parameters import declare
+from sma_common.parameters import NodeConfigError, declare
 from sma_common.published_counts import PublishedCounts
 from sma_common.sensors import SENSORS, SampleSink, SensorPublishers
 from sma_common.sources import Sources
@@ -86,8 +86,8 @@ class HardwareBridgeNode(LifecycleNode):
         """`device_factory` makes the device on configure (tests give a scripted one)."""
         super().__init__("hardware_bridge", **kwargs)
         self._device_factory = device_factory
-        values = declare(self, parameter_specs_of(BridgeOptions()) + parameter_specs_of(ShieldLimits()))
         try:
+            values = declare(self, parameter_specs_of(BridgeOptions()) + parameter_specs_of(ShieldLimits()))
             self.options = options_from_parameters(BridgeOptions, values)
             self.limits = options_from_parameters(ShieldLimits, values)
             if not self.options.calibration_file:
@@ -99,7 +99,7 @@ class HardwareBridgeNode(LifecycleNode):
                 self.calibration = dataclasses.replace(self.calibration,
                                                        key=secrets.token_bytes(KEY_BYTES_WRITTEN))
         except ConfigError as error:
-            raise SystemExit(f"hardware_bridge: {error}") from None
+            raise NodeConfigError(self.get_name(), error) from None
         self._lock = threading.Lock()  # the I/O thread and the executor both use shield and device
         self.shield = self._new_shield()
         self.device: Device | None = None

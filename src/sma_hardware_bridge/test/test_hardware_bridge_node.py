@@ -21,6 +21,7 @@ from sensor_msgs.msg import Temperature
 from sma_beam_model.catalog import load_model
 from sma_beam_model.joule import JouleWires
 from sma_common import topics
+from sma_common.parameters import NodeConfigError
 from sma_hardware_bridge.hardware_bridge_node import HardwareBridgeNode
 from sma_hardware_bridge.protocol import CommandFrame, SampleFrame
 from sma_hardware_bridge.session import RigSession
@@ -446,9 +447,9 @@ def test_a_bad_calibration_file_is_refused_naming_the_field(graph, tmp_path: Pat
     context, _executor, _add, _ = graph
     path = tmp_path / "bad.yaml"
     path.write_text(yaml.safe_dump({**CALIBRATION, "laser": {"gain": 0.0}}))
-    with pytest.raises(SystemExit, match=r"laser\.gain: must not be zero"):
+    with pytest.raises(NodeConfigError, match=r"laser\.gain: must not be zero"):
         HardwareBridgeNode(context=context, parameter_overrides=[Parameter("calibration_file", value=str(path))])
-    with pytest.raises(SystemExit, match="calibration_file: required"):
+    with pytest.raises(NodeConfigError, match="calibration_file: required"):
         HardwareBridgeNode(context=context)
 
 
@@ -456,7 +457,7 @@ def test_a_wire_model_file_that_is_no_model_is_refused_in_one_line(graph):
     context, _executor, _add, tmp_path = graph
     overrides = [Parameter("calibration_file", value=str(calibration_file(tmp_path))),
                  Parameter("wire_model_file", value=str(tmp_path / "no-such-model.yaml"))]
-    with pytest.raises(SystemExit, match=r"hardware_bridge: .*no-such-model") as refused:
+    with pytest.raises(NodeConfigError, match=r"hardware_bridge: .*no-such-model") as refused:
         HardwareBridgeNode(context=context, parameter_overrides=overrides)
     assert "\n" not in str(refused.value)
 

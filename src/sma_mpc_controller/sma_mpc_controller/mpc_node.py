@@ -46,7 +46,7 @@ from sma_common.lifecycle import refuse_impossible_transitions
 from sma_common.log_throttle import LogThrottle
 from sma_common.message_types import message_class
 from sma_common.node_main import run_node
-from sma_common.parameters import declare
+from sma_common.parameters import NodeConfigError, declare
 from sma_common.sensor_subscription import ReadingCallback, SensorSubscription
 from sma_common.sensors import SENSORS, Readout, SampleSink
 from sma_common.stamps import NANOSECONDS_PER_SECOND
@@ -87,18 +87,18 @@ class SampleSource(Protocol):
 class MpcNode(LifecycleNode):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__("mpc_node", **kwargs)
-        # The scenario gives every other parameter its default, so it is declared first.
-        scenario = self._declare_text("scenario", DEFAULT_SCENARIO, SCENARIO_DESCRIPTION)
-        model_file = self._declare_text("model_file", "", MODEL_FILE_DESCRIPTION)
-        self._published_counts_file = str(declare(self, list(NODE_SPECS))[published_counts.PARAMETER])
         self._published = published_counts.PublishedCounts()
         try:
+            # The scenario gives every other parameter its default, so it is declared first.
+            scenario = self._declare_text("scenario", DEFAULT_SCENARIO, SCENARIO_DESCRIPTION)
+            model_file = self._declare_text("model_file", "", MODEL_FILE_DESCRIPTION)
+            self._published_counts_file = str(declare(self, list(NODE_SPECS))[published_counts.PARAMETER])
             loaded = load_scenario(scenario, model=model_file or None)
             self._specs = {spec.name: spec for spec in parameter_specs(loaded, scenario, model_file)}
             declare(self, [spec for spec in self._specs.values() if spec.name not in ("scenario", "model_file")])
             self.config = config_from_parameters(self._values())
-        except ConfigError as error:  # a bad scenario or parameter: one line, not a traceback
-            raise SystemExit(f"mpc_node: {error}") from None
+        except ConfigError as error:  # a bad scenario or parameter: the host process decides
+            raise NodeConfigError(self.get_name(), error) from None
         self._ceilings = self.config.ceilings  # fixed for the node's life
         self._pending: tuple[MpcConfig, MpcController | None] | None = None
         self.add_on_set_parameters_callback(self._check_parameters)

@@ -50,7 +50,7 @@ from sma_common import topics
 from sma_common.cdr import MessageWriter
 from sma_common.log_throttle import LogThrottle
 from sma_common.node_main import run_node
-from sma_common.parameters import declare
+from sma_common.parameters import NodeConfigError, declare
 from sma_common.published_counts import PublishedCounts
 from sma_common.sensors import SampleSink, SensorPublishers
 from sma_common.sources import Sources
@@ -78,13 +78,13 @@ class PlantSimNode(Node):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__("plant_sim", **kwargs)
 
-        values = declare(self, parameter_specs_of(SimulatorOptions()))
         try:
+            values = declare(self, parameter_specs_of(SimulatorOptions()))
             options = options_from_parameters(SimulatorOptions, values)
             loaded = load_scenario(options.scenario, {"plant.kind": options.plant_kind} if options.plant_kind
                                    else None, options.model_file or None)
         except ConfigError as error:
-            raise SystemExit(f"plant_sim: {error}") from None
+            raise NodeConfigError(self.get_name(), error) from None
         self.lockstep = options.lockstep
         self._stats_file = options.stats_file
         self._published_counts_file = options.published_counts_file
