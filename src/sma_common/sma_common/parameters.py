@@ -4,12 +4,15 @@ where a value of the wrong type or range from a parameter file becomes one line 
 
 from __future__ import annotations
 
+import re
 import sys
+import weakref
 from collections.abc import Iterable, Sequence
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 
 from sma_beam_model.errors import ConfigError
 from sma_beam_model.settings import ParameterSpec, ParameterValue
@@ -42,10 +45,32 @@ def descriptor(spec: ParameterSpec) -> ParameterDescriptor:
     return described
 
 
+# Upstream `ros2 param load` and `ros2 param set` read a number by str() then YAML (rclpy#1672): a
+# dumped 5e-06, 1e-09 or nan arrives as the string "5e-06". A double parameter takes such a text.
+_FLOAT_TEXT = re.compile(r"[-+]?(\d+\.?\d*(e[-+]?\d+)?|\.\d+(e[-+]?\d+)?|nan|inf|infinity)", re.IGNORECASE)
+_taking_float_text: weakref.WeakSet[Node] = weakref.WeakSet()
+
+
+def _float_texts_as_doubles(node: Node, parameters: list[Parameter]) -> list[Parameter]:
+    """A pre-set callback: each string that is a number, for a double parameter, as that double."""
+    changed = []
+    for parameter in parameters:
+        if (parameter.type_ is Parameter.Type.STRING and node.has_parameter(parameter.name)
+                and node.get_parameter(parameter.name).type_ is Parameter.Type.DOUBLE
+                and _FLOAT_TEXT.fullmatch(parameter.value.strip())):
+            parameter = Parameter(parameter.name, Parameter.Type.DOUBLE, float(parameter.value))
+        changed.append(parameter)
+    return changed
+
+
 def declare(node: Node, specs: Iterable[ParameterSpec]) -> dict[str, ParameterValue]:
     """Declare every spec on `node`; the values it starts with (defaults, or from files and -p).
     ConfigError for a given value of the wrong type or out of range, naming the parameter and
-    the parameter files the process was given."""
+    the parameter files the process was given. A double parameter set later as the text of a
+    number (what `ros2 param load` makes of its own dump's 5e-06 or nan) takes the number."""
+    if node not in _taking_float_text:
+        node.add_pre_set_parameters_callback(lambda parameters: _float_texts_as_doubles(node, parameters))
+        _taking_float_text.add(node)
     values: dict[str, ParameterValue] = {}
     for spec in specs:
         try:
