@@ -89,3 +89,46 @@ def test_a_node_composed_in_a_host_process_raises_the_projects_error_not_an_exit
         node_class(name)(context=context, parameter_overrides=[Parameter("scenario", value="no-such-scenario")])
     node = node_class(name)(context=context)  # the same context: nothing was torn down
     node.destroy_node()
+
+
+def test_the_mpc_composed_in_a_hosts_executor_with_its_own_name_namespace_and_parameters(context):
+    """As docs/nodes.md shows: the host names it, puts it in a namespace, sets its parameters and
+    drives its lifecycle; its topics are the namespace's, its 0 V goes out as it stops."""
+    import time
+
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.lifecycle import TransitionCallbackReturn
+
+    from sma_common import topics
+    from sma_interfaces.msg import VoltageCommand
+    from sma_mpc_controller.mpc_node import MpcNode
+
+    executor = SingleThreadedExecutor(context=context)
+    mpc = MpcNode(name="arm_damper", namespace="beam2", context=context,
+                  parameter_overrides=[Parameter("scenario", value="paper-experiment"),
+                                       Parameter("horizon", value=12)])
+    try:
+        executor.add_node(mpc)
+        assert mpc.get_fully_qualified_name() == "/beam2/arm_damper"
+        assert mpc.get_parameter("horizon").value == 12 and mpc.config.scenario.name == "paper-experiment"
+        assert mpc.trigger_configure() == TransitionCallbackReturn.SUCCESS
+        assert mpc.trigger_activate() == TransitionCallbackReturn.SUCCESS
+        published = {name for name, _types in mpc.get_publisher_names_and_types_by_node("arm_damper", "/beam2")}
+        assert {"/beam2/voltage_command", "/beam2/mpc_diagnostics", "/beam2/mpc_settings"} <= published
+        host = rclpy.create_node("host", context=context)
+        executor.add_node(host)
+        commands = []
+        host.create_subscription(VoltageCommand, "/beam2/voltage_command", commands.append, topics.STREAM_QOS)
+        deadline = time.monotonic() + 30.0
+        while mpc.count_subscribers("/beam2/voltage_command") == 0:
+            executor.spin_once(timeout_sec=0.1)  # until the MPC's publisher has matched the host
+            assert time.monotonic() < deadline
+        mpc.stop_safely()
+        while not commands:
+            executor.spin_once(timeout_sec=0.1)
+            assert time.monotonic() < deadline, "no 0 V from the composed MPC as it stopped"
+        assert commands[-1].voltage == 0.0
+    finally:
+        executor.shutdown()
+        mpc.destroy_node()

@@ -82,9 +82,10 @@ FORGED = ("mac", "session", "watchdog")  # frame faults counted as forged_frames
 
 class HardwareBridgeNode(LifecycleNode):
     def __init__(self, device_factory: Callable[[BridgeOptions, Calibration], Device] = make_device,
-                 **kwargs: Any) -> None:
-        """`device_factory` makes the device on configure (tests give a scripted one)."""
-        super().__init__("hardware_bridge", **kwargs)
+                 name: str = "hardware_bridge", **kwargs: Any) -> None:
+        """`device_factory` makes the device on configure (tests give a scripted one); `name` and
+        rclpy's Node keywords as for MpcNode."""
+        super().__init__(name, **kwargs)
         self._device_factory = device_factory
         try:
             values = declare(self, parameter_specs_of(BridgeOptions()) + parameter_specs_of(ShieldLimits()))

@@ -85,8 +85,11 @@ class SampleSource(Protocol):
 
 
 class MpcNode(LifecycleNode):
-    def __init__(self, **kwargs: Any) -> None:
-        super().__init__("mpc_node", **kwargs)
+    def __init__(self, name: str = "mpc_node", **kwargs: Any) -> None:
+        """`name` and rclpy's Node keywords (namespace, parameter_overrides, context, cli_args):
+        a host process composes the node as it wants it; a configuration it refuses is a
+        NodeConfigError, never an exit."""
+        super().__init__(name, **kwargs)
         self._published = published_counts.PublishedCounts()
         try:
             # The scenario gives every other parameter its default, so it is declared first.

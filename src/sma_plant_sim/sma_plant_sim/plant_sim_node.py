@@ -75,8 +75,11 @@ LOCKSTEP_TICKS_PER_TURN = 100
 
 
 class PlantSimNode(Node):
-    def __init__(self, **kwargs: Any) -> None:
-        super().__init__("plant_sim", **kwargs)
+    def __init__(self, name: str = "plant_sim", **kwargs: Any) -> None:
+        """`name` and rclpy's Node keywords (namespace, parameter_overrides, context, cli_args):
+        a host process composes the node as it wants it; a configuration it refuses is a
+        NodeConfigError, never an exit."""
+        super().__init__(name, **kwargs)
 
         try:
             values = declare(self, parameter_specs_of(SimulatorOptions()))
