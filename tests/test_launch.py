@@ -67,10 +67,10 @@ def lifecycle(env, *arguments):
     return subprocess.run(["ros2", "lifecycle", *arguments], env=env, capture_output=True, text=True, timeout=120)
 
 
-def wait_for_state(env, state, deadline_s=60.0):
+def wait_for_state(env, state, deadline_s=60.0, node="/mpc_node"):
     deadline = time.monotonic() + deadline_s
     while time.monotonic() < deadline:
-        result = lifecycle(env, "get", "/mpc_node")
+        result = lifecycle(env, "get", node)
         if result.stdout.startswith(state):
             return True
         time.sleep(0.2)  # polling a CLI; nothing to wait on
@@ -207,3 +207,64 @@ def test_sigterm_to_launch_alone_ends_every_node_at_0_v(ros_env, tmp_path):
     assert (bag / "metadata.yaml").is_file()  # the recorder finalised the bag
     _, voltages = commands(bag)
     assert voltages[-1] == 0.0 and len(voltages) > 1
+
+
+def parent_launch_file(folder, kind, beams, child="sim_mpc.launch.py", child_arguments=None):
+    """A bigger robot's bringup: `child` included under a PushRosNamespace per beam, in Python or XML."""
+    child_arguments = child_arguments or (lambda beam: {"bag": str(folder / beam)})
+    if kind == "xml":
+        groups = "".join(
+            f'<group><push-ros-namespace namespace="{beam}"/>'
+            f'<include file="$(find-pkg-share sma_bringup)/launch/{child}">'
+            + "".join(f'<arg name="{k}" value="{v}"/>' for k, v in child_arguments(beam).items())
+            + "</include></group>" for beam in beams)
+        path = folder / "bringup.launch.xml"
+        path.write_text(f"<launch>{groups}</launch>\n")
+        return path
+    path = folder / "bringup.launch.py"
+    path.write_text(f"""
+from launch import LaunchDescription
+from launch.actions import GroupAction, IncludeLaunchDescription
+from launch.launch_description_sources import PythonLaunchDescriptionSource
+from launch_ros.actions import PushRosNamespace
+from launch_ros.substitutions import FindPackageShare
+from launch.substitutions import PathJoinSubstitution
+
+def generate_launch_description():
+    child = PathJoinSubstitution([FindPackageShare("sma_bringup"), "launch", "{child}"])
+    return LaunchDescription([GroupAction([PushRosNamespace(beam), IncludeLaunchDescription(
+        PythonLaunchDescriptionSource(child), launch_arguments=arguments.items())])
+        for beam, arguments in {({beam: child_arguments(beam) for beam in beams})!r}.items()])
+""")
+    return path
+
+
+@pytest.mark.parametrize(("kind", "count"), [("py", 2), ("xml", 3)])
+def test_beams_included_under_push_ros_namespace_each_run_on_their_own_clock_and_end_by_themselves(
+        ros_env, tmp_path, paper_simulation_run, kind, count):
+    beams = [f"beam{n}" for n in range(1, count + 1)]
+    process = subprocess.Popen(["ros2", "launch", str(parent_launch_file(tmp_path, kind, beams))], env=ros_env,
+                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    output = finish(process)
+    assert "Traceback" not in output and "exit code" not in output, output
+    _, single_voltages = commands(paper_simulation_run / "closed_loop")
+    for beam in beams:
+        bag = read_run(tmp_path / beam / "closed_loop")
+        assert bag.message_counts[f"/{beam}/clock"] == 3000 and bag.message_counts[f"/{beam}/tip_deflection"] == 3000
+        _, voltages = commands(tmp_path / beam / "closed_loop")
+        assert np.array_equal(voltages[:3000], single_voltages[:3000]), beam  # its own clock, no other's
+        assert voltages[-1] == 0.0  # its MPC stopped with its run
+
+
+def test_the_mpc_launch_included_twice_under_push_ros_namespace_brings_up_each_beams_mpc(ros_env, tmp_path):
+    parent = parent_launch_file(tmp_path, "xml", ["beam1", "beam2"], child="mpc.launch.py",
+                                child_arguments=lambda _beam: {"scenario": "paper-experiment"})
+    process = subprocess.Popen(["ros2", "launch", str(parent)], env=ros_env, stdout=subprocess.PIPE,
+                               stderr=subprocess.STDOUT, text=True, start_new_session=True)
+    try:
+        for beam in ("beam1", "beam2"):
+            assert wait_for_state(ros_env, "active", node=f"/{beam}/mpc_node"), beam
+    finally:
+        os.killpg(process.pid, signal.SIGINT)
+        output = process.communicate(timeout=RUN_TIMEOUT_S)[0]
+    assert output.count("process has finished cleanly") == 2, output

@@ -7,12 +7,15 @@ The MPC is configured and activated once by lifecycle events (a later `ros2 life
 left alone); the simulator is started when the MPC first becomes active, and the launch ends
 when the simulator's run is done (keep_alive:=true keeps the MPC and recorder up).
 
-Several beams on one graph: each in its own namespace. Each beam's lockstep clock is its own,
-`/<namespace>/clock` (its simulator and MPC are remapped to it), so two lockstep beams never tick
-on each other's time. The bag defaults to a new directory runs/launch-TIME[-NAMESPACE].
+Several beams on one graph: each in its own namespace, by `namespace:=` or by including this file
+under a `PushRosNamespace` (Python, XML or YAML: see two_beams.launch.*). Each beam's lockstep
+clock is its own, `/<namespace>/clock` (its simulator and MPC are remapped to it), so two lockstep
+beams never tick on each other's time. The bag defaults to a new directory
+runs/launch-TIME[-NAMESPACE].
 """
 
 import os
+import signal
 import time
 from typing import Any
 
@@ -26,36 +29,40 @@ from launch.actions import (
 )
 from launch.conditions import IfCondition, UnlessCondition
 from launch.event_handlers import OnProcessExit
-from launch.events import Shutdown, matches_action
-from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
+from launch.events import matches_action
+from launch.events.process import SignalProcess
+from launch.substitutions import PathJoinSubstitution
 from launch_ros.actions import LifecycleNode, Node
 from launch_ros.event_handlers import OnStateTransition
 from launch_ros.events.lifecycle import ChangeState
 from launch_ros.substitutions import FindPackageShare
 from lifecycle_msgs.msg import Transition
 
+from sma_bringup.launching import argument, effective_namespace, flag
 from sma_common import topics
 from sma_common.sensors import SENSOR_TOPICS
 
 
 def _beam(context: LaunchContext) -> list:
-    namespace = LaunchConfiguration("namespace").perform(context).strip("/")
-    scenario = LaunchConfiguration("scenario")
-    lockstep = LaunchConfiguration("lockstep").perform(context).lower() == "true"
-    record = LaunchConfiguration("record").perform(context).lower() == "true"
-    bag = LaunchConfiguration("bag").perform(context) or os.path.join(
-        "runs", "launch-" + time.strftime("%Y%m%d-%H%M%S") + (f"-{namespace}" if namespace else ""))
-    clock = [("/clock", f"/{namespace}/clock")] if namespace else []
+    # Everything is resolved here, now: the simulator starts later, from an event handler, when an
+    # including group's launch configurations and pushed namespace are gone.
+    namespace = effective_namespace(context)
+    scenario, mpc_params, sim_params = (argument(context, name) for name in ("scenario", "mpc_params", "sim_params"))
+    lockstep, record = flag(context, "lockstep"), flag(context, "record")
+    suffix = namespace.strip("/").replace("/", "-")
+    bag = argument(context, "bag") or os.path.join(
+        "runs", "launch-" + time.strftime("%Y%m%d-%H%M%S") + (f"-{suffix}" if suffix else ""))
+    clock = [("/clock", f"{namespace}/clock")] if namespace != "/" else []
 
     recorded = [*SENSOR_TOPICS, topics.SHIELD_STATUS, topics.VOLTAGE_COMMAND, topics.MPC_DIAGNOSTICS,
                 topics.MPC_SETTINGS, *([topics.CLOCK] if lockstep else [])]
     mpc = LifecycleNode(
         package="sma_mpc_controller", executable="mpc_node", name="mpc_node", namespace=namespace,
-        parameters=[LaunchConfiguration("mpc_params"), {"scenario": scenario, "use_sim_time": lockstep}],
+        parameters=[mpc_params, {"scenario": scenario, "use_sim_time": lockstep}],
         remappings=clock, output="screen")
     sim = Node(
         package="sma_plant_sim", executable="plant_sim_node", name="plant_sim", namespace=namespace,
-        parameters=[LaunchConfiguration("sim_params"),
+        parameters=[sim_params,
                     {"scenario": scenario, "lockstep": lockstep, "autostart": True,
                      "expected_subscribers": 2 if record else 1}],  # the MPC, and the recorder
         remappings=clock, output="screen")
@@ -68,9 +75,13 @@ def _beam(context: LaunchContext) -> list:
         remappings=clock, condition=IfCondition(str(record)), output="screen")
 
     def end_with_the_run(_event: Any, launch_context: LaunchContext) -> list[EmitEvent]:
-        # Not when the launch is shutting down already (Ctrl-C stopped the simulator too): a
-        # second shutdown makes launch_ros fail ("Cannot shutdown a ROS adapter that is not running").
-        return [] if launch_context.is_shutdown else [EmitEvent(event=Shutdown(reason="the simulated run is done"))]
+        """This beam's MPC and recorder stopped as on Ctrl-C (0 V, bag finalised), not the whole
+        launch: a beam included beside others ends alone, and the launch ends with the last one.
+        Nothing when the launch is shutting down already (Ctrl-C stopped the simulator too)."""
+        if launch_context.is_shutdown:
+            return []
+        return [EmitEvent(event=SignalProcess(signal_number=signal.SIGINT, process_matcher=matches_action(node)))
+                for node in (mpc, *([recorder] if record else []))]
 
     def transition(transition_id: int) -> EmitEvent:
         return EmitEvent(event=ChangeState(lifecycle_node_matcher=matches_action(mpc), transition_id=transition_id))
@@ -82,7 +93,7 @@ def _beam(context: LaunchContext) -> list:
         RegisterEventHandler(OnStateTransition(target_lifecycle_node=mpc, goal_state="active", handle_once=True,
                                                entities=[sim])),
         RegisterEventHandler(OnProcessExit(target_action=sim, on_exit=end_with_the_run),
-                             condition=UnlessCondition(LaunchConfiguration("keep_alive"))),
+                             condition=UnlessCondition(str(flag(context, "keep_alive")))),
         recorder,
         mpc,
         transition(Transition.TRANSITION_CONFIGURE),

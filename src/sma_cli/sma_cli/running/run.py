@@ -284,9 +284,9 @@ class Orchestrator:
 
     def _parameter_file(self, phase: str, nodes: dict[str, dict[str, str]]) -> Path:
         """A ROS parameter file with a section per node of one process (texts read as YAML, as
-        `-p` reads them)."""
+        `-p` reads them), each keyed /**/NODE so that it applies in any namespace."""
         path = self.out / "logs" / f"{phase}-parameters.yaml"
-        path.write_text(yaml.safe_dump({node: {"ros__parameters": {name: yaml.safe_load(text)
+        path.write_text(yaml.safe_dump({f"/**/{node}": {"ros__parameters": {name: yaml.safe_load(text)
                                                                     for name, text in values.items()}}
                                         for node, values in nodes.items()}))
         return path

@@ -1,0 +1,20 @@
+<!-- Two simulated beams side by side, as two_beams.launch.py, from XML:
+     ros2 launch sma_bringup two_beams.launch.xml scenario:=paper-simulation bag_root:=runs/two -->
+<launch>
+  <arg name="scenario" default="paper-simulation" description="every beam's scenario"/>
+  <arg name="bag_root" default="runs/two_beams" description="each beam's bag goes into BAG_ROOT/BEAM"/>
+  <group>
+    <push-ros-namespace namespace="beam1"/>
+    <include file="$(find-pkg-share sma_bringup)/launch/sim_mpc.launch.py">
+      <arg name="scenario" value="$(var scenario)"/>
+      <arg name="bag" value="$(var bag_root)/beam1"/>
+    </include>
+  </group>
+  <group>
+    <push-ros-namespace namespace="beam2"/>
+    <include file="$(find-pkg-share sma_bringup)/launch/sim_mpc.launch.py">
+      <arg name="scenario" value="$(var scenario)"/>
+      <arg name="bag" value="$(var bag_root)/beam2"/>
+    </include>
+  </group>
+</launch>
