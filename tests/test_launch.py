@@ -268,3 +268,27 @@ def test_the_mpc_launch_included_twice_under_push_ros_namespace_brings_up_each_b
         os.killpg(process.pid, signal.SIGINT)
         output = process.communicate(timeout=RUN_TIMEOUT_S)[0]
     assert output.count("process has finished cleanly") == 2, output
+
+
+def test_a_deactivate_and_activate_mid_run_in_lockstep_resumes_control(ros_env, tmp_path):
+    """Sim time stands still while the MPC is inactive (the simulator waits for an answer); on
+    activation the MPC answers the sample it holds, the run goes on to its end by itself, and the
+    beam is damped as in an uninterrupted run."""
+    from sma_cli.reporting.report import settling_time_5pct_s
+
+    process = launch(ros_env, "scenario:=paper-experiment", f"bag:={tmp_path / 'run'}")
+    bag = tmp_path / "run" / "closed_loop"
+    deadline = time.monotonic() + RUN_TIMEOUT_S
+    while not list(bag.glob("*.mcap")) or next(bag.glob("*.mcap")).stat().st_size < 100_000:
+        assert time.monotonic() < deadline and process.poll() is None
+        time.sleep(0.2)  # until the loop runs: the recorder's first chunk; nothing to wait on
+    assert "Transitioning successful" in lifecycle(ros_env, "set", "/mpc_node", "deactivate").stdout
+    assert "Transitioning successful" in lifecycle(ros_env, "set", "/mpc_node", "activate").stdout
+    finish(process)
+    run = read_run(bag)
+    samples = run.get("tip_deflection")
+    assert len(samples) == 30_000  # every tick of the run, none lost to the pause
+    _, voltages = commands(bag)
+    assert voltages[-1] == 0.0 and np.count_nonzero(voltages) > 20_000  # controlled before and after
+    settling_s = settling_time_5pct_s(samples.stamp_ns * 1e-9, samples.fields["deflection"])
+    assert settling_s < 18.0, settling_s  # uninterrupted: 14.8 s; open loop: 22.0 s

@@ -199,14 +199,20 @@ class MpcNode(LifecycleNode):
 
     def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
         assert self.controller is not None
+        result = super().on_activate(state)  # the publishers first: a lockstep tick below publishes
         with self._lock:
             self.controller.reset()
             self._last_tick_s = self._now_s()
-            self._gate.reset()  # a sample from before activation gets no tick
             self._active = True
+            if self._lockstep:
+                # Sim time stood still while inactive: the sample the simulator waits on is due now
+                # (left unanswered, the loop would wait for good).
+                self._tick_if_due(self._last_tick_s)
+            else:
+                self._gate.reset()  # in real time a sample from before activation is stale: no tick
         if not self.get_parameter("use_sim_time").value:
             self._watchdog.start()
-        return super().on_activate(state)
+        return result
 
     def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
         with self._lock:  # no tick after this 0 V
@@ -353,9 +359,11 @@ class MpcNode(LifecycleNode):
         return sum(subscription.malformed for subscription in self._measurement_subscriptions.values())
 
     def _publish_zero(self) -> None:
+        """0 V, in lockstep as the answer to the newest sample (the simulator applies it and goes
+        on to the next, which waits for the next activation); in real time stamped now."""
         if self.controller is None:
             return
-        self._send(self.get_clock().now().seconds_nanoseconds(), 0.0)
+        self._send(self._command_stamp() if self._lockstep else self.get_clock().now().seconds_nanoseconds(), 0.0)
 
     def _send(self, stamp: tuple[int, int], voltage: float) -> None:
         with self._lock:
