@@ -339,3 +339,43 @@ def test_a_lying_temperature_channel_through_the_rig_cannot_heat_the_wire_past_t
     with (tmp_path / "rig.csv").open() as stream:
         wire_c = np.array([float(row["temperature_c"]) for row in csv.DictReader(stream)])
     assert 55.0 < wire_c.max() <= 60.0 + 2.0, wire_c.max()  # it heated past the band, then stopped in time
+
+
+def change_state(context, node_name, *transitions):
+    """The lifecycle transitions of `node_name`, in turn, each one's success asserted."""
+    node = rclpy.create_node("test_restart", context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    try:
+        client = node.create_client(ChangeState, f"/{node_name}/change_state")
+        assert client.wait_for_service(timeout_sec=TIMEOUT_S)
+        for transition in transitions:
+            future = client.call_async(ChangeState.Request(transition=Transition(id=transition)))
+            executor.spin_until_future_complete(future, timeout_sec=TIMEOUT_S)
+            assert future.result() is not None and future.result().success, f"{node_name}: transition {transition}"
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+
+
+def test_the_bridge_restarted_through_cleanup_configure_activate_drives_the_rig_again(ros_env, tmp_path):
+    """A new session with the rig on configure: its commands reach the device again (none dropped
+    as older than the last session's); the shutdown transition then ends the bridge's process."""
+    log = tmp_path / "rig.csv"
+    with rig_bridge_and_mpc(ros_env, tmp_path, "udp") as (processes, listener):
+        context = listener.node.context
+        change_state(context, "hardware_bridge", Transition.TRANSITION_DEACTIVATE, Transition.TRANSITION_CLEANUP,
+                     Transition.TRANSITION_CONFIGURE, Transition.TRANSITION_ACTIVATE)
+        restarted_at = time.time()
+        listener.spin_until(lambda: sum(1 for arrived, _ in listener.samples if arrived > restarted_at) > 200,
+                            "samples again after the restart")
+        listener.spin_until(lambda: listener.status and listener.status[-1].active, "the shield active again")
+        commanded = len(listener.commands)
+        listener.spin_until(lambda: len(listener.commands) > commanded + 100, "the MPC's commands after the restart")
+        # The shutdown transition ends the bridge's process, as it ends the MPC's.
+        change_state(context, "hardware_bridge", Transition.TRANSITION_ACTIVE_SHUTDOWN)
+        assert processes["bridge"].wait(timeout=TIMEOUT_S) == 0
+    sequences, _held = read_rig_watchdog(log)
+    _deflection, applied, _answers = read_rig_log(log)
+    (new_session,) = np.flatnonzero(np.diff(sequences) < 0) + 1  # its commands are numbered from 1 again
+    assert np.count_nonzero(applied[new_session:]) > 50, applied[new_session:]  # the MPC's commands applied

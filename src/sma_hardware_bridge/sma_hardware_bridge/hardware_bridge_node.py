@@ -117,6 +117,7 @@ class HardwareBridgeNode(LifecycleNode):
         self._status: Any = None  # the shield_status publisher, once configured
         self._sensors: SensorPublishers | None = None  # the sensors' publishers, once configured
         self._published = PublishedCounts()
+        self._finalized = False
         self._commands: Any = None  # the voltage_command subscription, unless a controller hands them over
         self._commands_direct = False
         self._sources: Sources | None = None  # who publishes voltage_command (not with a direct controller)
@@ -216,11 +217,13 @@ class HardwareBridgeNode(LifecycleNode):
 
     def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
         self.stop_safely()
+        self._finalized = True
         return TransitionCallbackReturn.SUCCESS
 
     @property
     def finished(self) -> bool:
-        return False
+        """Finalized (the shutdown transition): nothing more it can do, so its process ends."""
+        return self._finalized
 
     def stop_safely(self) -> None:
         """0 V at the device before the node goes (also from SIGINT/SIGTERM); then every sample it
