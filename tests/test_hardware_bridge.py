@@ -379,3 +379,17 @@ def test_the_bridge_restarted_through_cleanup_configure_activate_drives_the_rig_
     _deflection, applied, _answers = read_rig_log(log)
     (new_session,) = np.flatnonzero(np.diff(sequences) < 0) + 1  # its commands are numbered from 1 again
     assert np.count_nonzero(applied[new_session:]) > 50, applied[new_session:]  # the MPC's commands applied
+
+
+def test_the_mpc_restarted_mid_run_in_real_time_drives_the_rig_again(ros_env, tmp_path):
+    """Deactivate/activate, then cleanup/configure/activate of the MPC while the rig runs: after each
+    it controls again (its non-zero commands come from the samples the bridge goes on sending)."""
+    with rig_bridge_and_mpc(ros_env, tmp_path, "udp") as (_processes, listener):
+        context = listener.node.context
+        for transitions in ((Transition.TRANSITION_DEACTIVATE, Transition.TRANSITION_ACTIVATE),
+                            (Transition.TRANSITION_DEACTIVATE, Transition.TRANSITION_CLEANUP,
+                             Transition.TRANSITION_CONFIGURE, Transition.TRANSITION_ACTIVATE)):
+            change_state(context, "mpc_node", *transitions)
+            commanded = len(listener.commands)
+            listener.spin_until(lambda: sum(1 for c in listener.commands[commanded:] if c.voltage != 0.0) > 50,
+                                "the MPC's commands again after its restart")
