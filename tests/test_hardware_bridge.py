@@ -390,6 +390,6 @@ def test_the_mpc_restarted_mid_run_in_real_time_drives_the_rig_again(ros_env, tm
                             (Transition.TRANSITION_DEACTIVATE, Transition.TRANSITION_CLEANUP,
                              Transition.TRANSITION_CONFIGURE, Transition.TRANSITION_ACTIVATE)):
             change_state(context, "mpc_node", *transitions)
-            commanded = len(listener.commands)
-            listener.spin_until(lambda: sum(1 for c in listener.commands[commanded:] if c.voltage != 0.0) > 50,
+            since = len(listener.commands)
+            listener.spin_until(lambda since=since: sum(1 for c in listener.commands[since:] if c.voltage != 0.0) > 50,
                                 "the MPC's commands again after its restart")

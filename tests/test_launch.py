@@ -77,6 +77,16 @@ def wait_for_state(env, state, deadline_s=60.0, node="/mpc_node"):
     return False
 
 
+def set_state(env, node, transition, state, attempts=5):
+    """`ros2 lifecycle set NODE TRANSITION` until NODE is in `state` (the CLI's discovery of a node
+    can lag behind the graph: "Node not found" on a loaded machine)."""
+    for _ in range(attempts):
+        result = lifecycle(env, "set", node, transition)
+        if wait_for_state(env, state, deadline_s=10.0, node=node):
+            return
+    raise AssertionError(f"{node} never {state}: {result.stdout} {result.stderr}")
+
+
 def test_a_manual_deactivate_and_activate_under_the_launch_is_left_alone(ros_env, tmp_path):
     process = launch(ros_env, "lockstep:=false", "record:=false")
     try:
@@ -282,13 +292,13 @@ def test_a_deactivate_and_activate_mid_run_in_lockstep_resumes_control(ros_env, 
     while not list(bag.glob("*.mcap")) or next(bag.glob("*.mcap")).stat().st_size < 100_000:
         assert time.monotonic() < deadline and process.poll() is None
         time.sleep(0.2)  # until the loop runs: the recorder's first chunk; nothing to wait on
-    assert "Transitioning successful" in lifecycle(ros_env, "set", "/mpc_node", "deactivate").stdout
-    assert "Transitioning successful" in lifecycle(ros_env, "set", "/mpc_node", "activate").stdout
+    for transition, state in (("deactivate", "inactive"), ("activate", "active")):
+        set_state(ros_env, "/mpc_node", transition, state)
     finish(process)
     run = read_run(bag)
     samples = run.get("tip_deflection")
     assert len(samples) == 30_000  # every tick of the run, none lost to the pause
     _, voltages = commands(bag)
-    assert voltages[-1] == 0.0 and np.count_nonzero(voltages) > 20_000  # controlled before and after
+    assert voltages[-1] == 0.0 and np.count_nonzero(voltages) > 20_000, np.count_nonzero(voltages)
     settling_s = settling_time_5pct_s(samples.stamp_ns * 1e-9, samples.fields["deflection"])
     assert settling_s < 18.0, settling_s  # uninterrupted: 14.8 s; open loop: 22.0 s

@@ -4,23 +4,23 @@ namespace are gone by the time a lifecycle event starts a node or evaluates a co
 
 from __future__ import annotations
 
-from launch import LaunchContext
+from launch.launch_context import LaunchContext
 from launch.substitutions import LaunchConfiguration
 
 
 def effective_namespace(context: LaunchContext) -> str:
     """This beam's absolute namespace: the `namespace` argument under whatever namespace an
     including launch file pushed (an absolute argument stands alone)."""
-    own = LaunchConfiguration("namespace").perform(context)
+    own = argument(context, "namespace")
     if own.startswith("/"):
         return "/" + own.strip("/")
-    pushed = context.launch_configurations.get("ros_namespace", "") or ""
+    pushed = str(context.launch_configurations.get("ros_namespace", "") or "")
     return "/" + "/".join(part for part in (pushed.strip("/"), own.strip("/")) if part)
 
 
 def argument(context: LaunchContext, name: str) -> str:
     """A launch argument's value now."""
-    return LaunchConfiguration(name).perform(context)
+    return str(LaunchConfiguration(name).perform(context))
 
 
 def flag(context: LaunchContext, name: str) -> bool:

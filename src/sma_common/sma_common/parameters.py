@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import re
 import sys
-import weakref
 from collections.abc import Iterable, Sequence
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
@@ -25,10 +24,7 @@ class NodeConfigError(ConfigError):
     def __init__(self, node: str, error: ConfigError) -> None:
         super().__init__(error.field, error.problem, error.source)
         self.node = node
-        self.args = (f"{node}: {error}",)
-
-    def __str__(self) -> str:
-        return str(self.args[0])
+        self.args = (f"{node}: {error}",)  # what str() gives: the node, then the field and problem
 
 
 def descriptor(spec: ParameterSpec) -> ParameterDescriptor:
@@ -48,7 +44,13 @@ def descriptor(spec: ParameterSpec) -> ParameterDescriptor:
 # Upstream `ros2 param load` and `ros2 param set` read a number by str() then YAML (rclpy#1672): a
 # dumped 5e-06, 1e-09 or nan arrives as the string "5e-06". A double parameter takes such a text.
 _FLOAT_TEXT = re.compile(r"[-+]?(\d+\.?\d*(e[-+]?\d+)?|\.\d+(e[-+]?\d+)?|nan|inf|infinity)", re.IGNORECASE)
-_taking_float_text: weakref.WeakSet[Node] = weakref.WeakSet()
+
+
+def accept_number_texts(node: Node) -> None:
+    """From now on, a double parameter of `node` set as the text of a number (what `ros2 param
+    load` makes of its own dump's 5e-06 or nan) takes that number; any other text is refused as
+    before."""
+    node.add_pre_set_parameters_callback(lambda parameters: _float_texts_as_doubles(node, parameters))
 
 
 def _float_texts_as_doubles(node: Node, parameters: list[Parameter]) -> list[Parameter]:
@@ -66,11 +68,7 @@ def _float_texts_as_doubles(node: Node, parameters: list[Parameter]) -> list[Par
 def declare(node: Node, specs: Iterable[ParameterSpec]) -> dict[str, ParameterValue]:
     """Declare every spec on `node`; the values it starts with (defaults, or from files and -p).
     ConfigError for a given value of the wrong type or out of range, naming the parameter and
-    the parameter files the process was given. A double parameter set later as the text of a
-    number (what `ros2 param load` makes of its own dump's 5e-06 or nan) takes the number."""
-    if node not in _taking_float_text:
-        node.add_pre_set_parameters_callback(lambda parameters: _float_texts_as_doubles(node, parameters))
-        _taking_float_text.add(node)
+    the parameter files the process was given."""
     values: dict[str, ParameterValue] = {}
     for spec in specs:
         try:

@@ -56,7 +56,7 @@ from sma_common.cdr import stamped_value
 from sma_common.lifecycle import refuse_impossible_transitions
 from sma_common.log_throttle import LogThrottle
 from sma_common.node_main import run_node
-from sma_common.parameters import NodeConfigError, declare
+from sma_common.parameters import NodeConfigError, accept_number_texts, declare
 from sma_common.published_counts import PublishedCounts
 from sma_common.sensors import SENSORS, SampleSink, SensorPublishers
 from sma_common.sources import Sources
@@ -86,6 +86,7 @@ class HardwareBridgeNode(LifecycleNode):
         """`device_factory` makes the device on configure (tests give a scripted one); `name` and
         rclpy's Node keywords as for MpcNode."""
         super().__init__(name, **kwargs)
+        accept_number_texts(self)  # ros2 param load of its own dump (rclpy#1672)
         self._device_factory = device_factory
         try:
             values = declare(self, parameter_specs_of(BridgeOptions()) + parameter_specs_of(ShieldLimits()))

@@ -46,7 +46,7 @@ from sma_common.lifecycle import refuse_impossible_transitions
 from sma_common.log_throttle import LogThrottle
 from sma_common.message_types import message_class
 from sma_common.node_main import run_node
-from sma_common.parameters import NodeConfigError, declare
+from sma_common.parameters import NodeConfigError, accept_number_texts, declare
 from sma_common.sensor_subscription import ReadingCallback, SensorSubscription
 from sma_common.sensors import SENSORS, Readout, SampleSink
 from sma_common.stamps import NANOSECONDS_PER_SECOND
@@ -90,6 +90,7 @@ class MpcNode(LifecycleNode):
         a host process composes the node as it wants it; a configuration it refuses is a
         NodeConfigError, never an exit."""
         super().__init__(name, **kwargs)
+        accept_number_texts(self)  # ros2 param load of its own dump (rclpy#1672)
         self._published = published_counts.PublishedCounts()
         try:
             # The scenario gives every other parameter its default, so it is declared first.

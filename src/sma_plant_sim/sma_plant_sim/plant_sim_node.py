@@ -50,7 +50,7 @@ from sma_common import topics
 from sma_common.cdr import MessageWriter
 from sma_common.log_throttle import LogThrottle
 from sma_common.node_main import run_node
-from sma_common.parameters import NodeConfigError, declare
+from sma_common.parameters import NodeConfigError, accept_number_texts, declare
 from sma_common.published_counts import PublishedCounts
 from sma_common.sensors import SampleSink, SensorPublishers
 from sma_common.sources import Sources
@@ -80,6 +80,7 @@ class PlantSimNode(Node):
         a host process composes the node as it wants it; a configuration it refuses is a
         NodeConfigError, never an exit."""
         super().__init__(name, **kwargs)
+        accept_number_texts(self)  # ros2 param load of its own dump (rclpy#1672)
 
         try:
             values = declare(self, parameter_specs_of(SimulatorOptions()))
