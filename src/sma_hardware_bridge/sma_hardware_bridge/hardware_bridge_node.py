@@ -568,7 +568,10 @@ class HardwareBridgeNode(LifecycleNode):
                                over_temperature_latched=shield.latched,
                                wire_guard=shield.guard is not None,
                                modelled_temperature=(math.nan if shield.guard is None else shield.guard.modelled_c),
-                               output_voltage=0.0 if self._last_written_v is None else self._last_written_v,
+                               # What the device applies: 0 V while the rig's own watchdog holds it so
+                               # (no valid command of this session reached it), whatever was written.
+                               output_voltage=(0.0 if self._last_written_v is None or self.device_watchdog
+                                               else self._last_written_v),
                                samples=self.samples, malformed_frames=self.malformed_frames,
                                sequence_errors=self.sequence_errors, stale_samples=self.stale_samples,
                                device_silences=self.device_silences,

@@ -202,6 +202,23 @@ def test_an_inactive_bridge_publishes_and_drives_nothing(graph):
     assert all(frame.output_v == 0.0 for frame in device.written) and controller.samples == []
 
 
+def test_shield_status_reports_0_v_while_the_rigs_own_watchdog_holds_the_wire_at_0_v(graph):
+    """Never a voltage the device is not applying: while no command frame reaches the rig (lost on
+    the link), its own watchdog holds 0 V and says so in its samples, and shield_status reports
+    0 V although the bridge goes on writing 4 V."""
+    executor, bridge, controller, rig, device = driving(graph, voltage=4.0)
+    assert bridge._status_message().output_voltage == 4.0
+    device.frames_to_lose = 10**6
+    deadline = time.monotonic() + TIMEOUT_S
+    while not bridge.device_watchdog:  # the rig's watchdog (3 periods) expires on the rig's own clock
+        assert time.monotonic() < deadline, "the rig's watchdog never held"
+        sampled(executor, controller, rig)
+        controller.command(4.0)
+        spin_until(executor, lambda: False, timeout=TS)  # a period between samples, as a rig's
+    assert device.lost and device.lost[-1].output_v == 2.0  # 4 V written (DAQ volts: half), never applied
+    assert bridge._status_message().output_voltage == 0.0
+
+
 def test_a_valid_command_reaches_the_device_scaled_and_answering_its_sample(graph):
     executor, _bridge, controller, rig, device = driving(graph, voltage=4.0)
     assert device.written[-1].answers == rig.sequence
