@@ -79,6 +79,7 @@ def ticks_done(node, executor, client):
     return int(future.result().message.split("/")[0])
 
 
+LOCKSTEP_RUN_S = 120
 # Two moments each, drawn once (seeded by the case, so a failure is reproduced by running it again).
 LOCKSTEP_KILLS = [(scenario, random.Random(f"{scenario}-{n}").uniform(0.2, 3.0))
                   for scenario in ("paper-simulation", "paper-experiment") for n in range(2)]
@@ -98,7 +99,10 @@ def test_after_kill_9_in_lockstep_recovery_keeps_all_but_the_last_100_ms_of_bag_
     with ros_graph(int(ros_env["ROS_DOMAIN_ID"])) as (context, executor, add):
         node = add(rclpy.create_node("loss_probe", context=context))
         progress = node.create_client(Trigger, "/plant_sim/progress")
-        process = subprocess.Popen(["sma", "run", scenario, "--out", str(out)], env=ros_env,
+        # Long enough that the kill comes well before the end (lockstep runs 10x faster than the
+        # clock at Ts = 10 ms, and the simulator must still be there to say its tick).
+        process = subprocess.Popen(["sma", "run", scenario, "--set", f"duration_s={LOCKSTEP_RUN_S}", "--out", str(out)],
+                                   env=ros_env,
                                    stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         for line in process.stdout:  # progress lines; waits on the run's own output
             if line.startswith("closed_loop:") and "ticks (" in line:
