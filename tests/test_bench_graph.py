@@ -1,6 +1,6 @@
-"""`sma bench-graph --json`: the floors (bare, and with the design's messages) and the project's loop
-measured in one run, valid JSON with every set of figures and their ratios (figures, not asserted
-bounds: timing belongs to benchmarks)."""
+"""`sma bench-graph --json`: the floors (bare, and with the design's messages) and the project's loops
+(simulator and rig, apart and composed) measured in one run, valid JSON with every set of figures
+and their ratios (figures, not asserted bounds: timing belongs to benchmarks)."""
 
 import json
 
@@ -11,11 +11,17 @@ def test_bench_graph_prints_the_floors_the_project_and_their_ratios_as_json(ros_
     result = sma("bench-graph", "--seconds", "1", "--json", env=ros_env)
     assert result.returncode == 0, result.stderr
     figures = json.loads(result.stdout)
-    for name in ("floor", "floor_design", "project", "composed"):
-        assert figures[name]["answered"] > 0 and figures[name]["round_trips_per_s"] > 0
-        assert set(figures[name]["latency_us"]) == {"median", "p99", "max"}
-    for ratio in ("ratio", "ratio_composed", "ratio_design", "ratio_composed_design"):
+    for name in ("floor", "floor_design", "project", "composed", "rig", "rig_composed"):
+        assert figures[name]["answered"] > 0 and set(figures[name]["latency_us"]) == {"median", "p99", "max"}
+        assert figures[name]["fallbacks"] >= 0 and figures[name]["lost"] == 0, name
+        if name.startswith("rig"):  # real time only: a rig has no lockstep
+            assert figures[name]["round_trips_per_s"] is None
+        else:
+            assert figures[name]["round_trips_per_s"] > 0
+    for ratio in ("ratio", "ratio_composed", "ratio_rig", "ratio_rig_composed", "ratio_design",
+                  "ratio_composed_design"):
         assert set(figures[ratio]) == {"latency_median", "latency_p99", "late_fraction", "round_trips"}
+        assert figures[ratio]["latency_p99"] > 0
 
 
 def test_bench_recorder_gives_the_writers_growth_per_second_of_bag_time(ros_env):

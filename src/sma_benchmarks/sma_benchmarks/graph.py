@@ -10,7 +10,11 @@ answer voltage_command and mpc_diagnostics, each also delivered to a third bare 
 subscribes to all six as the recorder does (and does nothing with them). The project's figures
 come from `sma run` itself: a real-time run (the simulator's command latencies, report.json) and a
 lockstep run (ticks per second), each with the simulator and the MPC in their own processes
-("project") and in one (`--compose`, "composed").
+("project") and in one (`--compose`, "composed"); and the rig's path, `sma run --rig virtual-udp`
+in real time, with the bridge and the MPC in their own processes ("rig") and in one ("rig-composed"),
+its latency measured at the device (the virtual rig: from a sample's sending to the kernel's stamp
+of the command's arrival). Each loop also says its stale-data fallbacks and the messages its
+bags lack against what the nodes published.
 """
 
 from __future__ import annotations
@@ -56,7 +60,9 @@ class GraphFigures:
     latency_us: dict[str, float]  # sample stamp -> answer received: median, p99, max
     late: int  # answers later than one period
     answered: int
-    round_trips_per_s: float  # ping-pong (floor) or lockstep ticks per second (project)
+    round_trips_per_s: float | None  # ping-pong (floor) or lockstep ticks per second (project; None on a rig)
+    fallbacks: int = 0  # the MPC's stale-data (and other) fallback ticks in real time (a floor has none)
+    lost: int = 0  # messages the bags lack against the nodes' own counts
 
 
 def _echo(design: bool) -> None:
@@ -159,20 +165,26 @@ def floor(seconds: float, design: bool = False) -> GraphFigures:
     return GraphFigures(timing, sum(latency > PERIOD_S for latency in latencies), answered, rate)
 
 
-def project(seconds: float, compose: bool = False) -> GraphFigures:
-    """`sma run paper-experiment` for `seconds`: real time (latencies) and lockstep (ticks per second)."""
-    layout = ["--compose"] if compose else []
+def project(seconds: float, compose: bool = False, rig: bool = False) -> GraphFigures:
+    """`sma run paper-experiment` for `seconds`: real time (latencies) and, on the simulator, lockstep
+    (ticks per second); on the virtual rig (`rig`), real time only."""
+    layout = (["--compose"] if compose else []) + (["--rig", "virtual-udp"] if rig else [])
     with tempfile.TemporaryDirectory(prefix="sma-bench-graph-") as scratch:
         duration = f"duration_s={seconds}"
         _sma_run(["--realtime", *layout, "--set", duration, "--out", str(Path(scratch) / "realtime")])
-        timing = json.loads((Path(scratch) / "realtime" / "report.json").read_text())["realtime"]
-        lockstep = _sma_run([*layout, "--set", duration, "--out", str(Path(scratch) / "lockstep")])
-    match = re.search(r"closed_loop: \d+ ticks in [\d.]+ s \((\d+) ticks/s\)", lockstep)
-    if match is None:
-        raise BenchError(f"no tick rate in the lockstep run's output:\n{lockstep[-2000:]}")
+        report = json.loads((Path(scratch) / "realtime" / "report.json").read_text())
+        rate = None
+        if not rig:
+            lockstep = _sma_run([*layout, "--set", duration, "--out", str(Path(scratch) / "lockstep")])
+            match = re.search(r"closed_loop: \d+ ticks in [\d.]+ s \((\d+) ticks/s\)", lockstep)
+            if match is None:
+                raise BenchError(f"no tick rate in the lockstep run's output:\n{lockstep[-2000:]}")
+            rate = float(match.group(1))
+    timing = report["realtime"]
     latency = {k: v for k, v in timing["command_latency_us"].items() if k != "count"}
+    lost = int(report["dropped_messages"]) + sum(report["messages_lost_at_end"].values())
     return GraphFigures(latency, int(timing["late_commands"]), int(timing["command_latency_us"]["count"]),
-                        float(match.group(1)))
+                        rate, int(report["fallback_ticks"]), lost)
 
 
 def _sma_run(arguments: list[str]) -> str:
@@ -183,19 +195,22 @@ def _sma_run(arguments: list[str]) -> str:
     return result.stdout + result.stderr
 
 
-LOOPS = ("project", "composed")  # the project's two process layouts
+LOOPS = ("project", "composed", "rig", "rig_composed")  # the project's layouts: simulator, then rig
 FLOORS = ("floor", "floor_design")
 # Each ratio of the JSON: a loop's figures over a floor's.
 RATIOS = {"ratio": ("project", "floor"), "ratio_composed": ("composed", "floor"),
+          "ratio_rig": ("rig", "floor"), "ratio_rig_composed": ("rig_composed", "floor"),
           "ratio_design": ("project", "floor_design"), "ratio_composed_design": ("composed", "floor_design")}
 
 
 def bench_graph(seconds: float) -> dict[str, Any]:
     figures = {"floor": floor(seconds), "floor_design": floor(seconds, design=True), "project": project(seconds),
-               "composed": project(seconds, compose=True)}
+               "composed": project(seconds, compose=True), "rig": project(seconds, rig=True),
+               "rig_composed": project(seconds, compose=True, rig=True)}
 
-    def ratio(a: float, b: float) -> float:
-        return a / b if b else float("nan")
+    def ratio(a: float | None, b: float | None) -> float | None:
+        """a / b; None where either is missing or b is 0 (JSON has no NaN)."""
+        return a / b if a is not None and b else None
 
     late_fraction = {name: f.late / max(f.answered, 1) for name, f in figures.items()}
     ratios = {key: {"latency_median": ratio(figures[loop].latency_us["median"], figures[base].latency_us["median"]),
@@ -208,24 +223,31 @@ def bench_graph(seconds: float) -> dict[str, Any]:
 
 
 def as_table(result: dict[str, Any]) -> str:
-    header = f"{'':18} {'latency med us':>14} {'p99':>8} {'max':>8} | {'late':>12} | {'round trips/s':>13}"
+    header = (f"{'':18} {'latency med us':>14} {'p99':>8} {'max':>8} | {'late':>12} | {'round trips/s':>13} | "
+              f"{'fallbacks':>9} {'lost':>5}")
     lines = [header, "-" * len(header)]
     for name in (*FLOORS, *LOOPS):
         f = result[name]
         late = f"{f['late']}/{f['answered']}"
         lines.append(f"{name.replace('_', '-'):18} {f['latency_us']['median']:>14.0f} {f['latency_us']['p99']:>8.0f} "
-                     f"{f['latency_us']['max']:>8.0f} | {late:>12} | {f['round_trips_per_s']:>13.0f}")
+                     f"{f['latency_us']['max']:>8.0f} | {late:>12} | {_figure(f['round_trips_per_s'], '.0f'):>13} | "
+                     f"{f['fallbacks']:>9} {f['lost']:>5}")
     for key, (loop, base) in RATIOS.items():
         r = result[key]
         label = f"{loop}/{'fl-design' if base == 'floor_design' else 'fl'}"
-        lines.append(f"{label:18} {r['latency_median']:>14.2f} {r['latency_p99']:>8.2f} {'':>8} | "
-                     f"{r['late_fraction']:>12.2f} | {r['round_trips']:>13.2f}")
+        lines.append(f"{label:18} {_figure(r['latency_median'], '.2f'):>14} {_figure(r['latency_p99'], '.2f'):>8} "
+                     f"{'':>8} | {_figure(r['late_fraction'], '.2f'):>12} | {_figure(r['round_trips'], '.2f'):>13}")
     lines.append(f"floor: two bare rclpy processes (EventsExecutor, this project's QoS), a sample every "
                  f"{result['period_s'] * 1e3:.0f} ms, then ping-pong; floor-design: the same carrying the design's "
                  f"4 sample and 2 answer messages, also to a third process (the recorder's part); project: sma run "
                  f"{SCENARIO} for {result['seconds']:g} s in real time (latency) and in lockstep (ticks/s); "
-                 f"composed: the same with --compose (simulator and MPC in one process)")
+                 f"composed: the same with --compose (simulator and MPC in one process); rig, rig-composed: sma run "
+                 f"--rig virtual-udp in real time, bridge and MPC apart and in one process, latency at the device")
     return "\n".join(lines)
+
+
+def _figure(value: float | None, spec: str) -> str:
+    return "-" if value is None else format(value, spec)
 
 
 if __name__ == "__main__":

@@ -68,6 +68,8 @@ def test_the_composed_simulator_and_mpc_run_the_loop_by_direct_calls_and_publish
 class _Source:
     """A simulator stand-in for the direct path: holds the MPC's take_sample once it attaches."""
 
+    guards_the_wire = False
+
     def __init__(self):
         self.take_sample = None
 

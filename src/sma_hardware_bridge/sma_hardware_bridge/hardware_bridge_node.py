@@ -19,15 +19,17 @@ The I/O thread never publishes itself: a publisher thread takes its messages fro
 publish that blocks in the middleware (seen for seconds after a subscriber was killed -9) cannot
 hold back the shield's writes to the device.
 
-Beside the MPC in the same process (`bridge_mpc`), a control thread hands each sample to the MPC,
-whose tick runs there, and the MPC hands its command straight to the shield (`attach`,
-`take_commands_directly`): the control path then crosses no middleware, while every message is
-still published. The control thread takes the newest sample only: one that came while the MPC
-was still busy is replaced, never queued, so a controller that falls behind once does not stay
-behind (a queue of samples did, in a loaded 1 kHz run: every tick then answered a sample too
-old for the shield). The shield checks a command handed over as one from the topic, and the I/O
-thread keeps its watchdog whatever the MPC does. Should the MPC's tick raise, the wire gets
-0 V (IO_ERROR) and the thread carries on with the next sample.
+Beside the MPC in the same process (`bridge_mpc`), the I/O thread is the loop's one hot thread:
+it reads the sample, lets the shield see it, runs the MPC's tick (`attach`) and writes the command
+the MPC hands straight to the shield (`take_commands_directly`), waking no other thread on the
+way; the sample and the status go to the publisher thread after the write. Frames that came
+while a tick ran are all taken (the shield sees each, each is published) and the tick answers
+the newest only, so a controller that falls behind once does not stay behind (a queue of samples
+did, in a loaded 1 kHz run: every tick then answered a sample too old for the shield). The
+shield checks a command handed over as one from the topic. A tick that overruns cannot hold the
+wire's voltage: a guard thread, looking every half watchdog, trips the shield (WATCHDOG) and
+writes 0 V once a tick has run longer than the shield's watchdog. Should the MPC's tick raise,
+the wire gets 0 V (IO_ERROR) and the loop carries on with the next sample.
 """
 
 from __future__ import annotations
@@ -39,7 +41,7 @@ import queue
 import secrets
 import threading
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from functools import partial
 from typing import Any
 
@@ -109,12 +111,13 @@ class HardwareBridgeNode(LifecycleNode):
         self._active = False
         self._io_thread: threading.Thread | None = None
         self._publisher_thread: threading.Thread | None = None
-        self._control_thread: threading.Thread | None = None  # with a controller in this process
-        self._newest_sample: tuple[int, CalibratedSample] | None = None  # for the control thread, under _lock
-        self._sample_ready = threading.Event()
+        self._guard_thread: threading.Thread | None = None  # with a controller in this process
+        self._tick_started_s: float | None = None  # monotonic, while the I/O thread runs a tick
+        self._taking = threading.Lock()  # held by the I/O thread from a frame's arrival to its publishing's queueing
         self._outbox: queue.Queue[Callable[[], None]] = queue.Queue(maxsize=OUTBOX_MESSAGES)
         self._stop_io = threading.Event()
         self._device_clock = DeviceClock()
+        self._sim_time = True  # until configure looks
         self._status: Any = None  # the shield_status publisher, once configured
         self._sensors: SensorPublishers | None = None  # the sensors' publishers, once configured
         self._published = PublishedCounts()
@@ -122,7 +125,7 @@ class HardwareBridgeNode(LifecycleNode):
         self._commands: Any = None  # the voltage_command subscription, unless a controller hands them over
         self._commands_direct = False
         self._sources: Sources | None = None  # who publishes voltage_command (not with a direct controller)
-        self._sample_sinks: list[SampleSink] = []  # replaced whole: the control thread reads it
+        self._sample_sinks: list[SampleSink] = []  # replaced whole: the I/O thread reads it
         self._log = LogThrottle()  # for the warnings that may come with every sample
         self._reset_counts()
         refuse_impossible_transitions(self)
@@ -182,6 +185,7 @@ class HardwareBridgeNode(LifecycleNode):
                                                       topics.SUBSCRIBER_QOS, raw=True,
                                                       event_callbacks=self._sources.event_callbacks())
         self.shield = self._new_shield()
+        self._sim_time = self.get_clock().ros_time_is_active
         self._device_clock.reset()
         self._reset_counts()
         self._session = self._new_session()  # a new session: no frame of an earlier one counts
@@ -192,8 +196,8 @@ class HardwareBridgeNode(LifecycleNode):
         self._io_thread.start()
         self._publisher_thread.start()
         if self._commands_direct:
-            self._control_thread = threading.Thread(target=self._control_loop, name="bridge-control", daemon=True)
-            self._control_thread.start()
+            self._guard_thread = threading.Thread(target=self._guard_loop, name="bridge-guard", daemon=True)
+            self._guard_thread.start()
         link = (options.serial_port if options.device == "serial"
                 else f"{options.udp_rig_host}:{options.udp_rig_port}")
         self.get_logger().info(f"configured: {options.device} rig {link}, "
@@ -235,6 +239,8 @@ class HardwareBridgeNode(LifecycleNode):
             self._active = False  # no sample taken from now on is published
             self._write(0.0)
         deadline = time.monotonic() + FINAL_ACK_TIMEOUT_S
+        if self._taking.acquire(timeout=FINAL_ACK_TIMEOUT_S):  # what the I/O thread took is in the outbox
+            self._taking.release()
         while not self._outbox.empty() and self._publisher_thread is not None and time.monotonic() < deadline:
             time.sleep(POLL_S / 10)  # the publisher thread empties it
         self._release()  # trips STOPPED, stops the threads
@@ -258,11 +264,10 @@ class HardwareBridgeNode(LifecycleNode):
             return
         self._to_zero(Trip.STOPPED)
         self._stop_io.set()
-        for thread in (self._io_thread, self._publisher_thread, self._control_thread):
+        for thread in (self._io_thread, self._publisher_thread, self._guard_thread):
             if thread is not None:
                 thread.join(timeout=5.0)
-        self._io_thread = self._publisher_thread = self._control_thread = None
-        self._newest_sample = None
+        self._io_thread = self._publisher_thread = self._guard_thread = None
         with contextlib.suppress(queue.Empty):
             while True:
                 self._outbox.get_nowait()  # nothing from before is published after a restart
@@ -290,15 +295,18 @@ class HardwareBridgeNode(LifecycleNode):
         self._publish_status()
 
     # -- a controller in this process ----------------------------------------------------------------
+    guards_the_wire = True  # the shield's watchdog and the device-silence guard give 0 V by themselves
+
     def attach(self, take_sample: SampleSink) -> None:
-        """Hand the newest sample to `take_sample` (on the control thread), as it is published."""
+        """Hand the newest sample to `take_sample` on the I/O thread, before it is published: the
+        command it hands back is written before anything else happens."""
         self._sample_sinks = [*self._sample_sinks, take_sample]
 
     def detach(self, take_sample: SampleSink) -> None:
         self._sample_sinks = [sink for sink in self._sample_sinks if sink is not take_sample]
 
     def take_commands_directly(self) -> Callable[[VoltageCommand], None]:
-        """No voltage_command subscription, and a control thread for the samples (from configure on):
+        """No voltage_command subscription, and the guard of overrunning ticks (from configure on):
         the function the controller hands its commands to, from any thread."""
         self._commands_direct = True
 
@@ -352,7 +360,7 @@ class HardwareBridgeNode(LifecycleNode):
             with self._zero_volts_on_any_error("I/O error"):
                 if self._needs_session(last_sample_s):
                     self._say_hello()
-                if self._take_sample():
+                if self._take_samples():
                     last_sample_s = time.monotonic()
                 elif time.monotonic() - last_sample_s > timeout_s:
                     self._on_silence()
@@ -374,11 +382,54 @@ class HardwareBridgeNode(LifecycleNode):
             if self._log.allows(what):
                 self.get_logger().error(f"{what}, 0 V written: {error!r}")
 
-    def _take_sample(self) -> bool:
-        """One frame from the device, if one comes within POLL_S: True when it was a good sample."""
-        fresh = self._fresh_frame()
-        if fresh is None:
+    def _take_samples(self) -> bool:
+        """The frames from the device: the first that comes within POLL_S, then every one already
+        there; then the tick on the newest good sample, then their publishing. True when one was a
+        good sample."""
+        device = self.device
+        if device is None:
             return False
+        data = device.receive(min(POLL_S, self.options.sample_time_s * self.options.device_timeout_periods))
+        if data is None:
+            return False
+        with self._taking:
+            return self._take_all(device, data)
+
+    def _take_all(self, device: Device, data: bytes | None) -> bool:
+        """`data`, then every frame already there (under `_taking`: stopping waits for it)."""
+        good, newest, publish = False, None, []
+        while data is not None:
+            taken = self._take_sample(data)
+            if taken is not None:
+                good = True
+                sample, published, status = taken
+                newest = sample if published else newest
+                publish += [partial(self._publish_sample, *sample)] if published else []
+                publish += [partial(self._send_status, status)] if status is not None else []
+            data = device.receive(0.0)
+        if newest is not None and self._sample_sinks:
+            self._tick(newest)
+        if publish:
+            self._publish_later(partial(_call_each, publish))  # one wake of the publisher thread
+        return good
+
+    def _tick(self, sample: tuple[int, CalibratedSample]) -> None:
+        """The controller in this process on the newest sample; the guard thread watches the time."""
+        self._tick_started_s = time.monotonic()
+        try:
+            with self._zero_volts_on_any_error("the controller in this process failed"):
+                for take_sample in self._sample_sinks:
+                    take_sample(*sample)
+        finally:
+            self._tick_started_s = None
+
+    def _take_sample(self, data: bytes) -> tuple[tuple[int, CalibratedSample], bool, ShieldStatus | None] | None:
+        """One frame: None unless it is a good sample, else the sample (stamp [ns], reading), whether
+        it is published (the node is active) and the status to publish with it (when the shield
+        tripped on it, or a status is due)."""
+        fresh = self._fresh_frame(data)
+        if fresh is None:
+            return None
         frame, stamp_ns, now_ns = fresh
         if self.device_silent:
             self.device_silent = False
@@ -388,22 +439,13 @@ class HardwareBridgeNode(LifecycleNode):
         self.device_watchdog = frame.watchdog
         reading = self.calibration.calibrated(frame)
         tripped, published = self._protect(frame, stamp_ns, now_ns, reading)
-        if published:
-            self._publish_later(partial(self._publish_sample, stamp_ns, reading))
-        if tripped or now_ns * 1e-9 - self._last_status_s >= STATUS_PERIOD_S:
-            self._publish_later(partial(self._send_status, self._status_message()))
-        return True
+        status_due = tripped or now_ns * 1e-9 - self._last_status_s >= STATUS_PERIOD_S
+        return (stamp_ns, reading), published, self._status_message() if status_due else None
 
-    def _fresh_frame(self) -> tuple[SampleFrame, int, int] | None:
-        """The next authentic, fresh sample frame with its host stamp and the host time it came,
-        or None when none came within POLL_S or the one that came is refused."""
-        device = self.device
-        if device is None:
-            return None
-        data = device.receive(min(POLL_S, self.options.sample_time_s * self.options.device_timeout_periods))
+    def _fresh_frame(self, data: bytes) -> tuple[SampleFrame, int, int] | None:
+        """The frame in `data` if it is an authentic, fresh sample, with its host stamp and the host
+        time it came; None when it is refused."""
         now_ns = self._now_ns()
-        if data is None:
-            return None
         frame = self._open(data)
         if frame is None:
             return None
@@ -429,11 +471,7 @@ class HardwareBridgeNode(LifecycleNode):
             if voltage != self._last_written_v or not self._written_since_sample:
                 self._write(voltage)
             self._written_since_sample = False
-            published = self._active
-            if published and self._control_thread is not None:
-                self._newest_sample = stamp_ns, reading  # replacing one the controller has not taken
-                self._sample_ready.set()
-            return self.shield.total_trips() != trips_before, published
+            return self.shield.total_trips() != trips_before, self._active
 
     def _open(self, data: bytes) -> SampleFrame | None:
         """The sample in `data` if it is an authentic new one of this session; an Ack opens the session."""
@@ -491,17 +529,18 @@ class HardwareBridgeNode(LifecycleNode):
 
     # -- publishing (the publisher thread) -----------------------------------------------------------
     def _publish_later(self, publish: Callable[[], None]) -> None:
-        """From the I/O thread (the only producer): published by the publisher thread."""
-        try:
-            self._outbox.put_nowait(publish)
-        except queue.Full:
-            with contextlib.suppress(queue.Empty):
-                self._outbox.get_nowait()
-            self.unpublished += 1
-            if self._log.allows("outbox full"):
-                self.get_logger().warning(f"the graph is not taking the bridge's messages: {self.unpublished} "
-                                          "dropped, the oldest first")
-            self._outbox.put_nowait(publish)
+        """From the I/O or the guard thread: published by the publisher thread."""
+        while True:
+            try:
+                self._outbox.put_nowait(publish)
+                return
+            except queue.Full:
+                with contextlib.suppress(queue.Empty):
+                    self._outbox.get_nowait()
+                self.unpublished += 1
+                if self._log.allows("outbox full"):
+                    self.get_logger().warning(f"the graph is not taking the bridge's messages: {self.unpublished} "
+                                              "dropped, the oldest first")
 
     def _publish_loop(self) -> None:
         while not self._stop_io.is_set():
@@ -511,19 +550,24 @@ class HardwareBridgeNode(LifecycleNode):
                 continue
             publish()
 
-    # -- a controller in this process (the control thread) -------------------------------------------
-    def _control_loop(self) -> None:
-        while not self._stop_io.is_set():
-            if not self._sample_ready.wait(POLL_S):
+    # -- a controller in this process (the guard thread) ---------------------------------------------
+    def _guard_loop(self) -> None:
+        """0 V once a tick has run longer than the shield's watchdog (a slow or hung controller):
+        the I/O thread, inside the tick, cannot write it. It looks every half watchdog, on a clock
+        of its own, so that it wakes no more often whatever the loop does."""
+        watchdog_s = self.limits.watchdog_periods * self.options.sample_time_s
+        overrun_of: float | None = None  # the start of the tick it last gave 0 V for
+        while not self._stop_io.wait(watchdog_s / 2):
+            started = self._tick_started_s
+            if started is None or started == overrun_of or time.monotonic() - started <= watchdog_s:
                 continue
+            overrun_of = started
             with self._lock:
-                self._sample_ready.clear()
-                sample, self._newest_sample = self._newest_sample, None
-            if sample is None:
-                continue
-            with self._zero_volts_on_any_error("the controller in this process failed"):
-                for take_sample in self._sample_sinks:
-                    take_sample(*sample)
+                self.shield.trip(Trip.WATCHDOG)
+                self._write_best_effort_zero()
+            if self._log.allows("tick overrun"):
+                self.get_logger().error(f"the controller's tick has run over {watchdog_s * 1e3:g} ms: 0 V written")
+            self._publish_later(partial(self._send_status, self._status_message()))
 
     def _publish_sample(self, stamp_ns: int, reading: CalibratedSample) -> None:
         self.samples += 1
@@ -587,7 +631,14 @@ class HardwareBridgeNode(LifecycleNode):
         return msg
 
     def _now_ns(self) -> int:
-        return int(self.get_clock().now().nanoseconds)
+        """The node's clock. On system time (a rig's always is: ROS time without /clock) read as rcl
+        reads it, for a few microseconds less on every sample and command."""
+        return int(self.get_clock().now().nanoseconds) if self._sim_time else time.time_ns()
+
+
+def _call_each(calls: Sequence[Callable[[], None]]) -> None:
+    for call in calls:
+        call()
 
 
 def main(args: list[str] | None = None) -> None:

@@ -17,7 +17,9 @@ and every command applied (CSV beside it, `.commands.csv`:
 command_sequence, answers, output_v, arrived_ns on the host's monotonic clock, and latency_s from
 the sample it answers for the first command answering that sample, else empty). `--stats` writes the run's timing at the
 device as `plant_sim_node`'s stats_file does (JSON): sample-to-command latency, late commands,
-samples no command answered, and the jitter of the rig's own sample period.
+samples no command answered, and the jitter of the rig's own sample period; and the rig's own
+share: its work per plant step, and how long a command waited between the kernel's stamp of its
+arrival (the time the latency counts, over UDP) and the rig's taking it.
 The plant's power sensor (eq. 5's P for the linear plant, u^2/R for the physical one) goes on the
 power channel when the calibration has one. `--temperature-fault` makes the temperature channel
 lie (stuck, offset or late) as a faulty sensor would, to test what guards the wire without it.
@@ -34,6 +36,7 @@ import os
 import select
 import signal
 import socket
+import struct
 import sys
 import time
 import tty
@@ -57,6 +60,9 @@ ADC_STEP_V = 2 * ADC_RANGE_V / 2**16
 NANOSECONDS = 1_000_000_000
 START_POLL_S = 0.01
 MAX_LAG_STEPS = 10  # a loop further behind than this skips ahead instead of bursting steps
+SO_TIMESTAMPNS = 35  # Linux's <asm-generic/socket.h> (Python's socket module does not name it)
+TIMESPEC = struct.Struct("qq")  # the stamp it gives: struct timespec, 64-bit
+TIMESTAMP_SPACE = socket.CMSG_SPACE(TIMESPEC.size)
 
 
 def _raw(channel: Linear, value: float) -> float:
@@ -120,13 +126,20 @@ def _csv(value: object) -> str:
 
 
 class UdpLink:
-    """Datagrams from any other address or port than the bridge's are dropped and counted."""
+    """Datagrams from any other address or port than the bridge's are dropped and counted. Each
+    comes with the time the kernel took it in (SO_TIMESTAMPNS, on Linux): a command's arrival as a
+    rig's network interface would stamp it, whatever this process was doing then."""
 
     def __init__(self, listen: tuple[str, int], bridge: tuple[str, int]) -> None:
         self._bridge = (socket.gethostbyname(bridge[0]), bridge[1])
         self._socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self._socket.bind(listen)
         self._socket.setblocking(False)
+        try:
+            self._socket.setsockopt(socket.SOL_SOCKET, SO_TIMESTAMPNS, 1)
+            self.kernel_stamps = True
+        except OSError:  # not Linux: stamped as read
+            self.kernel_stamps = False
         self.name = str(self._socket.getsockname()[1])
         self.errors: dict[str, int] = {}
 
@@ -136,18 +149,28 @@ class UdpLink:
     def fileno(self) -> int:
         return self._socket.fileno()
 
-    def receive(self) -> list[bytes]:
-        """Every datagram that came (without waiting)."""
-        datagrams: list[bytes] = []
+    def receive(self) -> list[tuple[bytes, float]]:
+        """Every datagram that came (without waiting), with when it came [s, monotonic]."""
+        datagrams: list[tuple[bytes, float]] = []
         while True:
             try:
-                data, sender = self._socket.recvfrom(4096)
+                data, ancillary, _flags, sender = self._socket.recvmsg(4096, TIMESTAMP_SPACE)
             except BlockingIOError:
                 return datagrams
             if sender[:2] == self._bridge:
-                datagrams.append(data)
+                datagrams.append((data, _arrival_s(ancillary)))
             else:
                 self.errors["address"] = self.errors.get("address", 0) + 1
+
+
+def _arrival_s(ancillary: list[tuple[int, int, bytes]]) -> float:
+    """The kernel's receive stamp (CLOCK_REALTIME) on the monotonic clock; now if there is none."""
+    for level, kind, data in ancillary:
+        if level == socket.SOL_SOCKET and kind == SO_TIMESTAMPNS and len(data) >= TIMESPEC.size:
+            seconds, nanoseconds = TIMESPEC.unpack_from(data)
+            kernel_ns = int(seconds) * NANOSECONDS + int(nanoseconds)
+            return time.monotonic() - (time.time_ns() - kernel_ns) * 1e-9
+    return time.monotonic()
 
 
 class PtyLink:
@@ -172,7 +195,8 @@ class PtyLink:
         with contextlib.suppress(BlockingIOError):  # nobody reads the line: lost, as on a real wire
             os.write(self._master, encode_serial(frame))
 
-    def receive(self) -> list[bytes]:
+    def receive(self) -> list[tuple[bytes, float]]:
+        """Every frame whole on the line, with when it was read (a pty has no kernel stamp)."""
         data = b""
         while True:
             try:
@@ -182,7 +206,8 @@ class PtyLink:
             if not chunk:
                 break
             data += chunk
-        return self._decoder.feed(data) if data else []
+        arrived = time.monotonic()
+        return [(frame, arrived) for frame in self._decoder.feed(data)] if data else []
 
 
 class VirtualRig:
@@ -208,19 +233,22 @@ class VirtualRig:
         self.applied: list[tuple[int, int, float, int, float | None]] = []  # sequence, answers, V, ns, latency
         self._sent_at: dict[int, float] = {}
         self._sample_times_s: list[float] = []
+        self._own_delays_s: list[float] = []  # from a command's arrival at the link to the rig's taking it
+        self._step_costs_s: list[float] = []  # the rig's own work per plant step
 
     @property
     def bad_commands(self) -> dict[str, int]:
         return self.session.dropped
 
     def _take_commands(self) -> None:
-        for data in self._link.receive():
-            arrived = time.monotonic()
+        for data, arrived in self._link.receive():
+            taken = time.monotonic()
             ack, command = self.session.take(data, arrived)
             if ack is not None:
                 self._link.send(ack)
             if command is None:
                 continue
+            self._own_delays_s.append(taken - arrived)
             self.command_sequence, self.output_v = command.sequence, self.session.output_v(arrived)
             sent = self._sent_at.pop(command.answers, None)  # the first command answering it: its latency
             self.applied.append((command.sequence, command.answers, self.output_v, round(arrived * NANOSECONDS),
@@ -235,6 +263,7 @@ class VirtualRig:
 
     def step(self, device_time_ns: int) -> None:
         """One plant step: the commands that came applied at once, a sample sent at each period."""
+        started = time.perf_counter()
         self._take_commands()
         self._watchdog(time.monotonic())
         c = self._calibration
@@ -259,6 +288,7 @@ class VirtualRig:
             self.sequence += 1
         self._plant.advance(c.amplifier_gain * self.output_v, self._plant.step_s)
         self._steps += 1
+        self._step_costs_s.append(time.perf_counter() - started)
 
     def run(self, seconds: float, stop: list[bool], done_file: Path | None = None) -> None:
         """For `seconds` (0: until `stop`); with a `done_file`, that is written after `seconds` and
@@ -294,6 +324,9 @@ class VirtualRig:
                 "clamped_commands": self.session.clamped,
                 "device_watchdog_trips": self.watchdog_trips,
                 "link_errors": getattr(self._link, "errors", {}),
+                "arrival_stamps": "kernel" if getattr(self._link, "kernel_stamps", False) else "read",
+                "rig_own_delay_us": Timing.of_seconds(self._own_delays_s).as_dict(),
+                "step_cost_us": Timing.of_seconds(self._step_costs_s).as_dict(),
                 "plant_period_us": Timing.of_seconds(periods).as_dict(),
                 "plant_period_jitter_us": Timing.of_seconds(np.abs(periods - self.period_s)).as_dict()}
 

@@ -2,7 +2,6 @@
 device, and every shield trip giving 0 V at the device."""
 
 import math
-import queue
 import struct
 import threading
 import time
@@ -28,6 +27,7 @@ from sma_hardware_bridge.session import RigSession
 from sma_hardware_bridge.shield import Trip
 from sma_interfaces.msg import ShieldStatus, TipDeflection, VoltageCommand, WirePower
 from sma_testing.graph import ros_graph
+from sma_testing.scripted_rig import ScriptedDevice
 
 DOMAIN_ID = 23  # this file's graph only
 KEY = bytes(range(32))
@@ -37,45 +37,9 @@ CALIBRATION = {"laser": {"gain": 0.002}, "voltage_monitor": {"gain": 2.0}, "curr
                "temperature": {"gain": 10.0}, "amplifier_gain": 2.0, "output_range_v": 5.0}
 
 
-class ScriptedDevice:
-    """A rig's end of the link (`RigSession`): the test puts sample frames in and reads the
-    authentic command frames the bridge wrote."""
-
-    def __init__(self) -> None:
-        self.rig = RigSession(KEY, 3 * TS, CALIBRATION["output_range_v"])
-        self.incoming: queue.Queue[bytes] = queue.Queue()
-        self.written: list[CommandFrame] = []
-        self.opened = False
-        self.link_errors = 0
-        self.frames_to_lose = 0  # the next this many command frames never reach the device
-        self.lost: list[CommandFrame] = []
-
-    def open(self):
-        self.opened = True
-
-    def close(self):
-        self.opened = False
-
-    def receive(self, timeout_s):
-        try:
-            return self.incoming.get(timeout=timeout_s)
-        except queue.Empty:
-            return None
-
-    def send(self, frame):
-        if self.frames_to_lose and frame[:4] == b"SMAC":
-            self.frames_to_lose -= 1
-            self.lost.append(CommandFrame.decode(frame, KEY)[1])
-            return
-        ack, command = self.rig.take(frame, time.monotonic())
-        if ack is not None:
-            self.incoming.put(ack)
-        if command is not None:
-            self.written.append(command)
-
-    @property
-    def output_v(self):
-        return self.written[-1].output_v if self.written else None
+def scripted_device():
+    return ScriptedDevice(RigSession(KEY, 3 * TS, CALIBRATION["output_range_v"]),
+                          lambda frame: CommandFrame.decode(frame, KEY)[1])
 
 
 @pytest.fixture
@@ -124,7 +88,7 @@ class Rig:
         self.sequence += 1
         frame = SampleFrame(self.sequence if sequence is None else sequence, time.monotonic_ns() - int(age_s * 1e9),
                             laser_v, 1.0, 0.5, temperature_v, None)
-        self.device.incoming.put(self.device.rig.seal_sample(frame, time.monotonic()))
+        self.device.sample(frame)
 
 
 def calibration_file(folder, calibration=CALIBRATION):
@@ -141,7 +105,7 @@ def calibration_file(folder, calibration=CALIBRATION):
 def bridge_on(graph, calibration=CALIBRATION, activate=True, **parameters):
     context, executor, add, tmp_path = graph
     path = calibration_file(tmp_path, calibration)
-    device = ScriptedDevice()
+    device = scripted_device()
     parameters = {"calibration_file": str(path), "sample_time_s": TS, "device_timeout_periods": 100, **parameters}
     overrides = [Parameter(name, value=value) for name, value in parameters.items()]
     bridge = add(HardwareBridgeNode(device_factory=lambda _options, _calibration: device, context=context,
@@ -259,7 +223,7 @@ def test_a_bad_command_handed_over_directly_gives_zero_at_the_device_as_on_the_t
     """The path of a controller in this process (bridge_mpc): the same shield."""
     context, _executor, add, tmp_path = graph
     path = calibration_file(tmp_path)
-    device = ScriptedDevice()
+    device = scripted_device()
     bridge = add(HardwareBridgeNode(device_factory=lambda _options, _calibration: device, context=context,
                                     parameter_overrides=[Parameter("calibration_file", value=str(path)),
                                                          Parameter("sample_time_s", value=TS),
@@ -490,7 +454,7 @@ def test_an_impossible_transition_is_refused_and_the_bridge_stays_in_its_state(g
     """rclpy 7.1.6 raises from the change_state service for it, which would end the process."""
     context, executor, add, tmp_path = graph
     path = calibration_file(tmp_path)
-    bridge = add(HardwareBridgeNode(device_factory=lambda _options, _calibration: ScriptedDevice(), context=context,
+    bridge = add(HardwareBridgeNode(device_factory=lambda _options, _calibration: scripted_device(), context=context,
                                     parameter_overrides=[Parameter("calibration_file", value=str(path))]))
     caller = add(rclpy.create_node("caller", context=context))
     client = caller.create_client(ChangeState, "/hardware_bridge/change_state")
@@ -515,7 +479,9 @@ def test_stopping_publishes_every_sample_taken_and_a_final_status_that_counts_th
     bridge._publish_sample = held
     for _ in range(20):
         rig.sample()
-    assert spin_until(executor, lambda: bridge._outbox.qsize() >= 19)  # one taken, held; 19 waiting
+    # All taken from the device (in one go or several), none published: the publisher thread holds them.
+    assert spin_until(executor, lambda: rig.device.incoming.empty() and bridge._last_sequence == rig.sequence)
+    assert not controller.samples
     gate.set()
     bridge.stop_safely()
     assert spin_until(executor, lambda: len(controller.samples) == 20 and controller.status

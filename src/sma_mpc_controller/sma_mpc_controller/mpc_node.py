@@ -9,7 +9,9 @@ after the first sample since activation, so the safety layer can give 0 V for st
 
 In real time a watchdog thread (`watchdog.py`) publishes 0 V whenever no command has gone out
 for WATCHDOG_PERIODS periods once samples are coming: a flooded or stalled executor never leaves
-a voltage standing.
+a voltage standing. Beside the bridge in one process neither the timer nor the watchdog runs: the
+bridge's shield gives 0 V for silence and missing commands itself, and the tick runs on its
+I/O thread, which should have the interpreter to itself.
 
 Beside a simulator or the hardware bridge in the same process (`sim_mpc`, `bridge_mpc`), the node
 may take its samples from it and hand it its commands by direct calls instead of through
@@ -77,7 +79,12 @@ SAMPLE_VALUES = tuple((sensor.name, sensor.value_attribute) for sensor in SENSOR
 
 
 class SampleSource(Protocol):
-    """A simulator in this process that hands each sample to a function (see `take_sample`)."""
+    """A simulator or bridge in this process that hands each sample to a function (see `take_sample`)."""
+
+    # Whether it gives the wire 0 V by itself when commands stop or samples fall silent (the bridge's
+    # shield): then this node needs neither its silence timer nor its watchdog thread, and the
+    # hot thread the samples come on has the interpreter to itself.
+    guards_the_wire: bool
 
     def attach(self, take_sample: SampleSink) -> None: ...
 
@@ -193,7 +200,8 @@ class MpcNode(LifecycleNode):
                                                 self._on_arrival(sensor.name), lockstep,
                                                 partial(self._on_sensor_sources, sensor.name, sensor.topic))
                 for sensor in SENSORS}
-        self._silence_timer = self.create_timer(self.config.scenario.sample_time_s, self._on_silence)
+        self._silence_timer = (None if self._source_guards_the_wire()
+                               else self.create_timer(self.config.scenario.sample_time_s, self._on_silence))
         self.get_logger().info(f"configured: {self.config.scenario.name}, solver {self.config.solver}, "
                                f"np {self.config.scenario.controller.horizon}")
         return TransitionCallbackReturn.SUCCESS
@@ -211,7 +219,7 @@ class MpcNode(LifecycleNode):
                 self._tick_if_due(self._last_tick_s)
             else:
                 self._gate.reset()  # in real time a sample from before activation is stale: no tick
-        if not self.get_parameter("use_sim_time").value:
+        if not self.get_parameter("use_sim_time").value and not self._source_guards_the_wire():
             self._watchdog.start()
         return result
 
@@ -262,7 +270,8 @@ class MpcNode(LifecycleNode):
             subscription.destroy()
         if self._sample_source is not None:
             self._sample_source.detach(self.take_sample)
-        self.destroy_timer(self._silence_timer)
+        if self._silence_timer is not None:
+            self.destroy_timer(self._silence_timer)
         self.destroy_lifecycle_publisher(self._command_pub.publisher)
         self.destroy_lifecycle_publisher(self._diagnostics_pub.publisher)
         self.controller = None
@@ -277,6 +286,9 @@ class MpcNode(LifecycleNode):
         the loop's rate (docs/performance.md, "The loop")."""
         self._sample_source = source
         self._time_source.detach_node()
+
+    def _source_guards_the_wire(self) -> bool:
+        return self._sample_source is not None and self._sample_source.guards_the_wire
 
     def hand_commands_to(self, take_command: Callable[[VoltageCommand], None]) -> None:
         """Every command published goes to `take_command` too (just after in lockstep, just before in

@@ -138,6 +138,8 @@ class PlantSimNode(Node):
         self._write_stats()
 
     # -- a controller in this process ----------------------------------------------------------------
+    guards_the_wire = False  # a simulated wire: the MPC's own silence ticks and watchdog give its 0 V
+
     def attach(self, take_sample: SampleSink) -> None:
         """Hand every sample to `take_sample` too, once published."""
         self._sample_sinks.append(take_sample)

@@ -15,8 +15,10 @@ DESCRIPTION = (
     "answering at once, then ping-pong; the design's floor is the same pair carrying the design's six "
     "messages per tick, each also to a third process subscribed to all of them as the recorder is. "
     "The loop is `sma run paper-experiment` in real time (command latency, late commands) and in "
-    "lockstep (ticks/s), in two processes and composed; the ratios of each layout to each floor are "
-    "printed."
+    "lockstep (ticks/s), in two processes and composed; then the rig's path, `sma run --rig "
+    "virtual-udp` in real time with the bridge and the MPC apart and composed, latency at the device. "
+    "Each loop's stale-data fallbacks and lost messages, and the ratios of each layout to each floor, "
+    "are printed."
 )
 
 

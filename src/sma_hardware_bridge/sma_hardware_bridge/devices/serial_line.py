@@ -51,10 +51,11 @@ class SerialDevice:
         deadline = time.monotonic() + timeout_s
         while not self._frames:
             remaining = deadline - time.monotonic()
-            if remaining <= 0.0:
+            waiting = self._serial.in_waiting
+            if remaining <= 0.0 and not waiting:
                 return None
-            self._serial.timeout = remaining
-            self._frames.extend(self._decoder.feed(self._serial.read(max(1, self._serial.in_waiting))))
+            self._serial.timeout = max(remaining, 0.0)
+            self._frames.extend(self._decoder.feed(self._serial.read(max(1, waiting))))
         return self._frames.popleft()
 
     def send(self, frame: bytes) -> None:
