@@ -61,7 +61,7 @@ class GraphFigures:
     late: int  # answers later than one period
     answered: int
     round_trips_per_s: float | None  # ping-pong (floor) or lockstep ticks per second (project; None on a rig)
-    fallbacks: int = 0  # the MPC's stale-data (and other) fallback ticks in real time (a floor has none)
+    fallbacks: int = 0  # the MPC's fallback ticks in real time while samples came (a floor has none)
     lost: int = 0  # messages the bags lack against the nodes' own counts
 
 
@@ -184,7 +184,7 @@ def project(seconds: float, compose: bool = False, rig: bool = False) -> GraphFi
     latency = {k: v for k, v in timing["command_latency_us"].items() if k != "count"}
     lost = int(report["dropped_messages"]) + sum(report["messages_lost_at_end"].values())
     return GraphFigures(latency, int(timing["late_commands"]), int(timing["command_latency_us"]["count"]),
-                        rate, int(report["fallback_ticks"]), lost)
+                        rate, int(report["fallback_ticks"]) - int(report["fallback_ticks_after_the_samples"]), lost)
 
 
 def _sma_run(arguments: list[str]) -> str:

@@ -5,9 +5,16 @@ import dataclasses
 import json
 from pathlib import Path
 
-from sma_cli.reporting.report import compute_report, messages_lost_at_end, published_counts_path
+import numpy as np
+
+from sma_cli.reporting.report import (
+    _fallbacks_after_the_samples,
+    compute_report,
+    messages_lost_at_end,
+    published_counts_path,
+)
 from sma_recording.bag_format import CLOSED, OPEN
-from sma_recording.reader import read_run
+from sma_recording.reader import Series, read_run
 
 BAGS = Path(__file__).resolve().parents[3] / "bags" / "paper-simulation"
 
@@ -67,3 +74,15 @@ def test_with_the_nodes_counts_a_bag_holding_all_they_published_lost_nothing(tmp
         write_counts(tmp_path, phase, "all", dict(bag.message_counts))
     report = compute_report(closed, opened, tmp_path)
     assert report["messages_lost_at_end"] == {} and report["dropped_messages"] == 0
+
+
+def test_fallbacks_after_the_last_sample_are_told_apart_from_those_of_the_loop():
+    """A silence tick repeats the stamp of the newest sample it answers: a fallback mid-run (one
+    on a new sample, one on a repeated stamp) is the loop's; those after the last new sample are
+    the plant having stopped."""
+    stamps = np.array([1, 2, 2, 3, 4, 4, 4])
+    made_up = Series(stamps, {"fallback_active": np.array([False, True, True, False, False, True, True])})
+    assert _fallbacks_after_the_samples(made_up) == 2
+    assert _fallbacks_after_the_samples(dataclasses.replace(made_up, stamp_ns=np.arange(7))) == 0
+    report = compute_report(read_run(BAGS / CLOSED), read_run(BAGS / OPEN))
+    assert report["fallback_ticks_after_the_samples"] == 0  # lockstep: every tick answers a new sample

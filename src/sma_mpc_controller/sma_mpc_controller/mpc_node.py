@@ -4,8 +4,11 @@ configure builds the QP; only an active node publishes commands; deactivate and 
 0 V; a transition that is not possible from the current state is refused with a reason, and a
 finalized node ends its process. One tick per new tip_deflection sample (`SampleGate`), as soon
 as the wire temperature and power of the same sample are in too (when thermal limits need
-them), so that a lockstep run is deterministic. A timer at Ts ticks when the data falls silent
-after the first sample since activation, so the safety layer can give 0 V for stale data.
+them), so that a lockstep run is deterministic. A timer at Ts ticks when the data has fallen
+silent for the safety layer's stale age (stale_after_ticks) after the first sample since
+activation, so that the safety layer gives 0 V for stale data and forgets the estimates; a sample
+that is merely late is waited for, never answered early by a tick on old data (a tick 1.5
+periods on was 0.35-0.7 % of a 1 kHz run's ticks in two processes, most of them fallbacks).
 
 In real time a watchdog thread (`watchdog.py`) publishes 0 V whenever no command has gone out
 for WATCHDOG_PERIODS periods once samples are coming: a flooded or stalled executor never leaves
@@ -70,7 +73,6 @@ from .sampling import SampleGate
 from .watchdog import CommandWatchdog
 
 DEFAULT_SCENARIO = "paper-simulation"
-SILENCE_FACTOR = 1.5  # the timer ticks when no deflection came for this many periods
 FINAL_ACK_TIMEOUT = Duration(seconds=3.0)
 WATCHDOG_PERIODS = 3  # real time: 0 V when no command went out for this many periods
 NO_PREDICTION = ((), (), ())  # the diagnostics' predicted outputs of a tick without a plan
@@ -144,6 +146,7 @@ class MpcNode(LifecycleNode):
 
     def _new_gate(self) -> SampleGate:
         limits = self.config.safety_limits()
+        self._silent_after_s = limits.stale_after_s  # the silence timer's tick gives 0 V for stale data
         return SampleGate(self.config.scenario.sample_time_s, limits.future_tolerance_s,
                           limits.thermal_measurements_required)
 
@@ -171,6 +174,7 @@ class MpcNode(LifecycleNode):
                 self.get_logger().info("parameters changed: QP rebuilt")
             limits = self.config.safety_limits()
             self._gate.retune(limits.future_tolerance_s, limits.thermal_measurements_required)
+            self._silent_after_s = limits.stale_after_s
         self._publish_settings()
 
     def _publish_settings(self) -> None:
@@ -341,10 +345,15 @@ class MpcNode(LifecycleNode):
             self._tick(now_s)
 
     def _on_silence(self) -> None:
+        if not self._silent(self._now_s()):  # a look without the lock: the samples' callbacks need it
+            return
         with self._lock:
             now = self._now_s()
-            if self._measuring and now - self._last_tick_s > SILENCE_FACTOR * self.config.scenario.sample_time_s:
+            if self._silent(now):
                 self._tick(now)
+
+    def _silent(self, now_s: float) -> bool:
+        return self._measuring and now_s - self._last_tick_s > self._silent_after_s
 
     def _tick(self, now: float) -> None:
         if not self._active or self.controller is None:

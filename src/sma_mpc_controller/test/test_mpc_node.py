@@ -23,6 +23,7 @@ from sma_testing.graph import graph_fixture
 
 DOMAIN_ID = 21  # this file's graph only
 TIMEOUT_S = 60.0
+PERIOD_S = 0.01  # the default scenario's (paper-simulation) sample time
 
 
 graph = graph_fixture(DOMAIN_ID)
@@ -41,10 +42,15 @@ class Rig:
         self.diagnostics: list[MpcDiagnostics] = []
         self.node.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND, self.commands.append, qos)
         self.node.create_subscription(MpcDiagnostics, topics.MPC_DIAGNOSTICS, self.diagnostics.append, qos)
+        self._last_s = 0.0  # the stamp of the last sample
 
     def measure(self, executor, mpc, deflection=5e-3, temperature=50.0, power=0.0):
-        """One sample of each sensor; the deflection, which triggers the tick, once the others are in."""
+        """One sample of each sensor; the deflection, which triggers the tick, once the others are in.
+        A period after the one before at the earliest, as a plant samples (the MPC ticks at most
+        once per half period, and the silence timer only once the data is stale)."""
+        time.sleep(max(self._last_s + PERIOD_S - time.time(), 0.0))
         stamp = self.node.get_clock().now().to_msg()
+        self._last_s = stamp.sec + stamp.nanosec * 1e-9
         t = Temperature(temperature=temperature)
         p = WirePower(power=power, voltage=0.0, current=0.0)
         d = TipDeflection(deflection=deflection)

@@ -19,7 +19,7 @@ from sma_common.published_counts import read_published_counts
 from sma_common.timing import Timing
 from sma_hardware_bridge.shield import Trip
 from sma_recording.bag_format import CLOSED, OPEN
-from sma_recording.reader import RunBag, read_run
+from sma_recording.reader import RunBag, Series, read_run
 
 SIM_STATS = "plant_sim_stats.json"  # real-time runs: the simulator's command latencies
 RIG_STATS = "rig_stats.json"  # runs on the virtual rig: the timing at the device, alike
@@ -48,6 +48,15 @@ def excess_integral(values: Matrix, limit: float | None, upper: bool, sample_tim
         return 0.0
     excess = values - limit if upper else limit - values
     return float(np.sum(np.clip(excess, 0.0, None)) * sample_time_s)
+
+
+def _fallbacks_after_the_samples(diagnostics: Series) -> int:
+    """The fallback ticks after the last tick that answered a new sample: in real time the MPC's
+    silence ticks once the plant has stopped (a command answers the newest sample's stamp, so
+    these repeat it), which give 0 V for stale data as they should and say nothing of the loop."""
+    stamps = diagnostics.stamp_ns
+    new_sample = np.flatnonzero(np.r_[True, np.diff(stamps) != 0])
+    return int(np.sum(diagnostics.fields["fallback_active"][new_sample[-1] + 1:])) if stamps.size else 0
 
 
 def _extent(values: Matrix) -> dict[str, float | None]:
@@ -124,6 +133,7 @@ def compute_report(closed: RunBag, opened: RunBag, run_dir: Path | None = None) 
         report["tick_time_us"] = Timing.of_seconds(diagnostics.fields["tick_time"]).as_dict()
         report["deadline_misses"] = int(diagnostics.fields["deadline_misses"].max())
         report["fallback_ticks"] = int(np.sum(diagnostics.fields["fallback_active"]))
+        report["fallback_ticks_after_the_samples"] = _fallbacks_after_the_samples(diagnostics)
     on_rig = run_dir is not None and (run_dir / RIG_FILE).is_file()
     if not on_rig and closed.get(topics.SHIELD_STATUS) is not None:
         report["amplifier"] = _amplifier(closed)
@@ -234,7 +244,8 @@ def summary(report: dict[str, Any]) -> str:
         solve = report["solver"]["solve_time_us"]
         lines.append(f"solver {report['solver']['name']}: {report['solver']['status_counts']}, solve median "
                      f"{solve['median']:.1f} us, p99 {solve['p99']:.1f} us; fallback ticks "
-                     f"{report['fallback_ticks']}; deadline misses {report['deadline_misses']}")
+                     f"{report['fallback_ticks']} ({report['fallback_ticks_after_the_samples']} after the last "
+                     f"sample); deadline misses {report['deadline_misses']}")
     lines.append(f"messages dropped: {report['dropped_messages']}" + (
         f" (lost at the end: {report['messages_lost_at_end']})" if report["messages_lost_at_end"] else ""))
     amplifier = report.get("amplifier", {})
