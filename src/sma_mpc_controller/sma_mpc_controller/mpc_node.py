@@ -4,7 +4,7 @@ configure builds the QP; only an active node publishes commands; deactivate and 
 0 V; a transition that is not possible from the current state is refused with a reason, and a
 finalized node ends its process. One tick per new tip_deflection sample (`SampleGate`), as soon
 as the wire temperature and power of the same sample are in too (when thermal limits need
-them), so that a lockstep run is deterministic. A timer at Ts ticks when the data has fallen
+them), so that a lockstep run is deterministic. A timer ticks when the data has fallen
 silent for the safety layer's stale age (stale_after_ticks) after the first sample since
 activation, so that the safety layer gives 0 V for stale data and forgets the estimates; a sample
 that is merely late is waited for, never answered early by a tick on old data (a tick 1.5
@@ -204,8 +204,10 @@ class MpcNode(LifecycleNode):
                                                 self._on_arrival(sensor.name), lockstep,
                                                 partial(self._on_sensor_sources, sensor.name, sensor.topic))
                 for sensor in SENSORS}
+        # Every half stale age: the tick it looks for is due only then, and a timer at the loop's rate
+        # would wake the executor between every two samples for nothing.
         self._silence_timer = (None if self._source_guards_the_wire()
-                               else self.create_timer(self.config.scenario.sample_time_s, self._on_silence))
+                               else self.create_timer(self._silent_after_s / 2, self._on_silence))
         self.get_logger().info(f"configured: {self.config.scenario.name}, solver {self.config.solver}, "
                                f"np {self.config.scenario.controller.horizon}")
         return TransitionCallbackReturn.SUCCESS
