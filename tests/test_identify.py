@@ -3,6 +3,7 @@
 
 import json
 
+import pytest
 import yaml
 from conftest import sma
 
@@ -11,6 +12,9 @@ def test_a_recorded_chirp_identifies_to_a_model_file_that_loads(ros_env, tmp_pat
     run = tmp_path / "chirp"
     recorded = sma("run", "chirp-identification", "--set", "duration_s=20", "--out", str(run), env=ros_env)
     assert recorded.returncode == 0, recorded.stderr
+    chirp_report = json.loads((run / "report.json").read_text())
+    assert chirp_report["mode"] == "chirp" and chirp_report["max_abs_voltage_v"] == pytest.approx(8.0, abs=0.01)
+    assert not chirp_report["chirp"]["shaped"] and "the paper's, on the linear plant" in recorded.stdout
     result = sma("identify", str(run), "--structure", "both", env=ros_env)
     assert result.returncode == 0, result.stderr
     assert "reading: " in result.stderr  # progress
@@ -39,3 +43,22 @@ def test_bad_data_is_a_one_line_error(ros_env, tmp_path):
         last = result.stderr.strip().splitlines()[-1]
         assert message in last and "Traceback" not in result.stderr
     assert not (run / "identified.yaml").exists()
+
+
+def test_a_chirp_on_joule_heated_wires_is_shaped_and_its_report_says_how_hot_they_got(ros_env, tmp_path):
+    run = tmp_path / "physical-chirp"
+    recorded = sma("run", "chirp-identification", "--set", "plant.kind=physical", "--set", "duration_s=30",
+                   "--out", str(run), env=ros_env)
+    assert recorded.returncode == 0, recorded.stderr
+    report = json.loads((run / "report.json").read_text())
+    assert report["chirp"]["shaped"] and report["chirp"]["wire_limit_c"] == 55.0
+    assert 1.5 < report["max_abs_voltage_v"] < 8.0
+    assert 40.0 < report["temperature_c"]["max"] < 55.0
+    for wire in report["wire_temperatures_c"].values():
+        assert wire["max"] < 55.0 and wire["above_limit_k_s"] == 0.0
+    assert report["amplifier"]["trips"] == {} and report["dropped_messages"] == 0
+    assert "keep the wires below 55 degC" in recorded.stdout and "peak wire temperature" in recorded.stdout
+    (run / "report.json").unlink()
+    again = sma("report", str(run), "--json", env=ros_env)  # recomputed from the one bag
+    assert again.returncode == 0, again.stderr
+    assert json.loads(again.stdout) == report and (run / "report.png").stat().st_size > 0

@@ -48,14 +48,26 @@ class JouleWires:
     gain: float  # K per W held over one step
 
     @classmethod
-    def from_eq5(cls, thermal: StateSpace, step_s: float) -> JouleWires:
-        """The wires of eq. 5's identified parameters, stepped exactly (scipy's ZOH) at `step_s`."""
-        figures = thermal_figures(thermal)
-        cooling = 1.0 / figures.time_constant_s
-        wire = StateSpace(np.array([[-cooling]]), np.array([[1.0 / figures.heat_capacity_j_k]]), np.eye(1))
+    def of(cls, resistance_ohm: float, heat_capacity_j_k: float, cooling_per_s: float, step_s: float) -> JouleWires:
+        """Wires of these parameters, stepped exactly (scipy's ZOH) at `step_s`."""
+        wire = StateSpace(np.array([[-cooling_per_s]]), np.array([[1.0 / heat_capacity_j_k]]), np.eye(1))
         discrete = at_sample_time(wire, step_s, "thermal")
-        return cls(figures.wire_resistance_ohm, figures.heat_capacity_j_k, cooling, step_s,
+        return cls(resistance_ohm, heat_capacity_j_k, cooling_per_s, step_s,
                    float(discrete.A[0, 0]), float(discrete.B[0, 0]))
+
+    @classmethod
+    def from_eq5(cls, thermal: StateSpace, step_s: float) -> JouleWires:
+        """The wires of eq. 5's identified parameters."""
+        figures = thermal_figures(thermal)
+        return cls.of(figures.wire_resistance_ohm, figures.heat_capacity_j_k, 1.0 / figures.time_constant_s, step_s)
+
+    def hot_side(self, margin: float) -> JouleWires:
+        """These wires with resistance, heat capacity and cooling each `margin` lower: every one of
+        the three makes a wire hotter for the same voltage, so these model it no cooler than it is
+        while the true parameters are within `margin` of the model's."""
+        keep = 1.0 - margin
+        return JouleWires.of(self.resistance_ohm * keep, self.heat_capacity_j_k * keep, self.cooling_per_s * keep,
+                             self.step_s)
 
     def heating_w(self, voltage_v: float | Matrix) -> Matrix:
         """Each wire's power under `voltage_v` (a scalar: shape (2,); a plan of n: shape (2, n))."""

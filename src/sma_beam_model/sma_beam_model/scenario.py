@@ -12,7 +12,7 @@
                  temperature_min_c, temperature_max_c, power_min_w, power_max_w, soft_state_limits}
     thermal: {kind}            # the MPC's thermal model: linear-eq5 (the paper's) or joule
     initial: {deflection_m, velocity_m_s, temperature_c, power_w}
-    chirp: {amplitude_v, start_hz, end_hz}     # mode chirp only
+    chirp: {amplitude_v, start_hz, end_hz, wire_limit_c}     # mode chirp only
     plant: {kind, step_s, deflection_noise_m, temperature_noise_c, power_noise_w, seed, amplifier_limit_v,
             wire_guard}
 """
@@ -30,6 +30,7 @@ import yaml
 from .errors import ConfigError
 from .settings import check_ranges, setting
 from .typed_config import from_mapping, require, with_overrides
+from .wire_guard import WireGuardLimits
 
 FORMAT = "sma-scenario/1"
 
@@ -99,23 +100,39 @@ class InitialState:
     power_w: float = 0.0
 
 
+# A shaped chirp's envelope aims this far below wire_limit_c: room for the ripple of each half
+# period's heating about the mean (excitation.py).
+CHIRP_RIPPLE_MARGIN_K = 1.0
+
+
 @dataclass(frozen=True, kw_only=True)
 class Chirp:
-    """Linear chirp excitation u(t) = a sin(2 pi (f0 t + (f1 - f0) t^2 / (2 T))) over the run."""
+    """Linear chirp excitation u(t) = a sin(2 pi (f0 t + (f1 - f0) t^2 / (2 T))) over the run. On
+    Joule-heated wires (the physical plant) its amplitude is scheduled to keep both wires below
+    `wire_limit_c` (excitation.py)."""
 
     amplitude_v: float = 8.0
     start_hz: float = 1.0
     end_hz: float = 15.0
+    wire_limit_c: float = 55.0  # Joule-heated wires: the hotter modelled wire stays below this
 
     def __post_init__(self) -> None:
         require(self.amplitude_v > 0, "amplitude_v", f"must be positive, got {self.amplitude_v}")
         require(0 < self.start_hz < self.end_hz, "start_hz",
                 f"must be positive and below end_hz ({self.start_hz}, {self.end_hz})")
+        cutoff_c = WireGuardLimits().cutoff_c
+        require(math.isfinite(self.wire_limit_c) and self.wire_limit_c < cutoff_c, "wire_limit_c",
+                f"must be below the wire guard's cutoff {cutoff_c:g} degC (a chirp up to it would trip the guard), "
+                f"got {self.wire_limit_c}")
+
+    def sine(self, time_s: float, duration_s: float) -> float:
+        """The sweep from start_hz to end_hz over `duration_s` at unit amplitude."""
+        sweep = (self.end_hz - self.start_hz) * time_s * time_s / (2 * duration_s)
+        return math.sin(2 * math.pi * (self.start_hz * time_s + sweep))
 
     def voltage_v(self, time_s: float, duration_s: float) -> float:
-        """u(t) of a chirp that sweeps from start_hz to end_hz over `duration_s`."""
-        sweep = (self.end_hz - self.start_hz) * time_s * time_s / (2 * duration_s)
-        return self.amplitude_v * math.sin(2 * math.pi * (self.start_hz * time_s + sweep))
+        """u(t) of the unshaped chirp."""
+        return self.amplitude_v * self.sine(time_s, duration_s)
 
 
 class PlantKind(enum.Enum):
@@ -191,6 +208,12 @@ class Scenario:
             assert self.chirp is not None
             require(self.chirp.end_hz < 0.5 / self.sample_time_s, "chirp.end_hz",
                     f"must be below the Nyquist frequency {0.5 / self.sample_time_s:g} Hz")
+            if self.plant.kind is PlantKind.PHYSICAL:
+                warmest_ambient_c = self.ambient_temperature_c + WireGuardLimits().ambient_margin_k
+                require(self.chirp.wire_limit_c > warmest_ambient_c + CHIRP_RIPPLE_MARGIN_K, "chirp.wire_limit_c",
+                        f"{self.chirp.wire_limit_c} degC leaves no room to heat the wires: it must be above "
+                        f"{warmest_ambient_c + CHIRP_RIPPLE_MARGIN_K:g} degC (the ambient, the wire guard's ambient "
+                        f"margin and the chirp's ripple margin)")
 
     @property
     def ticks(self) -> int:

@@ -62,11 +62,8 @@ class WireGuardLimits:
 
 class WireGuard:
     def __init__(self, wires: JouleWires, ambient_c: float, start_c: float, limits: WireGuardLimits) -> None:
-        hot_side = 1.0 - limits.margin
         self.limits = limits
-        self._resistance_ohm = wires.resistance_ohm * hot_side
-        self._heat_capacity_j_k = wires.heat_capacity_j_k * hot_side
-        self._cooling_per_s = wires.cooling_per_s * hot_side
+        self._wires = wires.hot_side(limits.margin)
         self._ambient_c = ambient_c + limits.ambient_margin_k
         start_k = max(start_c - self._ambient_c, 0.0)
         self._wires_k = [start_k, start_k]  # above the guard's ambient: [positive wire, negative wire]
@@ -85,10 +82,11 @@ class WireGuard:
     def applied(self, voltage_v: float, duration_s: float) -> GuardTrip | None:
         """`voltage_v` was applied for `duration_s`: both wires stepped exactly (the heating is
         constant over the step). The trip, if this latched one."""
-        decay = math.exp(-self._cooling_per_s * duration_s)
-        rise_per_w = (1.0 - decay) / (self._cooling_per_s * self._heat_capacity_j_k)
+        wires = self._wires
+        decay = math.exp(-wires.cooling_per_s * duration_s)
+        rise_per_w = (1.0 - decay) / (wires.cooling_per_s * wires.heat_capacity_j_k)
         for wire, half in enumerate((max(voltage_v, 0.0), max(-voltage_v, 0.0))):
-            self._wires_k[wire] = self._wires_k[wire] * decay + half * half / self._resistance_ohm * rise_per_w
+            self._wires_k[wire] = self._wires_k[wire] * decay + half * half / wires.resistance_ohm * rise_per_w
         self.peak_c = max(self.peak_c, self.modelled_c)
         if self.modelled_c > self.limits.cutoff_c:
             return self._latch(GuardTrip.MODEL_OVER_TEMPERATURE)

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from sma_beam_model.excitation import open_loop_voltages
 from sma_beam_model.joule import JouleWires
 from sma_beam_model.model_file import BeamModels
 from sma_beam_model.plant import PlantOutput, make_plant
@@ -47,6 +48,7 @@ class Simulation:
                                 scenario.ambient_temperature_c, scenario.initial_temperature_c, WireGuardLimits())
                       if scenario.plant.kind is PlantKind.PHYSICAL and scenario.plant.wire_guard else None)
         self.guard_trip: GuardTrip | None = None  # the latest latch of the guard, for the node to report
+        self._open_loop_v = open_loop_voltages(scenario, models)
 
     def amplifier(self, voltage_v: float) -> float:
         """What the amplifier gives for `voltage_v`: clipped to its range, 0 V while its thermal
@@ -73,11 +75,9 @@ class Simulation:
         return Sample(self.tick, self.stamp_ns, self.plant.measure())
 
     def open_loop_voltage(self) -> float:
-        """u with no controller: the chirp of an identification run, else 0 V (the paper's reference)."""
-        chirp = self.scenario.chirp
-        if self.scenario.mode is not Mode.CHIRP or chirp is None:
-            return 0.0
-        return chirp.voltage_v(self.tick * self.scenario.sample_time_s, self.scenario.duration_s)
+        """u with no controller: the chirp of an identification run (shaped on Joule-heated wires,
+        `excitation.open_loop_voltages`), else 0 V (the paper's reference)."""
+        return float(self._open_loop_v[self.tick])
 
     def apply(self, voltage_v: float) -> None:
         """Hold `voltage_v` over the period after the current sample, then move to the next one."""

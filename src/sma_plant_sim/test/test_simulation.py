@@ -50,6 +50,20 @@ def test_identification_run_applies_the_linear_chirp():
     assert sim.open_loop_voltage() == pytest.approx(8.0 * math.sin(2 * math.pi * (0.25 + 14 * 0.0625 / 2)))
 
 
+def test_an_identification_chirp_on_joule_heated_wires_keeps_them_below_its_limit_without_the_guard():
+    loaded = load_scenario("chirp-identification", {"plant.kind": "physical", "duration_s": 40.0})
+    sim = Simulation(loaded.scenario, loaded.models)
+    hottest_k, largest_v = 0.0, 0.0
+    while not sim.done:
+        voltage = sim.open_loop_voltage()
+        sim.apply(voltage)
+        hottest_k = max(hottest_k, float(np.max(sim.plant.wire_temperatures_k)))
+        largest_v = max(largest_v, abs(voltage))
+    assert sim.guard is not None and not sim.guard.trips
+    assert 40.0 < loaded.scenario.ambient_temperature_c + hottest_k < loaded.scenario.chirp.wire_limit_c
+    assert 1.5 < largest_v < 8.0  # shaped, yet exciting
+
+
 def test_the_open_loop_reference_applies_zero_volts():
     loaded = load_scenario("paper-simulation")
     assert Simulation(loaded.scenario, loaded.models, open_loop=True).open_loop_voltage() == 0.0

@@ -15,12 +15,12 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from functools import partial
 
 import numpy as np
 from scipy.ndimage import median_filter
 
 from ..errors import DataError
+from ..excitation import open_loop_voltages
 from ..model_file import BeamModels
 from ..plant import make_plant
 from ..scenario import Scenario
@@ -156,15 +156,16 @@ def simulated_signals(scenario: Scenario, models: BeamModels,
     """The signals an open-loop run of the scenario's plant records (no graph): the chirp of an
     identification scenario, or `voltage_v(t)`; each sample carries the voltage held up to it."""
     if voltage_v is None:
-        chirp = scenario.chirp
-        if chirp is None:
+        if scenario.chirp is None:
             raise DataError("scenario", "has no chirp: give the voltage to apply")
-        voltage_v = partial(chirp.voltage_v, duration_s=scenario.duration_s)
+        voltages = open_loop_voltages(scenario, models)
+    else:
+        voltages = np.array([voltage_v(k * scenario.sample_time_s) for k in range(scenario.ticks)])
     plant = make_plant(scenario, models)
     rows = []
-    for k in range(scenario.ticks):
+    for held in voltages:
         out = plant.measure()
         rows.append((out.voltage_v, out.deflection_m, out.power_w, out.temperature_c))
-        plant.advance(voltage_v(k * scenario.sample_time_s), scenario.sample_time_s)
+        plant.advance(float(held), scenario.sample_time_s)
     stamps = np.rint(np.arange(scenario.ticks) * scenario.sample_time_s * NS_PER_S).astype(np.int64)
     return {name: (stamps, column) for name, column in zip(SIGNALS, np.array(rows).T, strict=True)}

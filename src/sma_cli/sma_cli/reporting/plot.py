@@ -71,3 +71,22 @@ def _plot_wires(ax: Any, closed: RunBag) -> None:
         ax.plot(_seconds(power), wires[:, i], linewidth=0.6, color=f"C{3 + i}", label=f"{name} wire")
     ax.plot([], [], linewidth=0.6, color="C2", label="measured (the hotter)")
     ax.legend(loc="upper right")
+
+
+def plot_identification(chirp: RunBag, path: Path) -> None:
+    """An identification run: the chirp's voltage, and the wires' temperatures against its wire_limit_c."""
+    scenario = chirp.scenario
+    assert scenario.chirp is not None
+    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True, constrained_layout=True)
+    axes[0].set_title(f"{scenario.name}: {scenario.description}")
+    _plot_with_limits(axes[0], chirp.get(topics.TIP_DEFLECTION), "deflection", (None, None), "deflection [m]",
+                      color="C0")
+    _plot_with_limits(axes[1], chirp.get(topics.WIRE_POWER), "voltage", (None, None), "voltage u [V]", color="C1")
+    _plot_with_limits(axes[2], chirp.get(topics.WIRE_TEMPERATURE), "temperature", (None, scenario.chirp.wire_limit_c),
+                      "temperature T [degC]")
+    _plot_wires(axes[2], chirp)
+    axes[2].set_xlabel("time [s]")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -1,4 +1,7 @@
-"""The run report (design: `report.json` beside the bags, and `report.png`), from the bags alone."""
+"""The run report (design: `report.json` beside the bags, and `report.png`), from the bags alone.
+
+A closed-loop run's report compares its two bags; an identification run (a chirp, open loop, one
+bag) gets its own: the excitation and how hot it made the wires, against the chirp's wire_limit_c."""
 
 from __future__ import annotations
 
@@ -11,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from sma_beam_model.joule import WIRE_NAMES
+from sma_beam_model.scenario import Mode, PlantKind
 from sma_beam_model.statespace import Matrix
 from sma_cli.replay import recorded_configs
 from sma_cli.reporting.wire_temperatures import wire_temperatures_c
@@ -19,6 +23,7 @@ from sma_common.published_counts import read_published_counts
 from sma_common.timing import Timing
 from sma_hardware_bridge.shield import Trip
 from sma_recording.bag_format import CLOSED, OPEN
+from sma_recording.errors import BagError
 from sma_recording.reader import RunBag, Series, read_run
 
 SIM_STATS = "plant_sim_stats.json"  # real-time runs: the simulator's command latencies
@@ -208,18 +213,60 @@ def _published(run_dir: Path | None, phase: str) -> dict[str, int] | None:
     return read_published_counts(directory) if directory is not None and directory.is_dir() else None
 
 
-def report_from_run_dir(run_dir: Path) -> tuple[dict[str, Any], RunBag, RunBag]:
-    closed, opened = read_run(run_dir / CLOSED), read_run(run_dir / OPEN)
-    return compute_report(closed, opened, run_dir), closed, opened
+def compute_identification_report(chirp: RunBag, run_dir: Path | None = None) -> dict[str, Any]:
+    """What an identification run's chirp applied and how hot the wires got: the sensor's reading
+    (the hotter wire) and, on the physical plant, each wire from the voltage applied, with the
+    time spent above the chirp's wire_limit_c."""
+    scenario = chirp.scenario
+    assert scenario.chirp is not None, f"{chirp.path}: not an identification run"
+    ts = scenario.sample_time_s
+    power = chirp.get(topics.WIRE_POWER)
+    temperature = chirp.get(topics.WIRE_TEMPERATURE)
+    voltage = np.empty(0) if power is None else power.fields["voltage"]
+    limit_c = scenario.chirp.wire_limit_c
+    lost = messages_lost_at_end(chirp, scenario.ticks, _published(run_dir, OPEN))
+    report: dict[str, Any] = {
+        "scenario": scenario.name,
+        "mode": Mode.CHIRP.value,
+        "config_hash": hashlib.sha256(chirp.scenario_text.encode()).hexdigest()[:16],
+        "Ts": ts,
+        "duration_s": scenario.duration_s,
+        "ticks": len(chirp.get(topics.TIP_DEFLECTION) or ()),
+        "chirp": {"amplitude_v": scenario.chirp.amplitude_v, "start_hz": scenario.chirp.start_hz,
+                  "end_hz": scenario.chirp.end_hz, "wire_limit_c": limit_c,
+                  "shaped": scenario.plant.kind is PlantKind.PHYSICAL},
+        "max_abs_voltage_v": float(np.max(np.abs(voltage))) if voltage.size else 0.0,
+        "temperature_c": _extent(np.empty(0) if temperature is None else temperature.fields["temperature"]),
+        "messages": {OPEN: chirp.message_counts},
+        "messages_lost_at_end": {OPEN: lost} if lost else {},
+        "dropped_messages": sum(t["dropped"] for t in chirp.recorder.values()) + sum(lost.values()),
+    }
+    wires = wire_temperatures_c(chirp)
+    if wires is not None:
+        report["wire_temperatures_c"] = {
+            name: {**_extent(wires[:, i]), "above_limit_k_s": excess_integral(wires[:, i], limit_c, True, ts)}
+            for i, name in enumerate(WIRE_NAMES)}
+    if chirp.get(topics.SHIELD_STATUS) is not None:
+        report["amplifier"] = _amplifier(chirp)
+    return report
 
 
 def write_report(run_dir: Path) -> dict[str, Any]:
-    """report.json and report.png in `run_dir`, from its two bags."""
-    from sma_cli.reporting.plot import plot_run
+    """report.json and report.png in `run_dir`, from its bags: the closed-loop report from both,
+    an identification run's (no closed_loop bag, a chirp) from its one."""
+    from sma_cli.reporting.plot import plot_identification, plot_run
 
-    report, closed, opened = report_from_run_dir(run_dir)
+    if (run_dir / CLOSED).exists() or not (run_dir / OPEN).exists():
+        closed, opened = read_run(run_dir / CLOSED), read_run(run_dir / OPEN)
+        report = compute_report(closed, opened, run_dir)
+        plot_run(closed, opened, run_dir / "report.png")
+    else:
+        chirp = read_run(run_dir / OPEN)
+        if chirp.scenario.mode is not Mode.CHIRP:
+            raise BagError(f"{run_dir / CLOSED}: missing: a closed-loop run's report needs both its bags")
+        report = compute_identification_report(chirp, run_dir)
+        plot_identification(chirp, run_dir / "report.png")
     (run_dir / "report.json").write_text(json.dumps(report, indent=2))
-    plot_run(closed, opened, run_dir / "report.png")
     return report
 
 
@@ -230,6 +277,8 @@ def _range(extent: dict[str, float | None], decimals: int) -> str:
 
 def summary(report: dict[str, Any]) -> str:
     """A few lines for the terminal."""
+    if report.get("mode") == Mode.CHIRP.value:
+        return _identification_summary(report)
     lines = [
         f"scenario {report['scenario']} ({report['ticks']} ticks at Ts = {report['Ts']} s)",
         *([_rig_line(report["rig"])] if "rig" in report else []),
@@ -246,15 +295,7 @@ def summary(report: dict[str, Any]) -> str:
                      f"{solve['median']:.1f} us, p99 {solve['p99']:.1f} us; fallback ticks "
                      f"{report['fallback_ticks']} ({report['fallback_ticks_after_the_samples']} after the last "
                      f"sample); deadline misses {report['deadline_misses']}")
-    lines.append(f"messages dropped: {report['dropped_messages']}" + (
-        f" (lost at the end: {report['messages_lost_at_end']})" if report["messages_lost_at_end"] else ""))
-    amplifier = report.get("amplifier", {})
-    if amplifier:
-        guard = amplifier.get("wire_guard")
-        lines.append(f"amplifier: {amplifier.get('clipped_commands', 0)} commands clipped, "
-                     f"{amplifier.get('several_sources_trips', 0)} times a second command source, trips "
-                     f"{amplifier.get('trips') or 'none'}"
-                     + (f"; wire model peak {guard['peak_modelled_c']:.1f} degC" if guard else ""))
+    lines += _messages_and_amplifier(report)
     realtime = report.get("realtime", {})
     if "command_latency_us" in realtime:
         latency = realtime["command_latency_us"]
@@ -269,6 +310,36 @@ def summary(report: dict[str, Any]) -> str:
         lines.append(f"plant timer jitter: median {jitter['median']:.0f} us, p99 {jitter['p99']:.0f} us, max "
                      f"{jitter['max']:.0f} us")
     return "\n".join(lines)
+
+
+def _identification_summary(report: dict[str, Any]) -> str:
+    chirp = report["chirp"]
+    shaped = (f", its amplitude scheduled to keep the wires below {chirp['wire_limit_c']:g} degC" if chirp["shaped"]
+              else " (the paper's, on the linear plant)")
+    lines = [
+        f"scenario {report['scenario']}: identification chirp ({report['ticks']} ticks at Ts = {report['Ts']} s)",
+        f"chirp {chirp['start_hz']:g} to {chirp['end_hz']:g} Hz, max |u| = {report['max_abs_voltage_v']:.2f} V of "
+        f"{chirp['amplitude_v']:g} V{shaped}",
+        f"peak wire temperature: sensor (the hotter wire) {_range(report['temperature_c'], 2)} degC",
+        *[f"{name} wire (from the voltage applied): {_range(extent, 2)} degC, "
+          f"{extent['above_limit_k_s']:.3f} K s above {chirp['wire_limit_c']:g} degC"
+          for name, extent in report.get("wire_temperatures_c", {}).items()],
+        *_messages_and_amplifier(report),
+    ]
+    return "\n".join(lines)
+
+
+def _messages_and_amplifier(report: dict[str, Any]) -> list[str]:
+    lines = [f"messages dropped: {report['dropped_messages']}" + (
+        f" (lost at the end: {report['messages_lost_at_end']})" if report["messages_lost_at_end"] else "")]
+    amplifier = report.get("amplifier", {})
+    if amplifier:
+        guard = amplifier.get("wire_guard")
+        lines.append(f"amplifier: {amplifier.get('clipped_commands', 0)} commands clipped, "
+                     f"{amplifier.get('several_sources_trips', 0)} times a second command source, trips "
+                     f"{amplifier.get('trips') or 'none'}"
+                     + (f"; wire model peak {guard['peak_modelled_c']:.1f} degC" if guard else ""))
+    return lines
 
 
 def _rig_line(rig: dict[str, Any]) -> str:

@@ -470,11 +470,10 @@ def run(options: RunOptions, progress: Callable[[str], None] | None = None) -> d
         finally:
             orchestrator.stop_all()
             orchestrator.close()
-    if identification:
-        show(f"wrote {out / OPEN}: the open-loop chirp, recorded for identification (no controller, no report)")
-        return {}
     report = write_report(out)
-    show(f"wrote {out / CLOSED}, {out / OPEN}, {out / 'report.json'}, {out / 'report.png'}")
+    show(f"wrote {out / OPEN}: the open-loop chirp, recorded for identification (no controller), "
+         f"{out / 'report.json'}, {out / 'report.png'}" if identification
+         else f"wrote {out / CLOSED}, {out / OPEN}, {out / 'report.json'}, {out / 'report.png'}")
     print(summary(report), flush=True)
     if report["dropped_messages"]:
         raise RunError(f"the bags lack {report['dropped_messages']} messages (see messages_lost_at_end and "

@@ -12,12 +12,13 @@ NAME = "report"
 HELP = "recompute report.json and report.png from a run's bags"
 DESCRIPTION = (
     "report.json and report.png recomputed from the run's two bags alone (their metadata carries the "
-    "scenario and the recorder's counts)."
+    "scenario and the recorder's counts); for an identification run, from its chirp's one bag: the "
+    "excitation and the peak wire temperatures."
 )
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("run_dir", type=Path, help="directory of a run (holds closed_loop/, open_loop/)")
+    parser.add_argument("run_dir", type=Path, help="directory of a run (holds closed_loop/ and open_loop/, or an identification run's open_loop/)")
     add_json_argument(parser, "print the whole report")
 
 
