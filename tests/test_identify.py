@@ -1,5 +1,7 @@
 """`sma identify` on a real recorded chirp: from `sma run chirp-identification` to a model file that
-`sma describe` and `sma run` load; bad data is a one-line error with exit code 2."""
+`sma describe` and `sma run` load; on Joule-heated wires the chirp is shaped, its report says how
+hot they got, and the Joule thermal model is the one identified; bad data is a one-line error
+with exit code 2."""
 
 import json
 
@@ -62,3 +64,9 @@ def test_a_chirp_on_joule_heated_wires_is_shaped_and_its_report_says_how_hot_the
     again = sma("report", str(run), "--json", env=ros_env)  # recomputed from the one bag
     assert again.returncode == 0, again.stderr
     assert json.loads(again.stdout) == report and (run / "report.png").stat().st_size > 0
+    identified = sma("identify", str(run), env=ros_env)  # the thermal structure the data decide
+    assert identified.returncode == 0, identified.stderr
+    validation = json.loads((run / "identified.validation.json").read_text())
+    assert validation["thermal_kind"] == "joule" and "thermal structure: joule" in identified.stdout
+    errors = validation["reference_model"]["relative_error"]
+    assert abs(errors["power_rate_per_volt"]) < 0.01 and abs(errors["cooling_rate"]) < 0.05

@@ -23,15 +23,23 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 from sma_beam_model.identification import DEFAULT_MIN_FIT_PERCENT, PAPER_SAMPLE_TIME_S
-from sma_beam_model.identification.identify import Identification, Structure, check_fit, identify
+from sma_beam_model.identification.identify import AUTO, Identification, Structure, check_fit, identify
 from sma_beam_model.identification.recording import SIGNALS, recording_from_signals
 from sma_beam_model.model_file import BeamModels, models_to_yaml
+from sma_beam_model.scenario import ThermalKind
 from sma_beam_model.statespace import StateSpace
 from sma_common import topics
 from sma_recording.bag_format import MODEL_KEY
 from sma_recording.errors import BagError
 from sma_recording.reader import read_series
 
+THERMAL_METHODS = {
+    ThermalKind.LINEAR_EQ5: "eq. 5 by prediction-error minimisation (output error), power and temperature weighted "
+                            "by their noise",
+    ThermalKind.JOULE: "Joule heating per wire (use with thermal.kind: joule): resistance by least squares of the "
+                       "power on each wire's side, heat capacity, cooling and ambient by prediction-error "
+                       "minimisation of the temperature the sensor reads (the hotter wire), both wires alike",
+}
 TOPIC_FIELDS = {topics.TIP_DEFLECTION: ("deflection",), topics.WIRE_POWER: ("power", "voltage"),
                 topics.WIRE_TEMPERATURE: ("temperature",)}
 
@@ -43,6 +51,7 @@ class IdentifyOptions:
     sample_time_s: float | None = PAPER_SAMPLE_TIME_S
     out: Path | None = None  # default: identified.yaml in the run directory (or beside the bag)
     min_fit_percent: float = DEFAULT_MIN_FIT_PERCENT
+    thermal: str = AUTO  # the thermal structure: auto, linear-eq5 or joule
 
 
 def bag_of(source: Path) -> Path:
@@ -65,7 +74,7 @@ def run_identify(options: IdentifyOptions, progress: Callable[[str], None]) -> d
         if found is not None:
             signals[name] = (found.stamp_ns, found.fields[field])
     recording = recording_from_signals(signals)
-    result = identify(recording, options.sample_time_s, progress)
+    result = identify(recording, options.sample_time_s, progress, options.thermal)
     check_fit(result, options.min_fit_percent, options.structure)
     out = options.out or (options.source if bag != options.source else bag.parent) / "identified.yaml"
     report = _report(result, bag, options, time.monotonic() - started)
@@ -82,7 +91,7 @@ def _write_models(result: Identification, report: dict[str, Any], structure: Str
     start, end = report["time_span_s"]
     common = (f"sma identify from {report['bag']}, t = {start:.3f} to {end:.3f} s ({report['samples']} samples at "
               f"{report['recorded_sample_time_s']:g} s); "
-              f"thermal model: eq. 5 by prediction-error minimisation (output error), validation fit power "
+              f"thermal model: {THERMAL_METHODS[result.thermal_kind]}, validation fit power "
               f"{fits['power']:.1f} %, temperature {fits['temperature']:.1f} %; ")
     errors = "; ".join(f"{k} {e['value']:.6g} +- {e['standard_error']:.2g} {e['unit']}"
                        for part in ("deformation", "thermal") for k, e in report["parameters"][part].items())
@@ -113,11 +122,16 @@ def _report(result: Identification, bag: Path, options: IdentifyOptions, elapsed
         "method": {"deformation": "eq. 2, prediction-error minimisation (output error), started from the free model",
                    "free_deformation": "PO-MOESP subspace identification at the recorded rate, B and x0 by "
                                        "least squares, made continuous (matrix logarithm)",
-                   "thermal": "eq. 5, prediction-error minimisation (output error), power and temperature "
-                              "weighted by their noise",
+                   "thermal": THERMAL_METHODS[result.thermal_kind],
                    "validation": "every fifth block of about 3 s kept out of every fit"},
+        "thermal_kind": result.thermal_kind.value,
+        "thermal_candidates": result.thermal_candidates,
         "parameters": {"deformation": {k: e.as_dict() for k, e in result.deformation.parameters.items()},
                        "thermal": {k: e.as_dict() for k, e in result.thermal.parameters.items()}},
+        **({} if result.joule is None else {"joule": {
+            "wires": {k: e.as_dict() for k, e in result.joule.per_wire.items()},
+            "hotter_share": result.joule.hotter_share, "structure": result.joule.structure,
+            "bic": result.joule.bic}}),
         "free_deformation": {**_matrices(result.free_deformation.model), **_figures(result.free_deformation.model)},
         "validation_fit_percent": result.validation_fit_percent,
         "estimation_fit_percent": result.estimation_fit_percent,
@@ -174,7 +188,7 @@ def plot_validation(result: Identification, path: Path) -> None:
     ax = axes[2]
     ax.plot(times, result.thermal.measured[1], color="0.6", label="measured")
     ax.plot(times, result.thermal.simulated[1], color="C3", lw=0.8,
-            label=f"eq. 5 model ({result.validation_fit_percent['temperature']:.1f} %)")
+            label=f"{result.thermal_kind.value} model ({result.validation_fit_percent['temperature']:.1f} %)")
     ax.set_ylabel("temperature [degC]")
     ax.set_xlabel("time [s]")
     ax.legend(loc="upper right", fontsize="small")
@@ -196,6 +210,18 @@ def summary(report: dict[str, Any]) -> str:
             error = reference.get("relative_error", {}).get(name)
             against = "" if error is None else f"   ({error:+.3%} against {reference['name']})"
             lines.append(f"  {name:24s} {e['value']:12.6g} +- {e['standard_error']:.2g} {e['unit']}{against}")
+    tried = ", ".join(f"{k} {v:.1f} %" if isinstance(v, float) else f"{k}: {v}"
+                      for k, v in report["thermal_candidates"].items())
+    lines.append(f"thermal structure: {report['thermal_kind']} (validation temperature fit: {tried})")
+    if "joule" in report:
+        joule = report["joule"]
+        shares = ", ".join(f"{name} {share:.0%}" for name, share in joule["hotter_share"].items())
+        decided = (f"{joule['structure']}, decided by the BIC: shared {joule['bic']['shared']:.0f}, per wire "
+                   f"{joule['bic']['per_wire']:.0f}" if "per_wire" in joule["bic"] else
+                   "shared: a wire the sensor hardly reads cannot be told apart")
+        lines.append(f"  per wire (the hotter, as the sensor reads it: {shares}; {decided}):")
+        lines += [f"    {name:22s} {e['value']:12.6g} +- {e['standard_error']:.2g} {e['unit']}"
+                  for name, e in joule["wires"].items()]
     fits = ", ".join(f"{k} {v:.1f} %" for k, v in report["validation_fit_percent"].items())
     lines.append(f"validation fit: {fits}")
     lines += [f"warning: {w}" for w in report["warnings"]]

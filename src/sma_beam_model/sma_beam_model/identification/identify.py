@@ -3,7 +3,9 @@
 1. the free second-order deformation model by subspace identification (PO-MOESP) at the recorded rate;
 2. the check that the input excites the band around the resonance it found;
 3. the structured deformation model (eq. 2) by prediction-error minimisation, started from (1);
-4. the structured thermal model (eq. 5), started from an equation-error estimate;
+4. the thermal model: eq. 5 (the paper's structure, started from an equation-error estimate) or
+   Joule heating per wire (`joule_fit`), as asked; by default both, and the one whose temperature
+   fits the validation blocks better is kept (a structure the data cannot fit at all is out);
 5. every model's fit on the validation blocks, and warnings for what looks doubtful.
 """
 
@@ -17,9 +19,11 @@ import numpy as np
 from scipy.signal import welch
 
 from ..errors import DataError
+from ..scenario import ThermalKind
 from ..statespace import StateSpace
 from . import PAPER_SAMPLE_TIME_S
-from .recording import DEFLECTION, VOLTAGE, Recording
+from .joule_fit import JouleFit, fit_joule
+from .recording import DEFLECTION, TEMPERATURE, VOLTAGE, Recording
 from .structured import ModelFit, fit_deformation, fit_free_deformation, fit_thermal
 from .subspace import continuous_equivalent, in_output_basis, po_moesp
 from .validation import FitGrid, fit_percent
@@ -35,6 +39,9 @@ class Structure(enum.Enum):
     BOTH = "both"
 
 
+AUTO = "auto"  # the thermal structure: both fitted, the better kept
+
+
 @dataclass(frozen=True)
 class Identification:
     recording: Recording
@@ -42,6 +49,9 @@ class Identification:
     deformation: ModelFit
     free_deformation: ModelFit
     thermal: ModelFit
+    thermal_kind: ThermalKind  # which structure `thermal` has: eq. 5's or Joule heating
+    thermal_candidates: dict[str, float | str]  # each structure tried: its validation temperature fit, or why not
+    joule: JouleFit | None  # the Joule fit's per-wire figures, when it is the one kept
     excited_band_hz: tuple[float, float]
     validation_fit_percent: dict[str, float]
     estimation_fit_percent: dict[str, float]
@@ -49,7 +59,8 @@ class Identification:
 
 
 def identify(recording: Recording, sample_time_s: float | None = PAPER_SAMPLE_TIME_S,
-             progress: Callable[[str], None] = lambda _: None) -> Identification:
+             progress: Callable[[str], None] = lambda _: None,
+             thermal_kind: ThermalKind | str = AUTO) -> Identification:
     grid = FitGrid.of(recording.sample_time_s, recording.samples, sample_time_s)
     progress(f"free deformation model by subspace identification ({recording.samples} samples)")
     a, c = _subspace_model(recording, grid)
@@ -68,14 +79,44 @@ def identify(recording: Recording, sample_time_s: float | None = PAPER_SAMPLE_TI
     progress("structured deformation model (eq. 2) by prediction-error minimisation")
     start = (float(np.linalg.det(free_continuous.A)), max(-float(np.trace(free_continuous.A)), 1e-3))
     deformation = fit_deformation(recording, grid, start)
-    progress("structured thermal model (eq. 5) by prediction-error minimisation")
-    thermal = fit_thermal(recording, grid)
+    kind, thermal, joule, candidates = _thermal(recording, grid, thermal_kind, progress)
     free_fit = ModelFit(free_continuous, free_fit.parameters, free_fit.measured, free_fit.simulated)
     validation = grid.resampled_validation
     fits = {mask_name: _fits(deformation, free_fit, thermal, mask)
             for mask_name, mask in (("validation", validation), ("estimation", ~validation))}
-    return Identification(recording, grid, deformation, free_fit, thermal, band, fits["validation"],
-                          fits["estimation"], _warnings(deformation, thermal, fits["validation"]))
+    return Identification(recording, grid, deformation, free_fit, thermal, kind, candidates, joule, band,
+                          fits["validation"], fits["estimation"], _warnings(deformation, thermal, fits["validation"]))
+
+
+def _thermal(recording: Recording, grid: FitGrid, asked: ThermalKind | str, progress: Callable[[str], None]
+             ) -> tuple[ThermalKind, ModelFit, JouleFit | None, dict[str, float | str]]:
+    """The thermal model of the structure asked for, or of both the one that fits the validation
+    temperature better; with what each structure tried gave."""
+    kinds = list(ThermalKind) if asked == AUTO else [ThermalKind(asked)]
+    fitted: dict[ThermalKind, tuple[ModelFit, JouleFit | None]] = {}
+    candidates: dict[str, float | str] = {}
+    validation = grid.resampled_validation
+    for kind in kinds:
+        try:
+            if kind is ThermalKind.JOULE:
+                progress("Joule thermal model (each wire u^2/R, the sensor reading the hotter) by "
+                         "prediction-error minimisation")
+                joule = fit_joule(recording, grid)
+                fitted[kind] = (joule.shared, joule)
+            else:
+                progress("structured thermal model (eq. 5) by prediction-error minimisation")
+                fitted[kind] = (fit_thermal(recording, grid), None)
+        except DataError as error:
+            if len(kinds) == 1:
+                raise
+            candidates[kind.value] = str(error)
+            continue
+        fit = fitted[kind][0]
+        candidates[kind.value] = fit_percent(fit.measured[1, validation], fit.simulated[1, validation])
+    if not fitted:
+        raise DataError(TEMPERATURE, f"fits no thermal structure: {'; '.join(map(str, candidates.values()))}")
+    kind = max(fitted, key=lambda k: float(candidates[k.value]))
+    return kind, *fitted[kind], candidates
 
 
 def _subspace_model(recording: Recording, grid: FitGrid) -> tuple[np.ndarray, np.ndarray]:

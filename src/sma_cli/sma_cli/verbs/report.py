@@ -18,7 +18,8 @@ DESCRIPTION = (
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("run_dir", type=Path, help="directory of a run (holds closed_loop/ and open_loop/, or an identification run's open_loop/)")
+    parser.add_argument("run_dir", type=Path, help="directory of a run (holds closed_loop/ and open_loop/; "
+                        "an identification run, open_loop/ only)")
     add_json_argument(parser, "print the whole report")
 
 
