@@ -23,7 +23,7 @@ from sensor_msgs.msg import Temperature
 
 from sma_beam_model.catalog import load_scenario
 from sma_beam_model.plant import make_plant
-from sma_cli.reporting.report import settling_time_5pct_s
+from sma_beam_model.run_figures import settling_time_5pct_s
 from sma_common import topics
 from sma_common.executables import executable
 from sma_hardware_bridge.calibration import with_new_key

@@ -284,7 +284,7 @@ def test_a_deactivate_and_activate_mid_run_in_lockstep_resumes_control(ros_env, 
     """Sim time stands still while the MPC is inactive (the simulator waits for an answer); on
     activation the MPC answers the sample it holds, the run goes on to its end by itself, and the
     beam is damped as in an uninterrupted run."""
-    from sma_cli.reporting.report import settling_time_5pct_s
+    from sma_beam_model.run_figures import settling_time_5pct_s
 
     process = launch(ros_env, "scenario:=paper-experiment", f"bag:={tmp_path / 'run'}")
     bag = tmp_path / "run" / "closed_loop"

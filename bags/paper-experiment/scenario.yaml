@@ -34,3 +34,16 @@ plant:
   seed: 42
   amplifier_limit_v: null
   wire_guard: true
+  mismatch:
+    deformation_gain: 0.0
+    natural_frequency: 0.0
+    damping: 0.0
+    positive_wire:
+      resistance: 0.0
+      heat_capacity: 0.0
+      cooling: 0.0
+    negative_wire:
+      resistance: 0.0
+      heat_capacity: 0.0
+      cooling: 0.0
+    ambient_k: 0.0

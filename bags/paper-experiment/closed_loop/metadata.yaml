@@ -206,7 +206,10 @@ rosbag2_bagfile_information:
       \ 0.0\n  temperature_c: null\n  power_w: 0.0\nchirp: null\nplant:\n  kind: linear\n\
       \  step_s: 0.001\n  deflection_noise_m: 2.0e-06\n  temperature_noise_c: 0.02\n\
       \  power_noise_w: 0.002\n  seed: 42\n  amplifier_limit_v: null\n  wire_guard:\
-      \ true\n"
+      \ true\n  mismatch:\n    deformation_gain: 0.0\n    natural_frequency: 0.0\n\
+      \    damping: 0.0\n    positive_wire:\n      resistance: 0.0\n      heat_capacity:\
+      \ 0.0\n      cooling: 0.0\n    negative_wire:\n      resistance: 0.0\n     \
+      \ heat_capacity: 0.0\n      cooling: 0.0\n    ambient_k: 0.0\n"
     sma.model: "# The identified models of the paper, eq. 29 (Takacs et al., \"Model\
       \ predictive control of SMA\n# actuated vibration with thermal constraints\"\
       ): continuous state matrices Gamma and input\n# matrices Psi of the deformation\

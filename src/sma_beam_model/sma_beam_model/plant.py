@@ -12,6 +12,11 @@ finer than the controller's period), and their sensors add seeded Gaussian noise
   (`sma_beam_model.joule` is that thermal model, for the plant and the MPC alike.)
 
 Wire resistance R = 2 / B_t[0] (from P' = (2/R) u); the amplifier current is u / R.
+
+`plant.mismatch` makes the simulated plant differ from the models the controller has (the beam's
+static gain, natural frequency and damping ratio; each wire's resistance, heat capacity and
+cooling; the ambient): `true_beam`, `true_wires` and `true_ambient_c` are the plant's own, and
+the controller sees them only through the sensors.
 """
 
 from __future__ import annotations
@@ -23,10 +28,12 @@ from typing import Protocol
 import numpy as np
 
 from .discretize import at_sample_time
+from .errors import ConfigError
 from .joule import JouleWires
 from .model_file import BeamModels
-from .scenario import PlantKind, Scenario
-from .thermal import POWER, TEMPERATURE, above_ambient_k, temperature_c
+from .scenario import PlantKind, PlantMismatch, Scenario, WireMismatch
+from .statespace import StateSpace
+from .thermal import POWER, TEMPERATURE, above_ambient_k, eq5_model, temperature_c, thermal_figures
 
 
 @dataclass(frozen=True)
@@ -49,6 +56,47 @@ class Plant(Protocol):
     def measure(self) -> PlantOutput: ...
 
 
+def true_beam(models: BeamModels, mismatch: PlantMismatch) -> StateSpace:
+    """The plant's deformation model: eq. 2's with the mismatch's static gain, natural frequency
+    and damping ratio errors."""
+    errors = (mismatch.deformation_gain, mismatch.natural_frequency, mismatch.damping)
+    model = models.deformation
+    if not any(errors):
+        return model
+    a, b = model.A, model.B
+    if model.is_discrete or model.n_states != 2 or a[0, 0] != 0 or a[0, 1] != 1 or b[0, 0] != 0:
+        raise ConfigError("plant.mismatch", "errors of the beam need its model in eq. 2's structure "
+                          "(continuous, x = [q, q'], q'' = -k q - d q' + g u)")
+    stiffness, damping, gain = -a[1, 0], -a[1, 1], b[1, 0]
+    omega = math.sqrt(stiffness) * (1 + mismatch.natural_frequency)
+    ratio = damping / (2 * math.sqrt(stiffness)) * (1 + mismatch.damping)
+    static = gain / stiffness * (1 + mismatch.deformation_gain)
+    return StateSpace(np.array([[0.0, 1.0], [-omega**2, -2 * ratio * omega]]), np.array([[0.0], [static * omega**2]]),
+                      model.C)
+
+
+def true_wires(models: BeamModels, mismatch: PlantMismatch, step_s: float) -> tuple[JouleWires, JouleWires]:
+    """The plant's [positive, negative] wires: eq. 5's parameters with each wire's mismatch."""
+    figures = thermal_figures(models.thermal)
+
+    def wire(errors: WireMismatch) -> JouleWires:
+        return JouleWires.of(figures.wire_resistance_ohm * (1 + errors.resistance),
+                             figures.heat_capacity_j_k * (1 + errors.heat_capacity),
+                             (1 + errors.cooling) / figures.time_constant_s, step_s)
+
+    return wire(mismatch.positive_wire), wire(mismatch.negative_wire)
+
+
+def true_ambient_c(scenario: Scenario) -> float:
+    return scenario.ambient_temperature_c + scenario.plant.mismatch.ambient_k
+
+
+def _true_start_c(scenario: Scenario) -> float:
+    """The wires at t = 0: the scenario's initial temperature, or the true ambient."""
+    t0 = scenario.initial.temperature_c
+    return true_ambient_c(scenario) if t0 is None else t0
+
+
 class _Sensors:
     """Seeded sensor noise, shared by both plants."""
 
@@ -67,7 +115,7 @@ class _Beam:
 
     def __init__(self, scenario: Scenario, models: BeamModels) -> None:
         self.step_s = scenario.plant_step_s
-        self._model = at_sample_time(models.deformation, self.step_s, "deformation")
+        self._model = at_sample_time(true_beam(models, scenario.plant.mismatch), self.step_s, "deformation")
         self.state = np.array([scenario.initial.deflection_m, scenario.initial.velocity_m_s])
 
     def advance(self, voltage_v: float, steps: int) -> None:
@@ -94,12 +142,16 @@ class LinearPlant:
     def __init__(self, scenario: Scenario, models: BeamModels) -> None:
         self._beam = _Beam(scenario, models)
         self.step_s = self._beam.step_s
-        self._thermal = at_sample_time(models.thermal, self.step_s, "thermal")
-        self._resistance_ohm = 2.0 / float(models.thermal.B[POWER, 0])
-        self._ambient_c = scenario.ambient_temperature_c
+        mismatch = scenario.plant.mismatch
+        wire = true_wires(models, mismatch, self.step_s)[0]  # both alike (validated): one thermal state
+        thermal = eq5_model(wire.resistance_ohm, wire.heat_capacity_j_k, wire.cooling_per_s) \
+            if mismatch.positive_wire.any else models.thermal
+        self._thermal = at_sample_time(thermal, self.step_s, "thermal")
+        self._resistance_ohm = 2.0 / float(thermal.B[POWER, 0])
+        self._ambient_c = true_ambient_c(scenario)
         self._sensors = _Sensors(scenario)
         self.thermal_state = np.array([scenario.initial.power_w,
-                                       above_ambient_k(scenario.initial_temperature_c, self._ambient_c)])
+                                       above_ambient_k(_true_start_c(scenario), self._ambient_c)])
         self.voltage_v = 0.0
         self.time_s = 0.0
 
@@ -132,11 +184,10 @@ class PhysicalPlant:
     def __init__(self, scenario: Scenario, models: BeamModels) -> None:
         self._beam = _Beam(scenario, models)
         self.step_s = self._beam.step_s
-        self._wires = JouleWires.from_eq5(models.thermal, self.step_s)
-        self._resistance_ohm = self._wires.resistance_ohm
-        self._ambient_c = scenario.ambient_temperature_c
+        self._wires = true_wires(models, scenario.plant.mismatch, self.step_s)
+        self._ambient_c = true_ambient_c(scenario)
         self._sensors = _Sensors(scenario)
-        start = above_ambient_k(scenario.initial_temperature_c, self._ambient_c)
+        start = above_ambient_k(_true_start_c(scenario), self._ambient_c)
         self.wire_temperatures_k = np.array([start, start])  # above ambient: [positive wire, negative wire]
         self.voltage_v = 0.0
         self.time_s = 0.0
@@ -145,16 +196,19 @@ class PhysicalPlant:
         _check_voltage(voltage_v)
         steps = _steps(self.step_s, duration_s)
         self._beam.advance(voltage_v, steps)
-        self.wire_temperatures_k = self._wires.step(self.wire_temperatures_k, voltage_v, steps)
+        # Each wire by its own parameters (its heating is its half of u).
+        self.wire_temperatures_k = np.array([wire.step(self.wire_temperatures_k, voltage_v, steps)[i]
+                                             for i, wire in enumerate(self._wires)])
         self.voltage_v = voltage_v
         self.time_s += steps * self.step_s
 
     def measure(self) -> PlantOutput:
         hottest = float(np.max(self.wire_temperatures_k))
+        resistance = self._wires[0 if self.voltage_v >= 0 else 1].resistance_ohm  # the wire the current flows in
         deflection, temperature, power = self._sensors.read(
             float(self._beam.state[0]), float(temperature_c(hottest, self._ambient_c)),
-            self.voltage_v**2 / self._resistance_ohm)
-        return PlantOutput(deflection, temperature, power, self.voltage_v, self.voltage_v / self._resistance_ohm)
+            self.voltage_v**2 / resistance)
+        return PlantOutput(deflection, temperature, power, self.voltage_v, self.voltage_v / resistance)
 
 
 def make_plant(scenario: Scenario, models: BeamModels) -> Plant:

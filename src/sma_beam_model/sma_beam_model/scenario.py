@@ -14,7 +14,8 @@
     initial: {deflection_m, velocity_m_s, temperature_c, power_w}
     chirp: {amplitude_v, start_hz, end_hz, wire_limit_c}     # mode chirp only
     plant: {kind, step_s, deflection_noise_m, temperature_noise_c, power_noise_w, seed, amplifier_limit_v,
-            wire_guard}
+            wire_guard, mismatch: {deformation_gain, natural_frequency, damping, ambient_k,
+                                   positive_wire: {resistance, heat_capacity, cooling}, negative_wire}}
 """
 
 from __future__ import annotations
@@ -140,6 +141,48 @@ class PlantKind(enum.Enum):
     PHYSICAL = "physical"  # Joule heating u^2/R through the rectifier, one thermal model per wire
 
 
+def _relative_error(owner: object, name: str) -> None:
+    value = getattr(owner, name)
+    require(math.isfinite(value) and -0.9 <= value <= 10.0, name,
+            f"must be a relative error from -0.9 to 10 (-0.2: 20 % less than the model), got {value}")
+
+
+@dataclass(frozen=True, kw_only=True)
+class WireMismatch:
+    """How one true wire differs from the model's (relative errors: -0.2 is 20 % less)."""
+
+    resistance: float = 0.0
+    heat_capacity: float = 0.0
+    cooling: float = 0.0  # h_c A_c / (m_w c_p): the cooling rate
+
+    def __post_init__(self) -> None:
+        for name in ("resistance", "heat_capacity", "cooling"):
+            _relative_error(self, name)
+
+    @property
+    def any(self) -> bool:
+        return any((self.resistance, self.heat_capacity, self.cooling))
+
+
+@dataclass(frozen=True, kw_only=True)
+class PlantMismatch:
+    """How the simulated plant differs from the model the controller has: the MPC sees it only
+    through the plant's sensors. Relative errors (-0.2: 20 % less than the model) and an offset."""
+
+    deformation_gain: float = 0.0  # the beam's static deflection per volt
+    natural_frequency: float = 0.0
+    damping: float = 0.0  # the damping ratio
+    positive_wire: WireMismatch = WireMismatch()  # heated by u > 0
+    negative_wire: WireMismatch = WireMismatch()
+    ambient_k: float = 0.0  # the true ambient against the scenario's ambient_temperature_c
+
+    def __post_init__(self) -> None:
+        for name in ("deformation_gain", "natural_frequency", "damping"):
+            _relative_error(self, name)
+        require(math.isfinite(self.ambient_k) and abs(self.ambient_k) <= 50.0, "ambient_k",
+                f"must be an offset within +-50 K, got {self.ambient_k}")
+
+
 @dataclass(frozen=True, kw_only=True)
 class PlantSettings:
     """The simulated plant and its sensors."""
@@ -155,8 +198,12 @@ class PlantSettings:
     # The physical plant's amplifier guards the wires with their model (wire_guard.py); off only to
     # test the other layers of protection alone.
     wire_guard: bool = True
+    mismatch: PlantMismatch = PlantMismatch()
 
     def __post_init__(self) -> None:
+        if self.kind is PlantKind.LINEAR:
+            require(self.mismatch.positive_wire == self.mismatch.negative_wire, "mismatch.negative_wire",
+                    "the linear plant has one thermal state (eq. 5): both wires' mismatch must be the same")
         if self.amplifier_limit_v is not None:
             require(math.isfinite(self.amplifier_limit_v) and self.amplifier_limit_v > 0, "amplifier_limit_v",
                     f"must be a positive voltage, got {self.amplifier_limit_v}")

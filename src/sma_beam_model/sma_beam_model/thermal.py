@@ -38,8 +38,13 @@ class WireParameters:
 def thermal_model(p: WireParameters) -> StateSpace:
     """Continuous state space of eq. 5-6 from the physical parameters."""
     capacity = p.mass_kg * p.specific_heat_j_kg_k
-    a = [[0.0, 0.0], [1.0 / capacity, -p.convection_w_m2_k * p.surface_area_m2 / capacity]]
-    b = [[2.0 / p.resistance_ohm], [0.0]]
+    return eq5_model(p.resistance_ohm, capacity, p.convection_w_m2_k * p.surface_area_m2 / capacity)
+
+
+def eq5_model(resistance_ohm: float, heat_capacity_j_k: float, cooling_per_s: float) -> StateSpace:
+    """Eq. 5 of a wire of this resistance, heat capacity m_w c_p and cooling rate h_c A_c / (m_w c_p)."""
+    a = [[0.0, 0.0], [1.0 / heat_capacity_j_k, -cooling_per_s]]
+    b = [[2.0 / resistance_ohm], [0.0]]
     return StateSpace(np.array(a), np.array(b), np.eye(2))
 
 

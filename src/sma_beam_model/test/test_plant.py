@@ -84,3 +84,75 @@ def test_the_plant_refuses_a_non_finite_voltage_and_a_partial_step():
 def test_make_plant_follows_the_scenario():
     assert isinstance(make_plant(scenario().scenario, scenario().models), LinearPlant)
     assert scenario(**{"plant.kind": "physical"}).scenario.plant.kind is PlantKind.PHYSICAL
+
+
+PHYSICAL = {**QUIET, "plant.kind": "physical", "initial.deflection_m": 0.0, "initial.temperature_c": None}
+
+
+def _physical(**overrides):
+    loaded = load_scenario("physical-simulation", {**PHYSICAL, **overrides})
+    return PhysicalPlant(loaded.scenario, loaded.models), loaded
+
+
+def test_each_wire_mismatch_changes_that_wire_as_its_parameter_says():
+    from sma_beam_model.thermal import thermal_figures
+
+    _, loaded = _physical()
+    figures = thermal_figures(loaded.models.thermal)
+    for key, value in (("resistance", -0.2), ("heat_capacity", 0.25), ("cooling", -0.3)):
+        plant, _ = _physical(**{f"plant.mismatch.negative_wire.{key}": value})
+        plant.advance(-4.0, 1.0)  # heats the negative wire only
+        resistance = figures.wire_resistance_ohm * (1 + value * (key == "resistance"))
+        capacity = figures.heat_capacity_j_k * (1 + value * (key == "heat_capacity"))
+        cooling = (1 + value * (key == "cooling")) / figures.time_constant_s
+        # An independent closed form: T(t) = P / (h A) (1 - exp(-c t)), h A = c m c_p.
+        expected = 16.0 / resistance / (cooling * capacity) * -np.expm1(-cooling * 1.0)
+        assert plant.wire_temperatures_k[1] == pytest.approx(expected, rel=1e-9), key
+        assert plant.wire_temperatures_k[0] == 0.0  # the positive wire is its own, untouched
+        assert plant.measure().power_w == pytest.approx(16.0 / resistance, rel=1e-12)
+
+
+def test_the_ambient_offset_moves_the_true_ambient():
+    plant, loaded = _physical(**{"plant.mismatch.ambient_k": 5.0})
+    assert plant.measure().temperature_c == loaded.scenario.ambient_temperature_c + 5.0
+
+
+def test_the_beam_mismatch_changes_its_gain_frequency_and_damping():
+    from sma_beam_model.plant import true_beam
+
+    loaded = scenario()
+    model = loaded.models.deformation
+    mismatch = loaded.scenario.plant.mismatch.__class__(deformation_gain=0.1, natural_frequency=-0.2, damping=0.5)
+    true = true_beam(loaded.models, mismatch)
+    static = lambda m: -m.B[1, 0] / m.A[1, 0]  # noqa: E731
+    poles, true_poles = np.linalg.eigvals(model.A), np.linalg.eigvals(true.A)
+    assert static(true) == pytest.approx(1.1 * static(model), rel=1e-12)
+    assert np.abs(true_poles[0]) == pytest.approx(0.8 * np.abs(poles[0]), rel=1e-12)  # |pole| = omega_n
+    ratio = lambda p: -p.real / np.abs(p)  # noqa: E731
+    assert ratio(true_poles[0]) == pytest.approx(1.5 * ratio(poles[0]), rel=1e-9)
+
+
+@pytest.mark.parametrize(("key", "value", "field"), [
+    ("plant.mismatch.positive_wire.resistance", -1.0, "plant.mismatch.positive_wire.resistance"),
+    ("plant.mismatch.natural_frequency", float("nan"), "plant.mismatch.natural_frequency"),
+    ("plant.mismatch.ambient_k", 80.0, "plant.mismatch.ambient_k")])
+def test_a_bad_mismatch_is_refused_naming_the_field(key, value, field):
+    from sma_beam_model.errors import ConfigError
+
+    with pytest.raises(ConfigError) as error:
+        load_scenario("physical-simulation", {key: value})
+    assert error.value.field == field
+
+
+def test_the_linear_plant_refuses_wires_that_differ():
+    from sma_beam_model.errors import ConfigError
+
+    with pytest.raises(ConfigError) as error:
+        scenario(**{"plant.mismatch.positive_wire.cooling": 0.3})
+    assert error.value.field == "plant.mismatch.negative_wire" and "one thermal state" in error.value.problem
+    loaded = scenario(**{f"plant.mismatch.{wire}_wire.cooling": 0.3 for wire in ("positive", "negative")})
+    plant = LinearPlant(loaded.scenario, loaded.models)
+    plant.thermal_state[:] = [0.0, 10.0]
+    plant.advance(0.0, 1.0)  # no heating: T decays at the true cooling rate
+    cooling = -loaded.models.thermal.A[1, 1] * 1.3
+    assert plant.thermal_state[1] == pytest.approx(10.0 * np.exp(-cooling), rel=1e-9)

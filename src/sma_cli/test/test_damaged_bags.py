@@ -66,7 +66,8 @@ METADATA_DAMAGE = {
     "metadata.yaml: a digit of the scenario changed": lambda t: t.replace("sample_time_s: 0.01", "sample_time_s: 0.02",
                                                                           1),
     "metadata.yaml: empty": lambda _t: "",
-    "metadata.yaml: half": lambda t: t[: len(t) // 2],
+    "metadata.yaml: cut inside a quoted value": lambda t: t[: t.index("sma.scenario") + len("sma.scenario: \"")],
+    "metadata.yaml: a topic's type gone": lambda t: t.replace("      type: sensor_msgs/msg/Temperature\n", "", 1),
 }
 
 
@@ -224,8 +225,11 @@ def test_a_damaged_magic_is_named_and_recover_restores_it_losing_nothing(capsys,
         k: v for k, v in undamaged.items() if k != "messages"}
 
 
-@pytest.mark.parametrize(("name", "said"), [("metadata.yaml: empty", "metadata.yaml: damaged: empty"),
-                                            ("metadata.yaml: half", "metadata.yaml: damaged: not YAML (line ")])
+@pytest.mark.parametrize(("name", "said"), [
+    ("metadata.yaml: empty", "metadata.yaml: damaged: empty"),
+    ("metadata.yaml: cut inside a quoted value", "metadata.yaml: damaged: not YAML (line "),
+    ("metadata.yaml: a topic's type gone",
+     "metadata.yaml: damaged: incomplete (no topics_with_message_count[0].topic_metadata.type)")])
 def test_a_damaged_metadata_file_is_said_in_the_projects_words(capsys, tmp_path, name, said):
     """Not the readers' internals ("'NoneType' object is not subscriptable", a parser's dump)."""
     run = _damaged(tmp_path, name)

@@ -118,7 +118,8 @@ class MpcController:
         joule = self.design.joule
         self._joule_rows = None if joule is None else JouleRows(self.qp, joule)
         self._thermal: ThermalEstimator | WireTemperatureEstimator = (
-            ThermalEstimator(self.design.thermal) if joule is None else WireTemperatureEstimator(joule.wires))
+            ThermalEstimator(self.design.thermal, config.estimator) if joule is None
+            else WireTemperatureEstimator(joule.wires, config.estimator))
         self.reset()
         self._renew_solver = False  # the solver was just set up
 
@@ -136,6 +137,9 @@ class MpcController:
     def continue_from(self, previous: MpcController) -> None:
         """Carry on from `previous`: its estimates, over-temperature latch, sources, counters and stamps."""
         self._deformation.state, self._thermal.state = previous.estimates
+        if isinstance(self._thermal, WireTemperatureEstimator) and isinstance(previous._thermal,
+                                                                             WireTemperatureEstimator):
+            self._thermal.covariance = previous._thermal.covariance  # the belief with its mean
         self.safety.over_temperature = previous.safety.over_temperature
         self.safety.several_sources = previous.safety.several_sources
         self.safety.counters = previous.safety.counters

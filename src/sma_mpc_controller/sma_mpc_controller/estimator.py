@@ -1,5 +1,6 @@
 """State estimation: the deformation state from the deflection alone, the thermal state from P and T
-(eq. 5) or both wires' temperatures from the hotter one (the Joule model).
+(eq. 5) or both wires' temperatures from the hotter one (the Joule model), each by a Kalman filter
+on its model, so that sensor noise is averaged out rather than passed to the QP's limits.
 
 Each `update` is one controller tick: a time update with the voltage applied over the last period,
 then a measurement update if a new measurement arrived since the last tick. A late or missing
@@ -8,10 +9,12 @@ measurement thus leaves the model's prediction in its place.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import solve_discrete_are
+from scipy.special import log_ndtr
 
 from sma_beam_model.joule import JouleWires
 from sma_beam_model.settings import check_ranges, setting
@@ -22,12 +25,23 @@ from sma_beam_model.typed_config import require
 
 @dataclass(frozen=True)
 class EstimatorSettings:
-    """Noise levels of the Kalman filter (standard deviations)."""
+    """Noise levels of the Kalman filters (standard deviations)."""
 
     deflection_noise_m: float = setting(5e-6, "Kalman filter: deflection sensor noise, standard deviation",
                                         unit="m", low=1e-12, high=1.0)
     process_noise_m_s: float = setting(2e-4, "Kalman filter: tip velocity disturbance per period, standard "
                                        "deviation", unit="m/s", low=1e-12, high=100.0)
+    temperature_noise_c: float = setting(0.02, "Thermal filters: temperature sensor noise, standard deviation",
+                                         unit="K", low=1e-9, high=100.0)
+    power_noise_w: float = setting(0.002, "Thermal filter (eq. 5): power sensor noise, standard deviation",
+                                   unit="W", low=1e-12, high=100.0)
+    power_process_noise_w: float = setting(0.002, "Thermal filter (eq. 5): power disturbance per period, "
+                                           "standard deviation", unit="W", low=1e-12, high=100.0)
+    temperature_process_noise_k: float = setting(0.001, "Thermal filters: temperature disturbance per period, "
+                                                 "standard deviation", unit="K", low=1e-12, high=100.0)
+    heating_uncertainty: float = setting(0.4, "Joule filter: a wire's heating over a period is known to this "
+                                         "fraction (its resistance, heat capacity), standard deviation",
+                                         low=0.0, high=1.0)
 
     def __post_init__(self) -> None:
         check_ranges(self)
@@ -48,9 +62,7 @@ class DeformationEstimator:
         ts = float(model.sample_time_s or 0.0)
         # Disturbance on the velocity, and a little on the deflection so W is positive definite.
         w = np.diag(np.array([(settings.process_noise_m_s * ts) ** 2, settings.process_noise_m_s**2]))
-        v = np.array([[settings.deflection_noise_m**2]])
-        prior = solve_discrete_are(a.T, c.T, w, v)
-        self.gain = prior @ c.T @ np.linalg.inv(c @ prior @ c.T + v)
+        self.gain = steady_state_gain(a, c, w, np.array([[settings.deflection_noise_m**2]]))
         correct = np.eye(2) - self.gain @ c
         self._filter = np.hstack([correct @ a, correct @ b, self.gain])
         self._predict = np.hstack([a, b, np.zeros((2, 1))])
@@ -75,12 +87,26 @@ class DeformationEstimator:
         return self.state
 
 
-class ThermalEstimator:
-    """Thermal state [P, T above ambient]: measured where measured, else predicted by the model."""
+def steady_state_gain(a: Matrix, c: Matrix, process: Matrix, sensor: Matrix) -> Matrix:
+    """The Kalman gain of the filter's steady state: x(k|k) = x(k|k-1) + L (y - C x(k|k-1))."""
+    prior = solve_discrete_are(a.T, c.T, process, sensor)
+    gain: Matrix = prior @ c.T @ np.linalg.inv(c @ prior @ c.T + sensor)
+    return gain
 
-    def __init__(self, model: StateSpace) -> None:
-        self._predict = np.hstack([model.A, model.B])
-        self._inputs = np.zeros(3)
+
+class ThermalEstimator:
+    """Thermal state [P, T above ambient] of eq. 5 by a steady-state Kalman filter on P and T: the
+    sensors' noise averaged out over the model's prediction, one gain for each set of readings
+    a tick may bring (both, one, none: then the prediction alone)."""
+
+    def __init__(self, model: StateSpace, settings: EstimatorSettings) -> None:
+        self._a, self._b = model.A, model.B[:, 0]
+        process = np.diag([settings.power_process_noise_w**2, settings.temperature_process_noise_k**2])
+        noise = np.array([settings.power_noise_w, settings.temperature_noise_c]) ** 2
+        self._gains: dict[tuple[int, ...], Matrix] = {}  # by the state entries measured
+        for measured in ((POWER, TEMPERATURE), (POWER,), (TEMPERATURE,)):
+            rows = list(measured)
+            self._gains[measured] = steady_state_gain(self._a, np.eye(2)[rows], process, np.diag(noise[rows]))
         self.state: Matrix | None = None
 
     def update(self, applied_voltage: float, power_w: float | None,
@@ -91,37 +117,38 @@ class ThermalEstimator:
                 return None
             self.state = np.array([power_w, temperature_above_ambient_k])
             return self.state
-        if power_w is not None and temperature_above_ambient_k is not None:
-            self.state = np.array([power_w, temperature_above_ambient_k])  # no prediction to keep
-            return self.state
-        self._inputs[0:2] = self.state
-        self._inputs[2] = applied_voltage
-        self.state = self._predict.dot(self._inputs)
-        if power_w is not None:
-            self.state[POWER] = power_w
-        if temperature_above_ambient_k is not None:
-            self.state[TEMPERATURE] = temperature_above_ambient_k
+        predicted = self._a.dot(self.state) + self._b * applied_voltage
+        readings = {POWER: power_w, TEMPERATURE: temperature_above_ambient_k}
+        measured = tuple(index for index, value in readings.items() if value is not None)
+        if measured:
+            innovation = np.array([readings[index] for index in measured]) - predicted[list(measured)]
+            predicted = predicted + self._gains[measured].dot(innovation)
+        self.state = predicted
         return self.state
 
 
-# How far a reading moves the wires' estimate towards it. Taken whole (1.0), the sensor's noise
-# goes to whichever wire is predicted hotter and the two estimates drift apart, and a wire rises
-# further over its limit (docs/performance.md, "The controller").
-WIRE_READING_GAIN = 0.3
-
-
 class WireTemperatureEstimator:
-    """Both wires' temperatures above ambient [positive wire, negative wire] on the Joule model.
+    """Both wires' temperatures above ambient [positive wire, negative wire] on the Joule model, by
+    a Kalman filter whose measurement is the hotter wire.
 
-    The model predicts both from the voltage applied; the sensor reads the hotter wire only, so a
-    reading pulls the estimate towards the nearest state whose hotter wire reads it. The colder
-    wire is thus mostly the model's prediction.
+    Each wire's belief is a mean and a variance; the model's step adds to a wire's variance in
+    proportion to the heat it was given (`heating_uncertainty`: its resistance and heat capacity
+    are known only so well), so the wire being heated is the uncertain one and the idle wire is
+    as certain as its cooling. A reading of the hotter wire is one of two hypotheses, "wire i is
+    the one read": under each, wire i is updated by the reading and the other is held below it
+    (its belief truncated there); each hypothesis is weighted by how likely the belief makes the
+    reading under it, and the two are merged into one Gaussian (their moments). So a reading
+    updates the wire that the whole belief says is read, not the one whose mean is hotter by a
+    hair: a certain wire whose mean the reading is far from is not the one read.
     """
 
-    def __init__(self, wires: JouleWires, gain: float = WIRE_READING_GAIN) -> None:
+    def __init__(self, wires: JouleWires, settings: EstimatorSettings) -> None:
         self._wires = wires
-        self._gain = gain
+        self._sensor_variance = settings.temperature_noise_c**2
+        self._process_variance = settings.temperature_process_noise_k**2
+        self._heating_uncertainty = settings.heating_uncertainty
         self.state: Matrix | None = None
+        self.covariance: Matrix | None = None
 
     def update(self, applied_voltage: float, _power_w: float | None,
                temperature_above_ambient_k: float | None) -> Matrix | None:
@@ -131,14 +158,47 @@ class WireTemperatureEstimator:
             if temperature_above_ambient_k is None:
                 return None
             self.state = np.full(2, temperature_above_ambient_k)
+            self.covariance = self._sensor_variance * np.eye(2)
             return self.state
-        self.state = self._wires.step(self.state, applied_voltage)
+        if self.covariance is None:  # a state handed over without its belief
+            self.covariance = self._sensor_variance * np.eye(2)
+        wires = self._wires
+        heating_k = wires.gain * wires.heating_w(applied_voltage)
+        self.state = wires.decay * self.state + heating_k
+        spread = self._heating_uncertainty * heating_k
+        self.covariance = wires.decay**2 * self.covariance + np.diag(self._process_variance + spread * spread)
         if temperature_above_ambient_k is not None:
-            # Towards the nearest state whose hotter wire reads the measurement: raise the hotter
-            # wire, or lower every wire above it.
-            hotter = int(np.argmax(self.state))
-            target = self.state.copy()
-            target[hotter] = temperature_above_ambient_k
-            target[1 - hotter] = min(target[1 - hotter], temperature_above_ambient_k)
-            self.state += self._gain * (target - self.state)
+            self._read_hotter(temperature_above_ambient_k)
         return self.state
+
+    def _read_hotter(self, reading_k: float) -> None:
+        assert self.state is not None and self.covariance is not None
+        hypotheses = [self._read_as(wire, reading_k) for wire in (0, 1)]
+        log_weights = np.array([log_weight for log_weight, _, _ in hypotheses])
+        weights = np.exp(log_weights - log_weights.max())
+        weights /= weights.sum()
+        mean = sum(w * m for w, (_, m, _) in zip(weights, hypotheses, strict=True))
+        self.covariance = sum(w * (c + np.outer(m - mean, m - mean)) for w, (_, m, c) in zip(weights, hypotheses,
+                                                                                             strict=True))
+        self.state = mean
+
+    def _read_as(self, wire: int, reading_k: float) -> tuple[float, Matrix, Matrix]:
+        """Hypothesis "`wire` is the one read": its log likelihood, and the belief under it."""
+        assert self.state is not None and self.covariance is not None
+        p, other = self.covariance, 1 - wire
+        innovation_variance = p[wire, wire] + self._sensor_variance
+        innovation = reading_k - self.state[wire]
+        gain = p[:, wire] / innovation_variance
+        mean = self.state + gain * innovation
+        covariance = p - np.outer(gain, p[wire])
+        # The other wire is below the reading: its belief truncated there (its mean and variance).
+        spread = math.sqrt(max(covariance[other, other], 1e-18))
+        below = (reading_k - mean[other]) / spread
+        log_below = float(log_ndtr(below))
+        ratio = math.exp(-0.5 * below * below - 0.5 * math.log(2 * math.pi) - log_below)  # phi / Phi
+        mean[other] -= spread * ratio
+        shrink = max(1.0 - below * ratio - ratio * ratio, 0.0)
+        covariance[other, :] *= math.sqrt(shrink)
+        covariance[:, other] *= math.sqrt(shrink)
+        log_likelihood = -0.5 * (innovation * innovation / innovation_variance + math.log(innovation_variance))
+        return log_likelihood + log_below, mean, covariance

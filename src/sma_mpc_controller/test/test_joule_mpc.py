@@ -3,6 +3,7 @@ exact nonlinear limits (scipy's SLSQP as the independent reference), its wire es
 closed loop on the physical plant."""
 
 import json
+import math
 from collections import Counter
 from pathlib import Path
 
@@ -19,8 +20,9 @@ from sma_beam_model.plant import PhysicalPlant
 from sma_mpc_controller.closed_loop import run_closed_loop
 from sma_mpc_controller.config import MpcConfig
 from sma_mpc_controller.controller import MpcController
-from sma_mpc_controller.estimator import WireTemperatureEstimator
+from sma_mpc_controller.estimator import EstimatorSettings, WireTemperatureEstimator
 from sma_mpc_controller.joule_rows import JouleRows
+from sma_mpc_controller.measurements import Measurements
 from sma_mpc_controller.qp import MpcQp, QpSettings
 from sma_mpc_controller.safety import SafetyAction
 from sma_mpc_controller.solvers import SOLVERS
@@ -127,21 +129,54 @@ def test_daqp_and_the_reference_agree_on_the_stored_problems(design):
     assert worst <= 1e-4
 
 
-def test_the_wire_estimate_follows_the_model_and_is_pulled_to_the_hotter_reading(loaded):
+def test_the_wire_estimate_follows_the_model_without_readings(loaded):
     wires = JouleWires.from_eq5(loaded.models.thermal, loaded.scenario.sample_time_s)
-    estimator = WireTemperatureEstimator(wires, gain=1.0)
+    estimator = WireTemperatureEstimator(wires, EstimatorSettings())
     assert estimator.update(0.0, None, None) is None
     np.testing.assert_array_equal(estimator.update(0.0, None, 30.0), [30.0, 30.0])
     # No reading: both wires by the model, each heated by its own half of u.
     np.testing.assert_allclose(estimator.update(4.0, None, None), wires.step(np.array([30.0, 30.0]), 4.0))
-    # A reading above both: the hotter wire takes it; below both: both are brought down to it.
-    state = estimator.update(0.0, None, 31.0)
-    assert state[0] == 31.0 and state[1] < 30.0
-    np.testing.assert_array_equal(estimator.update(0.0, None, 29.0), [29.0, 29.0])
-    half = WireTemperatureEstimator(wires, gain=0.5)
-    half.update(0.0, None, 30.0)
-    hotter = half.update(0.0, None, 32.0)[0]
-    assert hotter == pytest.approx((wires.decay * 30.0 + 32.0) / 2)
+
+
+def test_the_heated_wire_becomes_the_uncertain_one(loaded):
+    wires = JouleWires.from_eq5(loaded.models.thermal, loaded.scenario.sample_time_s)
+    estimator = WireTemperatureEstimator(wires, EstimatorSettings())
+    estimator.update(0.0, None, 30.0)
+    for _ in range(100):
+        estimator.update(-3.0, None, None)  # heats the negative wire only
+    spread = np.sqrt(np.diag(estimator.covariance))
+    assert spread[1] > 5 * spread[0]
+
+
+def test_a_surprising_reading_moves_the_uncertain_wire_not_the_one_predicted_hotter_by_a_hair(loaded):
+    wires = JouleWires.from_eq5(loaded.models.thermal, loaded.scenario.sample_time_s)
+    estimator = WireTemperatureEstimator(wires, EstimatorSettings())
+    estimator.update(0.0, None, 30.0)
+    estimator.state = np.array([30.01, 30.0])  # the positive wire hotter by a hair, and sure of it
+    estimator.covariance = np.diag([0.02**2, 1.0])
+    predicted = wires.decay * estimator.state
+    moved = estimator.update(0.0, None, float(predicted[0]) + 0.5) - predicted
+    assert moved[1] > 0.4 and abs(moved[0]) < 0.05  # the surprise goes to the uncertain wire
+    # A reading the belief expects moves neither much.
+    predicted = wires.decay * estimator.state
+    expected = estimator.update(0.0, None, float(predicted.max())) - predicted
+    assert np.all(np.abs(expected) < 0.1)
+
+
+def test_noisy_readings_of_the_hotter_wire_are_averaged_out(loaded):
+    wires = JouleWires.from_eq5(loaded.models.thermal, loaded.scenario.sample_time_s)
+    noise, rng = 0.05, np.random.default_rng(3)
+    estimator = WireTemperatureEstimator(wires, EstimatorSettings(temperature_noise_c=noise))
+    truth = np.array([30.0, 20.0])
+    errors = []
+    for k in range(2000):
+        voltage = 1.5 * math.sin(0.05 * k) + 0.5
+        if k:
+            truth = wires.step(truth, voltage)
+        estimate = estimator.update(voltage, None, float(truth.max()) + noise * rng.standard_normal())
+        if k > 500:
+            errors.append(estimate[0] - truth[0])
+    assert np.sqrt(np.mean(np.square(errors))) < 0.3 * noise
 
 
 def test_osqp_is_refused_with_the_joule_model_naming_the_setting(loaded):
@@ -162,3 +197,33 @@ def test_the_closed_loop_holds_both_wires_in_the_band_on_the_physical_plant_with
     assert sum(tick.fallback_active for tick in closed.ticks) < 0.01 * scenario.ticks
     opened = run_open_loop(PhysicalPlant(scenario, loaded.models), scenario.ticks, scenario.sample_time_s)
     assert np.abs(closed.deflection_m).sum() <= 0.95 * np.abs(opened.deflection_m).sum()
+
+
+def test_the_mpc_never_sees_the_plant_mismatch(loaded):
+    mismatched = load_scenario(SCENARIO, {"plant.mismatch.positive_wire.resistance": -0.2,
+                                          "plant.mismatch.ambient_k": 5.0, "plant.mismatch.natural_frequency": 0.1})
+    controllers = [MpcController(MpcConfig(s.scenario, s.models)) for s in (loaded, mismatched)]
+    plant = PhysicalPlant(mismatched.scenario, mismatched.models)
+    for k in range(50):
+        sensed = plant.measure()
+        now = k * loaded.scenario.sample_time_s
+        ticks = [c.step(now, Measurements.at(now, sensed.deflection_m, sensed.temperature_c, sensed.power_w))
+                 for c in controllers]
+        assert ticks[0].voltage == ticks[1].voltage
+        plant.advance(ticks[0].voltage, loaded.scenario.sample_time_s)
+
+
+def test_a_wire_of_20_percent_less_resistance_than_modelled_stays_in_the_band():
+    # Before the filtered estimate (one fixed-gain pull on the wire hotter by a hair) this case
+    # held the negative wire up to 59.4 degC, 268 K s outside the band (sma bench-thermal).
+    mismatched = load_scenario(SCENARIO, {f"plant.mismatch.{wire}_wire.resistance": -0.2
+                                          for wire in ("positive", "negative")})
+    scenario = mismatched.scenario
+    plant = PhysicalPlant(scenario, mismatched.models)
+    wires = []
+    run_closed_loop(MpcController(MpcConfig(scenario, mismatched.models)), plant, scenario.ticks,
+                    lambda _: wires.append(plant.wire_temperatures_k.copy()))
+    wires_c = np.array(wires) + scenario.ambient_temperature_c
+    c = scenario.controller
+    violation = (np.clip(wires_c - c.temperature_max_c, 0, None) + np.clip(c.temperature_min_c - wires_c, 0, None))
+    assert violation.sum() * scenario.sample_time_s <= 0.5 and wires_c.max() < 55.5

@@ -19,6 +19,7 @@ from hypothesis import strategies as st
 from sma_beam_model.catalog import load_scenario
 from sma_mpc_controller.config import MpcConfig
 from sma_mpc_controller.controller import MpcController
+from sma_mpc_controller.estimator import EstimatorSettings
 from sma_mpc_controller.measurements import Measurements, Reading
 from sma_mpc_controller.qp import MpcQp
 from sma_mpc_controller.safety import SafetyAction
@@ -28,7 +29,12 @@ from sma_mpc_controller.status import SolverStatus
 
 LOADED = load_scenario("paper-simulation")
 TS = LOADED.scenario.sample_time_s
-CONFIG = MpcConfig(LOADED.scenario, LOADED.models)
+# The thermal filter tuned to forget within a few ticks (its default keeps about 20 ticks of
+# memory, 0.95 per tick, by design): the recovery property is about corrupted state, and a filter
+# that averages readings would take RECOVERY_TICKS far beyond the deformation filter's to agree
+# with a fresh one to 1e-6 V after a 30 K jump.
+CONFIG = MpcConfig(LOADED.scenario, LOADED.models,
+                   estimator=EstimatorSettings(temperature_process_noise_k=1.0, power_process_noise_w=1.0))
 LIMITS = CONFIG.safety_limits()
 RANGES = LIMITS.plausible
 FUTURE_TICKS = LIMITS.future_tolerance_s / TS

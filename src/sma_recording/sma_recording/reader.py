@@ -161,9 +161,34 @@ def check_metadata_file(path: Path) -> None:
         raise BagError(f"{metadata}: damaged: not YAML{line}{RECOVER_HINT}") from None
     if content is None:
         raise BagError(f"{metadata}: damaged: empty{RECOVER_HINT}")
-    if not isinstance(content, dict) or not isinstance(content.get("rosbag2_bagfile_information"), dict):
+    information = content.get("rosbag2_bagfile_information") if isinstance(content, dict) else None
+    if not isinstance(information, dict):
         raise BagError(f"{metadata}: damaged: not rosbag2 bag metadata (no rosbag2_bagfile_information)"
                        f"{RECOVER_HINT}")
+    missing = _missing_metadata_key(information)
+    if missing:
+        raise BagError(f"{metadata}: damaged: incomplete (no {missing}){RECOVER_HINT}")
+
+
+# What a reader needs of rosbag2's metadata, and of each topic's entry in it.
+METADATA_KEYS = ("version", "storage_identifier", "relative_file_paths", "duration", "starting_time",
+                 "message_count", "topics_with_message_count")
+TOPIC_KEYS = ("name", "type", "serialization_format")
+
+
+def _missing_metadata_key(information: dict[str, Any]) -> str | None:
+    """The first key of rosbag2's metadata that a cut-short file lacks, dotted; None if none."""
+    for key in METADATA_KEYS:
+        if key not in information:
+            return key
+    for index, entry in enumerate(information["topics_with_message_count"] or ()):
+        topic = entry.get("topic_metadata") if isinstance(entry, dict) else None
+        if not isinstance(topic, dict):
+            return f"topics_with_message_count[{index}].topic_metadata"
+        for key in TOPIC_KEYS:
+            if key not in topic:
+                return f"topics_with_message_count[{index}].topic_metadata.{key}"
+    return None
 
 
 def _check_summary_crc(mcap_file: Path) -> None:

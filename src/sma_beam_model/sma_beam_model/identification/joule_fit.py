@@ -116,7 +116,8 @@ def _resistances(recording: Recording) -> dict[str, Estimate]:
 def _rises(cooling_per_s: float, ts: float, heating: Matrix) -> tuple[Matrix, Matrix]:
     """Each wire's rise per unit inverse heat capacity from rest (2, N), and the free decay (N,)."""
     decay = math.exp(-cooling_per_s * ts)
-    gain = -math.expm1(-cooling_per_s * ts) / cooling_per_s  # K per (W / heat capacity) held over a sample
+    # K per (W / heat capacity) held over a sample; ts itself where the cooling is too slow to show
+    gain = -math.expm1(-cooling_per_s * ts) / cooling_per_s if cooling_per_s * ts > 1e-12 else ts
     forced = lfilter([0.0, gain], [1.0, -decay], heating, axis=1)
     return forced, decay ** np.arange(heating.shape[1], dtype=float)
 
@@ -145,6 +146,9 @@ def _shared(grid: FitGrid, heating: Matrix, temperature: Matrix, rows: Mask, ts:
     inverse_capacity, start_k, ambient = solution.linear
     if not inverse_capacity > 0:
         raise DataError(TEMPERATURE, "does not rise with the Joule heating u^2/R: no Joule thermal model")
+    if not COOLING_SCAN_PER_S[0] <= cooling <= COOLING_SCAN_PER_S[-1]:
+        raise DataError(TEMPERATURE, f"follows the Joule heating with no time constant from "
+                        f"{1 / COOLING_SCAN_PER_S[-1]:g} to {1 / COOLING_SCAN_PER_S[0]:g} s: no Joule thermal model")
     errors = np.sqrt(np.diag(solution.covariance))
     capacity = 1 / inverse_capacity
     parameters = {

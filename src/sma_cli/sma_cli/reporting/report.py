@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from sma_beam_model.joule import WIRE_NAMES
+from sma_beam_model.run_figures import excess_integral, iae, settling_time_5pct_s
 from sma_beam_model.scenario import Mode, PlantKind
 from sma_beam_model.statespace import Matrix
 from sma_cli.replay import recorded_configs
@@ -34,25 +35,6 @@ PUBLISHED_DIR = "published"  # PHASE/NODE.json: what each node published, per to
 
 def published_counts_path(run_dir: Path, phase: str, node: str) -> Path:
     return run_dir / PUBLISHED_DIR / phase / f"{node}.json"
-
-
-def settling_time_5pct_s(time_s: Matrix, deflection_m: Matrix) -> float:
-    """Last time |y| exceeds 5 % of its initial value (0 if it never does)."""
-    over = np.nonzero(np.abs(deflection_m) > 0.05 * abs(deflection_m[0]))[0]
-    return float(time_s[over[-1]]) if over.size else 0.0
-
-
-def iae(deflection_m: Matrix, sample_time_s: float) -> float:
-    """Integral of the absolute deflection, sum |y| Ts [m s]."""
-    return float(np.sum(np.abs(deflection_m)) * sample_time_s)
-
-
-def excess_integral(values: Matrix, limit: float | None, upper: bool, sample_time_s: float) -> float:
-    """Integral of the excess over a limit [unit s]; 0 without a limit."""
-    if limit is None:
-        return 0.0
-    excess = values - limit if upper else limit - values
-    return float(np.sum(np.clip(excess, 0.0, None)) * sample_time_s)
 
 
 def _fallbacks_after_the_samples(diagnostics: Series) -> int:

@@ -1,6 +1,7 @@
 """Each wire's temperature on the simulated physical plant, which the sensor does not give (it
 reads the hotter wire): reconstructed from the voltage the plant applied, through the same Joule
-model (`sma_beam_model.joule`) the plant integrates.
+model (`sma_beam_model.joule`) the plant integrates, with the plant's own wires and ambient
+(`plant.mismatch`).
 
 The plant reports with each sample the voltage held over the period that ended at it, so in
 lockstep the reconstruction is the plant's own state; in real time a command that came within a
@@ -11,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sma_beam_model.joule import JouleWires
+from sma_beam_model.plant import true_ambient_c, true_wires
 from sma_beam_model.scenario import PlantKind
 from sma_beam_model.thermal import above_ambient_k
 from sma_common import topics
@@ -25,13 +26,14 @@ def wire_temperatures_c(bag: RunBag) -> np.ndarray | None:
     power = bag.get(topics.WIRE_POWER)
     if scenario.plant.kind is not PlantKind.PHYSICAL or power is None:
         return None
-    wires = JouleWires.from_eq5(bag.models.thermal, scenario.sample_time_s)
-    ambient = scenario.ambient_temperature_c
-    state = np.full(2, above_ambient_k(scenario.initial_temperature_c, ambient))
+    wires = true_wires(bag.models, scenario.plant.mismatch, scenario.sample_time_s)
+    ambient = true_ambient_c(scenario)
+    start = scenario.initial.temperature_c
+    state = np.full(2, 0.0 if start is None else above_ambient_k(start, ambient))
     voltages = power.fields["voltage"]
     temperatures = np.empty((voltages.size, 2))
     for k, held in enumerate(voltages):
         if k:
-            state = wires.step(state, float(held))
+            state = np.array([wire.step(state, float(held))[i] for i, wire in enumerate(wires)])
         temperatures[k] = state
     return temperatures + ambient

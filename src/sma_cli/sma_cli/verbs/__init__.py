@@ -9,6 +9,7 @@ from sma_cli.verbs import (
                            bench_graph,
                            bench_recorder,
                            bench_shield,
+                           bench_thermal,
                            describe,
                            identify,
                            parameters,
@@ -20,5 +21,6 @@ from sma_cli.verbs import (
                            run,
 )
 
-VERBS: tuple[ModuleType, ...] = (describe, bench, bench_flood, bench_shield, bench_graph, bench_recorder, parameters,
-                                 run, report, play, identify, recover, replay_controller, rig_key)
+VERBS: tuple[ModuleType, ...] = (describe, bench, bench_flood, bench_shield, bench_graph, bench_recorder,
+                                 bench_thermal, parameters, run, report, play, identify, recover, replay_controller,
+                                 rig_key)
