@@ -149,3 +149,16 @@ def test_bags_record_each_topics_offered_qos_and_type_hash(paper_simulation_run)
     with (bag / f"{CLOSED}.mcap").open("rb") as stream:
         channels = make_reader(stream).get_summary().channels.values()
         assert all(yaml.safe_load(c.metadata["offered_qos_profiles"]) for c in channels)
+
+
+def test_a_floor_out_of_reach_is_said_in_the_diagnostics_and_the_report(ros_env, tmp_path):
+    """A wire that cools 30 % faster than eq. 5: the floor yields, the MPC damps, the run says so."""
+    from conftest import sma
+
+    out = tmp_path / "faster-cooling"
+    faster = [a for wire in ("positive", "negative") for a in ("--set", f"plant.mismatch.{wire}_wire.cooling=0.3")]
+    result = sma("run", "paper-simulation", *faster, "--out", str(out), env=ros_env)
+    assert result.returncode == 0, result.stderr
+    report = json.loads((out / "report.json").read_text())
+    assert report["floor_yielded_ticks"] > 1500 and "the temperature floor out of reach" in result.stdout
+    assert report[CLOSED]["settling_time_5pct_s"] < 16.0 and report["iae_ratio"] < 0.85

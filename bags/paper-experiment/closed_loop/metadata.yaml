@@ -139,7 +139,7 @@ rosbag2_bagfile_information:
           sec: 0
           nsec: 0
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_f96934bb17d2ad2ba041498fbfd66a60b49187f16ffe6dc6fae3c72489f335c9
+      type_description_hash: RIHS01_02aa767125227d173c689e7722b0ceb3fec71bae58a5c0b064f0271727106c84
     message_count: 5000
   - topic_metadata:
       name: /mpc_settings

@@ -6,7 +6,7 @@ from scipy.integrate import solve_ivp
 
 from sma_beam_model.catalog import load_scenario
 from sma_beam_model.plant import LinearPlant, PhysicalPlant, make_plant
-from sma_beam_model.scenario import PlantKind
+from sma_beam_model.scenario import PlantKind, PlantMismatch
 
 QUIET = {"plant.deflection_noise_m": 0.0, "plant.temperature_noise_c": 0.0, "plant.power_noise_w": 0.0}
 
@@ -122,14 +122,18 @@ def test_the_beam_mismatch_changes_its_gain_frequency_and_damping():
 
     loaded = scenario()
     model = loaded.models.deformation
-    mismatch = loaded.scenario.plant.mismatch.__class__(deformation_gain=0.1, natural_frequency=-0.2, damping=0.5)
+    mismatch = PlantMismatch(deformation_gain=0.1, natural_frequency=-0.2, damping=0.5)
     true = true_beam(loaded.models, mismatch)
-    static = lambda m: -m.B[1, 0] / m.A[1, 0]  # noqa: E731
+    def static_gain(m):
+        return -m.B[1, 0] / m.A[1, 0]
+
+    def damping_ratio(pole):
+        return -pole.real / np.abs(pole)
+
     poles, true_poles = np.linalg.eigvals(model.A), np.linalg.eigvals(true.A)
-    assert static(true) == pytest.approx(1.1 * static(model), rel=1e-12)
+    assert static_gain(true) == pytest.approx(1.1 * static_gain(model), rel=1e-12)
     assert np.abs(true_poles[0]) == pytest.approx(0.8 * np.abs(poles[0]), rel=1e-12)  # |pole| = omega_n
-    ratio = lambda p: -p.real / np.abs(p)  # noqa: E731
-    assert ratio(true_poles[0]) == pytest.approx(1.5 * ratio(poles[0]), rel=1e-9)
+    assert damping_ratio(true_poles[0]) == pytest.approx(1.5 * damping_ratio(poles[0]), rel=1e-9)
 
 
 @pytest.mark.parametrize(("key", "value", "field"), [

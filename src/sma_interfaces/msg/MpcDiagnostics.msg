@@ -48,6 +48,9 @@ uint8 SAFETY_ZERO_SEVERAL_SOURCES=9
 uint8 safety_action
 # True when the published voltage is not the solver's first planned input [-].
 bool fallback_active
+# True when the lower temperature limit was out of reach and lifted for this tick: the plan damps
+# within the other limits (the upper ones never yield) and the floor is tried again after a while.
+bool floor_yielded
 
 # Predicted tip deflection q(k+1) .. q(k+np) [m].
 float64[] predicted_deflection

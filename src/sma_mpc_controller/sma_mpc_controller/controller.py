@@ -22,11 +22,12 @@ from .config import MpcConfig
 from .estimator import DeformationEstimator, ThermalEstimator, WireTemperatureEstimator
 from .joule_rows import JouleRows
 from .measurements import Measurements
-from .qp import MpcQp
+from .qp import FLOOR_GROUP, MpcQp
 from .safety import SafetyAction, SafetyLayer, all_finite
 from .solver import QpSolver, SolveResult, SolverFactory
 from .solvers import SOLVERS
 from .status import SolverStatus
+from .yielding import FloorYield
 
 SOLUTION_TOLERANCE = 1e-5  # relative excess over a bound or row beyond which "solved" is not believed
 
@@ -56,6 +57,7 @@ class TickResult(NamedTuple):
     # tick leaves one object for the garbage collector to track (30,000 kept results cost it 24 ms).
     deformation_state: Matrix | None
     thermal_state: Matrix | None
+    floor_yielded: bool = False  # the temperature floor was out of reach and lifted this tick (yielding.py)
 
     @property
     def fallback_active(self) -> bool:
@@ -113,6 +115,8 @@ class MpcController:
         self._build_predictor()
         groups = self.qp.slack_groups
         self._temperature_slacks = [i for i, g in enumerate(groups) if g.startswith("T")]
+        self._floor_slacks = [i for i, g in enumerate(groups) if g.startswith(FLOOR_GROUP)]
+        self._floor = FloorYield(self.sample_time_s) if self.qp.has_floor else None
         self._power_slacks = [i for i, g in enumerate(groups) if g.startswith("P")]
         self._deformation = DeformationEstimator(self.design.deformation, config.estimator)
         joule = self.design.joule
@@ -140,6 +144,8 @@ class MpcController:
         if isinstance(self._thermal, WireTemperatureEstimator) and isinstance(previous._thermal,
                                                                              WireTemperatureEstimator):
             self._thermal.covariance = previous._thermal.covariance  # the belief with its mean
+        if self._floor is not None and previous._floor is not None:
+            self._floor, self.qp.floor_yielded = previous._floor, previous.qp.floor_yielded
         self.safety.over_temperature = previous.safety.over_temperature
         self.safety.several_sources = previous.safety.several_sources
         self.safety.counters = previous.safety.counters
@@ -171,6 +177,9 @@ class MpcController:
         self._renew_solver = True  # activation starts from a clean solver, without a warm start
         if self._joule_rows is not None:
             self._joule_rows.forget()
+        if self._floor is not None:
+            self._floor.reset()
+        self.qp.floor_yielded = False
 
     @property
     def estimates(self) -> tuple[Matrix | None, Matrix | None]:
@@ -195,7 +204,11 @@ class MpcController:
             return self._result(start, voltage, action, status, solved)
         if self._joule_rows is not None:
             self._joule_rows.remember(plan)
-        return self._result(start, voltage, action, status, solved, states)
+        yielded = self.qp.floor_yielded
+        if self._floor is not None:
+            slacks = solved.result.z[self.qp.horizon: self.qp.horizon + self.qp.n_slacks] / self.qp.slack_scale
+            self.qp.floor_yielded = self._floor.observe(max(slacks[i] for i in self._floor_slacks))
+        return self._result(start, voltage, action, status, solved, states, yielded)
 
     def _checked_estimates(self, now_s: float, measurements: Measurements) -> tuple[Matrix, Matrix] | SafetyAction:
         """Both states, estimated from the readings the safety layer lets in; or the action that
@@ -297,7 +310,8 @@ class MpcController:
         return self._result(start, 0.0, action, SolverStatus.NOT_SOLVED)
 
     def _result(self, start: float, voltage: float, action: SafetyAction, status: SolverStatus,
-                solved: _Solved | None = None, states: tuple[Matrix, Matrix] | None = None) -> TickResult:
+                solved: _Solved | None = None, states: tuple[Matrix, Matrix] | None = None,
+                floor_yielded: bool = False) -> TickResult:
         """The tick's result; `states` (x_d, x_t) only when its plan is applied."""
         tick_time = time.perf_counter() - start
         if tick_time > self.sample_time_s:
@@ -308,4 +322,4 @@ class MpcController:
                               self.deadline_misses, None, None, None)
         z = solved.result.z
         return TickResult(voltage, float(z[0]), action, status, iterations, solve_time, tick_time,
-                          solved.result.objective, self.deadline_misses, z, *states)
+                          solved.result.objective, self.deadline_misses, z, *states, floor_yielded)

@@ -39,7 +39,7 @@ class JouleRows:
         limits = self._limits
         if limits.upper_k is not None:
             self._qp.bound_first_voltage(*limits.first_voltage_range(temperatures_k))
-        if limits.lower_k is None:
+        if limits.lower_k is None or self._qp.floor_yielded:
             result = solver.solve()
             return result, result.iterations
         around, iterations = self._around_v.copy(), 0

@@ -444,7 +444,7 @@ def _diagnostics(result: TickResult, prediction: Prediction | None, slacks: Slac
         objective=result.objective, slack_temperature=slacks.temperature_k,
         slack_power=slacks.power_w, planned_voltage=result.planned_voltage, voltage=result.voltage,
         safety_action=int(result.safety_action), fallback_active=result.fallback_active,
-        deadline_misses=result.deadline_misses, predicted_deflection=predicted[0],
+        floor_yielded=result.floor_yielded, deadline_misses=result.deadline_misses, predicted_deflection=predicted[0],
         predicted_temperature=predicted[1], predicted_power=predicted[2])
 
 

@@ -35,6 +35,7 @@ from sma_beam_model.settings import check_ranges, setting
 from sma_beam_model.statespace import Matrix
 
 INFINITY = 1e30  # "no bound", as OSQP and DAQP both read it
+FLOOR_GROUP = "T lower"  # the slack groups of the lower temperature limit (both wires' with the Joule model)
 # The Joule model's auxiliary variables (each wire's heating per step, W) need a little weight
 # of their own to keep P positive definite; tiny against the deformation cost, whose diagonal
 # is normalised to one per V^2.
@@ -99,9 +100,19 @@ class MpcQp:
         # around: the controller writes them each tick (`write_rows`) and the solvers read A again.
         self.varying_rows = design.joule is not None
         self._aux_rows = limits.A_aux
+        # The temperature floor's rows, which `floor_yielded` lifts (yielding.py); never an upper limit.
+        floor_groups = [g for g, name in enumerate(self.slack_groups) if name.startswith(FLOOR_GROUP)]
+        self._floor_rows = np.flatnonzero(np.isin(self._slack_of_row, floor_groups)) if floor_groups \
+            else np.zeros(0, dtype=int)
+        self.floor_yielded = False
         self.write_rows(0, limits.A, limits.b)
         self._row_constant = self.row_upper.copy()
         self._row_from_state = limits.E * self.row_scale[:, None]
+
+    @property
+    def has_floor(self) -> bool:
+        """Whether a soft lower temperature limit is among the rows (one that may yield)."""
+        return self._floor_rows.size > 0
 
     def write_rows(self, first: int, a_u: Matrix, b: Matrix) -> None:
         """Set the voltage part and bound of the thermal rows first .. first + len(b) - 1 to
@@ -118,6 +129,11 @@ class MpcQp:
         relaxed = np.nonzero(slack != HARD_ROW)[0]
         self.A[rows.start + relaxed, self.horizon + slack[relaxed]] = -scale[relaxed] / self.slack_scale
         np.multiply(b, scale, out=self.row_upper[rows])
+        if self.floor_yielded:
+            self._lift_floor()
+
+    def _lift_floor(self) -> None:
+        self.row_upper[self._floor_rows] = INFINITY
 
     def bound_first_voltage(self, low_v: float, high_v: float) -> None:
         """Bounds on u(k) alone for this tick, within the voltage limits (the Joule model's)."""
@@ -133,6 +149,8 @@ class MpcQp:
         self._state_to_q.dot(deformation_state, out=self.q[: self.horizon])
         self._row_from_state.dot(thermal_state, out=self.row_upper)
         self.row_upper += self._row_constant
+        if self.floor_yielded:
+            self._lift_floor()
 
     def satisfied_by(self, z: Matrix, tolerance: float) -> bool:
         """Whether `z` keeps the bounds and thermal rows, each to within `tolerance` relative to

@@ -69,7 +69,7 @@ FIELDS: dict[str, tuple[str, ...]] = {
     **SENSOR_FIELDS,
     topics.VOLTAGE_COMMAND: ("voltage",),
     topics.MPC_DIAGNOSTICS: ("status", "solve_time", "tick_time", "iterations", "fallback_active",
-                             "deadline_misses", "slack_temperature", "slack_power", "planned_voltage",
+                             "floor_yielded", "deadline_misses", "slack_temperature", "slack_power", "planned_voltage",
                              "status_name", "solver_name"),
     topics.MPC_SETTINGS: ("parameters_json",),
     topics.SHIELD_STATUS: ("samples", "trips", "clamped_commands", "malformed_frames", "sequence_errors",
@@ -222,9 +222,11 @@ def _read_series(path: Path, fields: Mapping[str, tuple[str, ...]], progress: Ca
             msg = reader.deserialize(raw, connection.msgtype)
             stamps[topic].append(stamp_ns(raw))
             for name in names:
-                columns[topic][name].append(getattr(msg, name))
+                # A field the bag's definition lacks (recorded before the message gained it) is None.
+                columns[topic][name].append(getattr(msg, name, None))
     series = {topic: Series(np.array(stamps[topic], dtype=np.int64),
-                            {name: np.array(values) for name, values in columns[topic].items()})
+                            {name: np.array(values) for name, values in columns[topic].items()
+                             if not values or values[0] is not None})
               for topic in wanted if stamps[topic]}
     return series, counts, recorded
 

@@ -121,6 +121,8 @@ def compute_report(closed: RunBag, opened: RunBag, run_dir: Path | None = None) 
         report["deadline_misses"] = int(diagnostics.fields["deadline_misses"].max())
         report["fallback_ticks"] = int(np.sum(diagnostics.fields["fallback_active"]))
         report["fallback_ticks_after_the_samples"] = _fallbacks_after_the_samples(diagnostics)
+        yielded = diagnostics.fields.get("floor_yielded")  # a bag from before the field: none
+        report["floor_yielded_ticks"] = 0 if yielded is None else int(np.sum(yielded))
     on_rig = run_dir is not None and (run_dir / RIG_FILE).is_file()
     if not on_rig and closed.get(topics.SHIELD_STATUS) is not None:
         report["amplifier"] = _amplifier(closed)
@@ -276,7 +278,9 @@ def summary(report: dict[str, Any]) -> str:
         lines.append(f"solver {report['solver']['name']}: {report['solver']['status_counts']}, solve median "
                      f"{solve['median']:.1f} us, p99 {solve['p99']:.1f} us; fallback ticks "
                      f"{report['fallback_ticks']} ({report['fallback_ticks_after_the_samples']} after the last "
-                     f"sample); deadline misses {report['deadline_misses']}")
+                     f"sample); deadline misses {report['deadline_misses']}"
+                     + (f"; the temperature floor out of reach, lifted {report['floor_yielded_ticks']} ticks"
+                        if report.get("floor_yielded_ticks") else ""))
     lines += _messages_and_amplifier(report)
     realtime = report.get("realtime", {})
     if "command_latency_us" in realtime:
