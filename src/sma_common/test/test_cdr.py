@@ -102,8 +102,8 @@ def test_the_diagnostics_read_back_as_written_whatever_their_strings_and_sequenc
                          "invalid_solutions", "rejected_malformed"], counts, strict=True))
     scalars |= dict(zip(["solve_time", "tick_time", "objective", "slack_temperature", "slack_power",
                          "planned_voltage", "voltage"], reals, strict=True))
-    scalars |= dict(status_name=names[0], solver_name=names[1], fallback_active=flag, watchdog_trips=counts[0] // 3,
-                    several_sources_ticks=counts[1] // 5)
+    scalars |= dict(status_name=names[0], solver_name=names[1], fallback_active=flag, floor_yielded=not flag,
+                    watchdog_trips=counts[0] // 3, several_sources_ticks=counts[1] // 5)
     sequences = dict(zip(["predicted_deflection", "predicted_temperature", "predicted_power"], predictions,
                          strict=True))
     expected = MpcDiagnostics(**scalars, **sequences)
@@ -144,7 +144,7 @@ def _diagnostics_fields(**changed):
     fields = {name: 0 for name, kind in MpcDiagnostics.get_fields_and_field_types().items() if "int" in kind}
     fields |= {name: 0.0 for name, kind in MpcDiagnostics.get_fields_and_field_types().items() if kind == "double"}
     fields |= dict(header=((0, 0), ""), status_name="SOLVED", solver_name="daqp", fallback_active=False,
-                   predicted_deflection=[], predicted_temperature=[], predicted_power=[])
+                   floor_yielded=False, predicted_deflection=[], predicted_temperature=[], predicted_power=[])
     return fields | changed
 
 

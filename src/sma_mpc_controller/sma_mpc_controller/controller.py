@@ -206,7 +206,7 @@ class MpcController:
             self._joule_rows.remember(plan)
         yielded = self.qp.floor_yielded
         if self._floor is not None:
-            slacks = solved.result.z[self.qp.horizon: self.qp.horizon + self.qp.n_slacks] / self.qp.slack_scale
+            slacks = self.qp.slacks(solved.result.z)
             self.qp.floor_yielded = self._floor.observe(max(slacks[i] for i in self._floor_slacks))
         return self._result(start, voltage, action, status, solved, states, yielded)
 
