@@ -103,10 +103,13 @@ class ThermalEstimator:
         self._a, self._b = model.A, model.B[:, 0]
         process = np.diag([settings.power_process_noise_w**2, settings.temperature_process_noise_k**2])
         noise = np.array([settings.power_noise_w, settings.temperature_noise_c]) ** 2
-        self._gains: dict[tuple[int, ...], Matrix] = {}  # by the state entries measured
-        for measured in ((POWER, TEMPERATURE), (POWER,), (TEMPERATURE,)):
-            rows = list(measured)
-            self._gains[measured] = steady_state_gain(self._a, np.eye(2)[rows], process, np.diag(noise[rows]))
+
+        def gain(rows: list[int]) -> Matrix:
+            return steady_state_gain(self._a, np.eye(2)[rows], process, np.diag(noise[rows]))
+
+        self._gain_both = gain([POWER, TEMPERATURE])
+        self._gain_power = gain([POWER])[:, 0]
+        self._gain_temperature = gain([TEMPERATURE])[:, 0]
         self.state: Matrix | None = None
 
     def update(self, applied_voltage: float, power_w: float | None,
@@ -118,11 +121,12 @@ class ThermalEstimator:
             self.state = np.array([power_w, temperature_above_ambient_k])
             return self.state
         predicted = self._a.dot(self.state) + self._b * applied_voltage
-        readings = {POWER: power_w, TEMPERATURE: temperature_above_ambient_k}
-        measured = tuple(index for index, value in readings.items() if value is not None)
-        if measured:
-            innovation = np.array([readings[index] for index in measured]) - predicted[list(measured)]
-            predicted = predicted + self._gains[measured].dot(innovation)
+        if power_w is not None and temperature_above_ambient_k is not None:
+            predicted += self._gain_both.dot(np.array([power_w, temperature_above_ambient_k]) - predicted)
+        elif power_w is not None:
+            predicted += self._gain_power * (power_w - predicted[POWER])
+        elif temperature_above_ambient_k is not None:
+            predicted += self._gain_temperature * (temperature_above_ambient_k - predicted[TEMPERATURE])
         self.state = predicted
         return self.state
 

@@ -30,11 +30,7 @@ def plot_run(closed: RunBag, opened: RunBag, path: Path) -> None:
     _plot_with_limits(axes[3], closed.get(topics.WIRE_TEMPERATURE), "temperature",
                       (c.temperature_min_c, c.temperature_max_c), "temperature T [degC]")
     _plot_wires(axes[3], closed)
-    axes[3].set_xlabel("time [s]")
-    for ax in axes:
-        ax.grid(alpha=0.3)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _save(fig, axes, path)
 
 
 def _seconds(series: Series) -> np.ndarray:
@@ -85,7 +81,12 @@ def plot_identification(chirp: RunBag, path: Path) -> None:
     _plot_with_limits(axes[2], chirp.get(topics.WIRE_TEMPERATURE), "temperature", (None, scenario.chirp.wire_limit_c),
                       "temperature T [degC]")
     _plot_wires(axes[2], chirp)
-    axes[2].set_xlabel("time [s]")
+    _save(fig, axes, path)
+
+
+def _save(fig: Any, axes: Any, path: Path) -> None:
+    """The time axis labelled under the last panel, every panel gridded, the figure written and closed."""
+    axes[-1].set_xlabel("time [s]")
     for ax in axes:
         ax.grid(alpha=0.3)
     fig.savefig(path, dpi=110)
