@@ -139,7 +139,7 @@ rosbag2_bagfile_information:
           sec: 0
           nsec: 0
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_02aa767125227d173c689e7722b0ceb3fec71bae58a5c0b064f0271727106c84
+      type_description_hash: RIHS01_05c768d6000ea19d3e899fcd5af5cdeee2f07f04a6400488ef25223cac677606
     message_count: 5000
   - topic_metadata:
       name: /mpc_settings

@@ -12,13 +12,16 @@ T_i(k+1) = a T_i(k) + b P_i(k).
 
 `JouleLimits` writes the MPC's limits on both wires' predicted temperatures as QP rows, each on
 the safe side of P_i's convexity: chords over-estimate it (for the upper limit), tangents
-under-estimate it (for the lower limit).
+under-estimate it (for the lower limit). A `WireBelief` says how the wires differ from the model
+as the controller now believes (online adaptation): each wire's heating and cooling as factors of
+the model's, the ambient's offset, and how far to tighten the limits for what is still uncertain.
 """
 
 from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -90,6 +93,31 @@ class JouleWires:
         return temperature_k * self.cooling_per_s * self.heat_capacity_j_k
 
 
+class WireBelief(NamedTuple):
+    """How the wires differ from the model, as believed now; each array is [positive, negative] wire.
+
+    A wire's temperature above the model's ambient then steps as
+    T(k+1) = offset + decay (T(k) - offset) + heating * gain P(k), and the limits are kept for
+    every heating factor up to `heating_high` (upper limit) and down to `heating_low` (lower limit),
+    `margin_k` inside the band (the uncertainty of the wires' free response over the horizon).
+    Within the horizon a step's heat decays at the model's rate: 0.1 s against a 34 s time
+    constant, within 1e-4 K of the belief's for a cooling 20 % off.
+    """
+
+    heating: Matrix  # the estimate of each wire's heating per watt, as a factor of the model's
+    heating_high: Matrix  # the upper limit is kept for this heating
+    heating_low: Matrix  # the lower limit for this
+    decay: Matrix  # each wire's decay per step
+    ambient_offset_k: float  # the true ambient less the model's
+    margin_k: Matrix  # each wire's limits are this far inside the band
+
+    @classmethod
+    def exact(cls, wires: JouleWires) -> WireBelief:
+        """The wires exactly as modelled."""
+        ones = np.ones(2)
+        return cls(ones, ones, ones, np.full(2, wires.decay), 0.0, np.zeros(2))
+
+
 class JouleLimits:
     """Limits on both wires' temperatures over a plan of `horizon` voltages, as QP rows.
 
@@ -110,8 +138,9 @@ class JouleLimits:
         self.wires, self.horizon = wires, horizon
         self.lower_k, self.upper_k = lower_k, upper_k
         self.voltage_limits = voltage_limits
-        steps = np.arange(1, horizon + 1)
+        self._steps = steps = np.arange(1, horizon + 1)
         self._free = wires.decay ** steps  # how T(k) carries to T(k+j)
+        self.exact = WireBelief.exact(wires)
         lag = steps[:, None] - 1 - np.arange(horizon)[None, :]
         self._response = np.where(lag >= 0, wires.gain * wires.decay ** np.maximum(lag, 0), 0.0)
 
@@ -160,37 +189,73 @@ class JouleLimits:
     @property
     def lower_first(self) -> int:
         """The index of the first lower-limit row: after the chords and upper rows, if any."""
-        return 0 if self.upper_k is None else 2 * (CHORD_SEGMENTS + 1) * self.horizon
+        return 0 if self.upper_k is None else self.upper_first + 2 * self.horizon
 
-    def lower_rows(self, temperatures_k: Matrix, around_v: Matrix) -> tuple[Matrix, Matrix]:
-        """The lower limit's rows A u <= b for the wires now, by tangents around the plan `around_v`
-        (at least `LOWER_TANGENT_FLOOR_V` on each wire's side): met by u, met by the wires."""
-        assert self.lower_k is not None
-        rows, constant = self.tangent_rows(temperatures_k, around_v, LOWER_TANGENT_FLOOR_V)
-        return -rows.reshape(2 * self.horizon, self.horizon), constant.ravel() - self.lower_k
+    @property
+    def upper_first(self) -> int:
+        """The index of the first upper-limit row (after the chords)."""
+        return 2 * CHORD_SEGMENTS * self.horizon
 
-    def predict_k(self, temperatures_k: Matrix, plan_v: Matrix) -> Matrix:
-        """Both wires' temperatures above ambient at k+1 .. k+np under the plan: shape (2, np)."""
-        return np.outer(temperatures_k, self._free) + self.wires.heating_w(plan_v) @ self._response.T
+    def free_k(self, temperatures_k: Matrix, belief: WireBelief) -> Matrix:
+        """Both wires' temperatures above the model's ambient at k+1 .. k+np at 0 V: shape (2, np)."""
+        if belief is self.exact:
+            return np.outer(temperatures_k, self._free)
+        offset = belief.ambient_offset_k
+        return offset + (temperatures_k - offset)[:, None] * belief.decay[:, None] ** self._steps
 
-    def first_voltage_range(self, temperatures_k: Matrix) -> tuple[float, float]:
-        """The voltages within the limits after which no wire is above the upper limit at the next
-        step beyond where it would be at 0 V: decay T_i + gain P_i(u) <= max(upper, decay T_i)."""
+    def upper_bounds(self, temperatures_k: Matrix, belief: WireBelief) -> Matrix:
+        """The upper rows' bounds b (after the chords, rows p_i: response p_i <= b) for the wires
+        now: every wire heating up to `heating_high` keeps the limit, `margin_k` inside it."""
         assert self.upper_k is not None
-        room_k = np.maximum(self.upper_k - self.wires.decay * temperatures_k, 0.0)
-        half_v = np.sqrt(room_k * self.wires.resistance_ohm / self.wires.gain)  # each wire's side
+        room = self.upper_k - belief.margin_k[:, None] - self.free_k(temperatures_k, belief)
+        bounds: Matrix = (room / belief.heating_high[:, None]).ravel()
+        return bounds
+
+    def lower_rows(self, temperatures_k: Matrix, around_v: Matrix,
+                   belief: WireBelief | None = None) -> tuple[Matrix, Matrix]:
+        """The lower limit's rows A u <= b for the wires now, by tangents around the plan `around_v`
+        (at least `LOWER_TANGENT_FLOOR_V` on each wire's side): met by u, met by the wires, if each
+        heats at least `heating_low` of the model's (`margin_k` inside the limit)."""
+        assert self.lower_k is not None
+        belief = self.exact if belief is None else belief
+        rows, constant = self.tangent_rows(temperatures_k, around_v, LOWER_TANGENT_FLOOR_V, belief, low=True)
+        return (-rows.reshape(2 * self.horizon, self.horizon),
+                (constant - self.lower_k - belief.margin_k[:, None]).ravel())
+
+    def predict_k(self, temperatures_k: Matrix, plan_v: Matrix, belief: WireBelief | None = None) -> Matrix:
+        """Both wires' temperatures above ambient at k+1 .. k+np under the plan: shape (2, np)."""
+        belief = self.exact if belief is None else belief
+        heating = self.wires.heating_w(plan_v) @ self._response.T
+        if belief is not self.exact:
+            heating *= belief.heating[:, None]
+        predicted: Matrix = self.free_k(temperatures_k, belief) + heating
+        return predicted
+
+    def first_voltage_range(self, temperatures_k: Matrix, belief: WireBelief | None = None) -> tuple[float, float]:
+        """The voltages within the limits after which no wire heating up to `heating_high` is above
+        the upper limit (less `margin_k`) at the next step beyond where it would be at 0 V:
+        free_i + heating gain P_i(u) <= max(upper - margin, free_i)."""
+        assert self.upper_k is not None
+        belief = self.exact if belief is None else belief
+        free = self.free_k(temperatures_k, belief)[:, 0]
+        room_k = np.maximum(self.upper_k - belief.margin_k - free, 0.0)
+        half_v = np.sqrt(room_k * self.wires.resistance_ohm / (self.wires.gain * belief.heating_high))
         low_v, high_v = self.voltage_limits
         return max(low_v, -float(half_v[1])), min(high_v, float(half_v[0]))
 
-    def tangent_rows(self, temperatures_k: Matrix, around_v: Matrix, floor_v: float = 0.0) -> tuple[Matrix, Matrix]:
+    def tangent_rows(self, temperatures_k: Matrix, around_v: Matrix, floor_v: float = 0.0,
+                     belief: WireBelief | None = None, low: bool = False) -> tuple[Matrix, Matrix]:
         """Linearised temperatures T_lin = A u + c of both wires around the plan `around_v`:
         A of shape (2, np, np) and c of shape (2, np). T_lin <= T for every u (P_i is convex).
         Each wire's tangent point is at least `floor_v` on its own side (where the plan does not
-        heat a wire, a tangent at 0 would say that no voltage can)."""
+        heat a wire, a tangent at 0 would say that no voltage can). The heating is the belief's
+        estimate, or with `low` its least (`heating_low`)."""
+        belief = self.exact if belief is None else belief
         halves = np.maximum(np.multiply.outer(WIRE_SIGNS, around_v), floor_v)  # (2, np)
         # The tangent of h^2 / R at h = halves: 2 halves h / R - halves^2 / R, with h = s_i u.
-        slope = 2.0 * halves * WIRE_SIGNS[:, None] / self.wires.resistance_ohm
-        offset = -halves * halves / self.wires.resistance_ohm
+        factor = (belief.heating_low if low else belief.heating)[:, None] / self.wires.resistance_ohm
+        slope = 2.0 * halves * WIRE_SIGNS[:, None] * factor
+        offset = -halves * halves * factor
         rows = self._response[None, :, :] * slope[:, None, :]
-        constant = np.outer(temperatures_k, self._free) + offset @ self._response.T
+        constant = self.free_k(temperatures_k, belief) + offset @ self._response.T
         return rows, constant

@@ -9,7 +9,7 @@ import pytest
 from sma_beam_model.catalog import load_model, load_scenario
 from sma_beam_model.constraints import HARD_ROW
 from sma_beam_model.errors import ConfigError
-from sma_beam_model.joule import CHORD_SEGMENTS, JouleLimits, JouleWires
+from sma_beam_model.joule import CHORD_SEGMENTS, JouleLimits, JouleWires, WireBelief
 from sma_beam_model.scenario import ThermalKind
 
 # Eq. 29's thermal model: T' = 1.004 P - 2.909e-2 T, P' = 1.830 u, so R = 2 / 1.830,
@@ -158,3 +158,56 @@ def test_the_first_voltage_range_is_where_the_next_step_reaches_the_upper_limit(
     np.testing.assert_allclose(wires.step(temperatures, low)[1], 33.0, rtol=1e-12)
     # A wire above the limit gets no heat at all; a cold one the whole voltage range.
     assert limits.first_voltage_range(np.array([33.5, 10.0])) == (-8.0, 0.0)
+
+
+def believed_wires(wires):
+    """Wires heating 1.3 and 0.9 times the model's, cooling 0.8 and 1.2 times, the ambient 2 K warmer."""
+    decay = np.exp(-wires.cooling_per_s * wires.step_s * np.array([0.8, 1.2]))
+    return WireBelief(np.array([1.3, 0.9]), np.array([1.4, 1.0]), np.array([1.2, 0.8]), decay, 2.0,
+                      np.array([0.1, 0.2]))
+
+
+def step_believed(wires, belief, temperatures, plan, factor):
+    """The belief's wires stepped one voltage at a time: T' = d + D (T - d) + f g P. The limits let
+    a step's heat decay at the model's rate over the horizon: within 1e-4 K of this over 0.1 s."""
+    out = []
+    for voltage in plan:
+        temperatures = (belief.ambient_offset_k + belief.decay * (temperatures - belief.ambient_offset_k)
+                        + factor * wires.gain * wires.heating_w(voltage))
+        out.append(temperatures)
+    return np.array(out).T
+
+
+def test_a_belief_predicts_its_wires_and_the_upper_bounds_keep_the_most_heating_one_inside_the_margin(wires):
+    limits = JouleLimits(wires, 10, 28.0, 33.0, (-8.0, 8.0))
+    belief, temperatures = believed_wires(wires), np.array([31.0, 30.0])
+    plan = np.random.default_rng(6).uniform(-3, 3, 10)
+    np.testing.assert_allclose(limits.predict_k(temperatures, plan, belief),
+                               step_believed(wires, belief, temperatures, plan, belief.heating), atol=1e-4)
+    # Rows response p_i <= b: with p the wires' heating, the wires heating `heating_high` are at
+    # most the upper limit less the margin exactly when the rows hold.
+    bounds = limits.upper_bounds(temperatures, belief).reshape(2, 10)
+    response = limits.rows(soft=True).A_aux[limits.upper_first:limits.upper_first + 20]
+    heating = response @ wires.heating_w(plan).ravel()
+    hottest = step_believed(wires, belief, temperatures, plan, belief.heating_high)
+    np.testing.assert_allclose(heating.reshape(2, 10) - bounds,
+                               (hottest - (33.0 - belief.margin_k[:, None])) / belief.heating_high[:, None], atol=1e-4)
+    low, high = limits.first_voltage_range(np.array([32.8, 32.7]), belief)
+    for wire, voltage in ((0, high), (1, low)):
+        reached = step_believed(wires, belief, np.array([32.8, 32.7]), [voltage], belief.heating_high)[wire, 0]
+        assert reached == pytest.approx(33.0 - belief.margin_k[wire], abs=1e-9)
+
+
+def test_the_lower_rows_of_a_belief_are_met_only_if_its_least_heating_wires_keep_the_limit(wires):
+    limits = JouleLimits(wires, 10, 28.0, 33.0, (-8.0, 8.0))
+    belief, temperatures = believed_wires(wires), np.array([28.4, 28.3])
+    rng = np.random.default_rng(9)
+    met = 0
+    for _ in range(300):
+        around, u = rng.uniform(-8, 8, 10), rng.uniform(-8, 8, 10)
+        a, b = limits.lower_rows(temperatures, around, belief)
+        if np.all(a @ u <= b):
+            met += 1
+            coolest = step_believed(wires, belief, temperatures, u, belief.heating_low)
+            assert np.all(coolest >= 28.0 + belief.margin_k[:, None] - 1e-4)
+    assert met > 0

@@ -3,9 +3,9 @@
 A Joule scenario (physical-simulation by default) in lockstep, the controller core against the
 simulated plant as `sma run` has them without the graph, once per case of `plant.mismatch`: each
 wire's resistance, heat capacity or cooling, the ambient, one at a time and the four worst
-together. The MPC keeps the scenario's model. Per case: the settling time (5 %), the IAE against
-the open loop, each wire's range, the band violation (the integral of both wires' excess over
-the band, K s) and whether the guard's cutoff was reached.
+together. The MPC keeps the scenario's model, adapting it online unless `adaptation` is off.
+Per case: the settling time (5 %), the IAE against the open loop, each wire's range, the band
+violation (the integral of both wires' excess over the band, K s) and whether the guard's cutoff was reached.
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ from sma_beam_model.plant import PhysicalPlant
 from sma_beam_model.run_figures import excess_integral, iae, settling_time_5pct_s
 from sma_beam_model.scenario import PlantKind, ThermalKind
 from sma_beam_model.wire_guard import WireGuardLimits
+from sma_mpc_controller.adaptation import AdaptationSettings
 from sma_mpc_controller.closed_loop import run_closed_loop
 from sma_mpc_controller.config import MpcConfig
 from sma_mpc_controller.controller import MpcController
@@ -57,7 +58,7 @@ class CaseResult:
 
 def bench_thermal(scenario: str = "physical-simulation", overrides: Mapping[str, object] | None = None,
                   cases: Mapping[str, Mapping[str, object]] = CASES,
-                  progress: Callable[[str], None] = lambda _: None) -> list[CaseResult]:
+                  progress: Callable[[str], None] = lambda _: None, adaptation: bool = True) -> list[CaseResult]:
     base = dict(overrides or {})
     loaded = load_scenario(scenario, base)
     if loaded.scenario.plant.kind is not PlantKind.PHYSICAL or loaded.scenario.thermal.kind is not ThermalKind.JOULE:
@@ -66,7 +67,7 @@ def bench_thermal(scenario: str = "physical-simulation", overrides: Mapping[str,
     results = []
     for name, case in cases.items():
         progress(name)
-        results.append(_case(name, load_scenario(scenario, {**base, **case}), open_loop))
+        results.append(_case(name, load_scenario(scenario, {**base, **case}), open_loop, adaptation))
     return results
 
 
@@ -80,11 +81,12 @@ def _open_loop_iae(loaded: LoadedScenario) -> float:
     return iae(np.array(deflections), scenario.sample_time_s)
 
 
-def _case(name: str, loaded: LoadedScenario, open_loop_iae: float) -> CaseResult:
+def _case(name: str, loaded: LoadedScenario, open_loop_iae: float, adaptation: bool) -> CaseResult:
     scenario = loaded.scenario
     plant = PhysicalPlant(scenario, loaded.models)
     wires_k = []
-    closed = run_closed_loop(MpcController(MpcConfig(scenario, loaded.models)), plant, scenario.ticks,
+    config = MpcConfig(scenario, loaded.models, adaptation=AdaptationSettings(thermal_adaptation=adaptation))
+    closed = run_closed_loop(MpcController(config), plant, scenario.ticks,
                              lambda _: wires_k.append(plant.wire_temperatures_k.copy()))
     wires_c = np.array(wires_k) + scenario.ambient_temperature_c + scenario.plant.mismatch.ambient_k
     c, ts = scenario.controller, scenario.sample_time_s

@@ -106,6 +106,9 @@ def test_the_diagnostics_read_back_as_written_whatever_their_strings_and_sequenc
                     watchdog_trips=counts[0] // 3, several_sources_ticks=counts[1] // 5)
     sequences = dict(zip(["predicted_deflection", "predicted_temperature", "predicted_power"], predictions,
                          strict=True))
+    sequences |= dict(zip(["wire_heating_factor", "wire_cooling_factor", "limit_margin"], predictions, strict=True))
+    sequences |= dict(wire_heating_factor_std=predictions[0][:2], wire_cooling_factor_std=[])
+    scalars |= dict(ambient_offset=reals[0], ambient_offset_std=reals[-1])
     expected = MpcDiagnostics(**scalars, **sequences)
     expected.header.stamp = Time(sec=stamp[0], nanosec=stamp[1])
     read = _written_and_read(MpcDiagnostics, header=(stamp, ""), **scalars,
@@ -144,7 +147,9 @@ def _diagnostics_fields(**changed):
     fields = {name: 0 for name, kind in MpcDiagnostics.get_fields_and_field_types().items() if "int" in kind}
     fields |= {name: 0.0 for name, kind in MpcDiagnostics.get_fields_and_field_types().items() if kind == "double"}
     fields |= dict(header=((0, 0), ""), status_name="SOLVED", solver_name="daqp", fallback_active=False,
-                   floor_yielded=False, predicted_deflection=[], predicted_temperature=[], predicted_power=[])
+                   floor_yielded=False, predicted_deflection=[], predicted_temperature=[], predicted_power=[],
+                   wire_heating_factor=[], wire_heating_factor_std=[], wire_cooling_factor=[],
+                   wire_cooling_factor_std=[], limit_margin=[])
     return fields | changed
 
 

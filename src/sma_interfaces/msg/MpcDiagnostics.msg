@@ -52,6 +52,22 @@ bool fallback_active
 # within the other limits (the upper ones never yield) and the floor is tried again after a while.
 bool floor_yielded
 
+# Online thermal adaptation of the Joule model (sma_mpc_controller.adaptation); NaN when it is off or
+# the tick made no plan.
+# Each wire's [positive, negative] heating per watt (its resistance and heat capacity), as a factor of the
+# model's, and its standard deviation [-].
+float64[] wire_heating_factor
+float64[] wire_heating_factor_std
+# Each wire's [positive, negative] cooling rate, as a factor of the model's, and its standard deviation [-].
+float64[] wire_cooling_factor
+float64[] wire_cooling_factor_std
+# The true ambient less the model's, and its standard deviation [K].
+float64 ambient_offset
+float64 ambient_offset_std
+# How far inside the band each wire's [positive, negative] limits are held for what is uncertain of its
+# free response; the heating factor's uncertainty tightens them further, through the factor the limits use [K].
+float64[] limit_margin
+
 # Predicted tip deflection q(k+1) .. q(k+np) [m].
 float64[] predicted_deflection
 # Predicted wire temperature T(k+1) .. T(k+np) [degC].

@@ -9,6 +9,7 @@ from sma_beam_model.scenario import Scenario, ThermalKind
 from sma_beam_model.settings import check_ranges, setting
 from sma_beam_model.typed_config import require
 
+from .adaptation import AdaptationSettings
 from .estimator import EstimatorSettings
 from .plausibility import plausible_ranges
 from .qp import QpSettings
@@ -64,6 +65,7 @@ class MpcConfig:
     solver: str = DEFAULT_SOLVER
     qp: QpSettings = field(default_factory=QpSettings)
     estimator: EstimatorSettings = field(default_factory=EstimatorSettings)
+    adaptation: AdaptationSettings = field(default_factory=AdaptationSettings)
     safety: SafetySettings = field(default_factory=SafetySettings)
     ceilings: HardCeilings | None = None  # None: this configuration's own limits are the ceilings
 

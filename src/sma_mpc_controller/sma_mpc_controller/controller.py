@@ -18,6 +18,7 @@ from sma_beam_model.errors import ConfigError
 from sma_beam_model.statespace import Matrix
 from sma_beam_model.thermal import POWER, TEMPERATURE, above_ambient_k
 
+from .adaptation import AdaptationEstimate, AdaptiveWireEstimator
 from .config import MpcConfig
 from .estimator import DeformationEstimator, ThermalEstimator, WireTemperatureEstimator
 from .joule_rows import JouleRows
@@ -58,6 +59,7 @@ class TickResult(NamedTuple):
     deformation_state: Matrix | None
     thermal_state: Matrix | None
     floor_yielded: bool = False  # the temperature floor was out of reach and lifted this tick (yielding.py)
+    adaptation: AdaptationEstimate | None = None  # the Joule model's online adaptation, when on
 
     @property
     def fallback_active(self) -> bool:
@@ -80,11 +82,13 @@ class DesignError(ConfigError):
 
 
 class _Solved(NamedTuple):
-    """One solve: the solver's result, its iterations (the Joule rows' loop counts them all) and its time [s]."""
+    """One solve: the solver's result, its iterations (the Joule rows' loop counts them all), its
+    time [s] and the thermal adaptation's estimate it was made with (None when off)."""
 
     result: SolveResult
     iterations: int
     time_s: float
+    adaptation: AdaptationEstimate | None
 
 
 class MpcController:
@@ -121,11 +125,19 @@ class MpcController:
         self._deformation = DeformationEstimator(self.design.deformation, config.estimator)
         joule = self.design.joule
         self._joule_rows = None if joule is None else JouleRows(self.qp, joule)
-        self._thermal: ThermalEstimator | WireTemperatureEstimator = (
-            ThermalEstimator(self.design.thermal, config.estimator) if joule is None
-            else WireTemperatureEstimator(joule.wires, config.estimator))
+        self._thermal = self._thermal_estimator(config)
         self.reset()
         self._renew_solver = False  # the solver was just set up
+
+    def _thermal_estimator(self, config: MpcConfig) -> ThermalEstimator | WireTemperatureEstimator \
+            | AdaptiveWireEstimator:
+        joule, estimator = self.design.joule, config.estimator
+        if joule is None:
+            return ThermalEstimator(self.design.thermal, estimator)
+        if config.adaptation.thermal_adaptation:
+            return AdaptiveWireEstimator(joule.wires, config.adaptation, estimator.temperature_noise_c,
+                                         estimator.temperature_process_noise_k)
+        return WireTemperatureEstimator(joule.wires, estimator)
 
     def reconfigured(self, config: MpcConfig) -> MpcController:
         """A complete controller for new weights, limits, solver or tuning, built without touching
@@ -144,6 +156,8 @@ class MpcController:
         if isinstance(self._thermal, WireTemperatureEstimator) and isinstance(previous._thermal,
                                                                              WireTemperatureEstimator):
             self._thermal.covariance = previous._thermal.covariance  # the belief with its mean
+        if isinstance(self._thermal, AdaptiveWireEstimator) and isinstance(previous._thermal, AdaptiveWireEstimator):
+            self._thermal.mean, self._thermal.covariance = previous._thermal.mean, previous._thermal.covariance
         if self._floor is not None and previous._floor is not None:
             self._floor, self.qp.floor_yielded = previous._floor, previous.qp.floor_yielded
         self.safety.over_temperature = previous.safety.over_temperature
@@ -170,6 +184,8 @@ class MpcController:
     def reset(self) -> None:
         """Forget all state: estimates, the last plan, counters (on activation)."""
         self._deformation.state = self._thermal.state = None
+        if isinstance(self._thermal, AdaptiveWireEstimator):
+            self._thermal.forget()
         self.safety.reset()
         self._applied_voltage = 0.0
         self._last_stamps = {}
@@ -234,13 +250,16 @@ class MpcController:
         self.qp.update(x_d, x_t)
         if self._renew_solver:
             self.solver, self._renew_solver = self._solver_factory(self.qp), False
+        adaptive = self._thermal if isinstance(self._thermal, AdaptiveWireEstimator) else None
+        belief = None if adaptive is None else adaptive.belief(self.qp.horizon)
         solve_start = time.perf_counter()
         if self._joule_rows is None:
             result = self.solver.solve()
             iterations = result.iterations
         else:
-            result, iterations = self._joule_rows.solve(self.solver, x_t)
-        return _Solved(result, iterations, time.perf_counter() - solve_start)
+            result, iterations = self._joule_rows.solve(self.solver, x_t, belief)
+        return _Solved(result, iterations, time.perf_counter() - solve_start,
+                       None if adaptive is None or belief is None else adaptive.estimate(belief))
 
     def _forget_after_failure(self, action: SafetyAction) -> None:
         self._renew_solver = True  # a failed solve may leave the warm start corrupted
@@ -271,7 +290,8 @@ class MpcController:
         if joule is None:
             return Prediction(predicted[:horizon], predicted[horizon:2 * horizon], predicted[2 * horizon:])
         # The hotter wire (what the sensor reads), and the electrical power of the step before each.
-        hotter = joule.predict_k(x_t, plan).max(axis=0) + self._ambient_c
+        belief = None if result.adaptation is None else result.adaptation.predicting(joule.wires)
+        hotter = joule.predict_k(x_t, plan, belief).max(axis=0) + self._ambient_c
         return Prediction(predicted[:horizon], hotter, joule.wires.heating_w(plan).sum(axis=0))
 
     def slacks(self, result: TickResult) -> Slacks:
@@ -322,4 +342,4 @@ class MpcController:
                               self.deadline_misses, None, None, None)
         z = solved.result.z
         return TickResult(voltage, float(z[0]), action, status, iterations, solve_time, tick_time,
-                          solved.result.objective, self.deadline_misses, z, *states, floor_yielded)
+                          solved.result.objective, self.deadline_misses, z, *states, floor_yielded, solved.adaptation)

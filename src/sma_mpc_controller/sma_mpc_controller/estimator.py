@@ -139,9 +139,7 @@ class WireTemperatureEstimator:
     proportion to the heat it was given (`heating_uncertainty`: its resistance and heat capacity
     are known only so well), so the wire being heated is the uncertain one and the idle wire is
     as certain as its cooling. A reading of the hotter wire is one of two hypotheses, "wire i is
-    the one read": under each, wire i is updated by the reading and the other is held below it
-    (its belief truncated there); each hypothesis is weighted by how likely the belief makes the
-    reading under it, and the two are merged into one Gaussian (their moments). So a reading
+    the one read", weighted by how likely each makes it (`read_hotter_wire`). So a reading
     updates the wire that the whole belief says is read, not the one whose mean is hotter by a
     hair: a certain wire whose mean the reading is far from is not the one read.
     """
@@ -177,32 +175,47 @@ class WireTemperatureEstimator:
 
     def _read_hotter(self, reading_k: float) -> None:
         assert self.state is not None and self.covariance is not None
-        hypotheses = [self._read_as(wire, reading_k) for wire in (0, 1)]
-        log_weights = np.array([log_weight for log_weight, _, _ in hypotheses])
-        weights = np.exp(log_weights - log_weights.max())
-        weights /= weights.sum()
-        mean = sum(w * m for w, (_, m, _) in zip(weights, hypotheses, strict=True))
-        self.covariance = sum(w * (c + np.outer(m - mean, m - mean)) for w, (_, m, c) in zip(weights, hypotheses,
-                                                                                             strict=True))
-        self.state = mean
+        self.state, self.covariance, _ = read_hotter_wire(self.state, self.covariance, reading_k,
+                                                          self._sensor_variance)
 
-    def _read_as(self, wire: int, reading_k: float) -> tuple[float, Matrix, Matrix]:
-        """Hypothesis "`wire` is the one read": its log likelihood, and the belief under it."""
-        assert self.state is not None and self.covariance is not None
-        p, other = self.covariance, 1 - wire
-        innovation_variance = p[wire, wire] + self._sensor_variance
-        innovation = reading_k - self.state[wire]
-        gain = p[:, wire] / innovation_variance
-        mean = self.state + gain * innovation
-        covariance = p - np.outer(gain, p[wire])
-        # The other wire is below the reading: its belief truncated there (its mean and variance).
-        spread = math.sqrt(max(covariance[other, other], 1e-18))
-        below = (reading_k - mean[other]) / spread
-        log_below = float(log_ndtr(below))
-        ratio = math.exp(-0.5 * below * below - 0.5 * math.log(2 * math.pi) - log_below)  # phi / Phi
-        mean[other] -= spread * ratio
-        shrink = max(1.0 - below * ratio - ratio * ratio, 0.0)
-        covariance[other, :] *= math.sqrt(shrink)
-        covariance[:, other] *= math.sqrt(shrink)
-        log_likelihood = -0.5 * (innovation * innovation / innovation_variance + math.log(innovation_variance))
-        return log_likelihood + log_below, mean, covariance
+
+def read_hotter_wire(mean: Matrix, covariance: Matrix, reading_k: float,
+                     sensor_variance: float) -> tuple[Matrix, Matrix, float]:
+    """The belief (mean, covariance) after a reading of the hotter wire; the wires' temperatures
+    are its first two entries, any others (parameters) are updated through their correlation.
+
+    Two hypotheses, "wire i is the one read": under each, wire i is updated by the reading and the
+    other is held below it (its belief truncated there); each is weighted by how likely the belief
+    makes the reading under it, and the two merged into one Gaussian (their moments). Also returns
+    the weight of the less likely hypothesis: near 0 when the belief is sure which wire was read."""
+    hypotheses = [_read_as(mean, covariance, wire, reading_k, sensor_variance) for wire in (0, 1)]
+    log_weights = np.array([log_weight for log_weight, _, _ in hypotheses])
+    weights = np.exp(log_weights - log_weights.max())
+    weights /= weights.sum()
+    merged = sum(w * m for w, (_, m, _) in zip(weights, hypotheses, strict=True))
+    spread = sum(w * (c + np.outer(m - merged, m - merged)) for w, (_, m, c) in zip(weights, hypotheses, strict=True))
+    return merged, spread, float(weights.min())
+
+
+def _read_as(prior_mean: Matrix, prior: Matrix, wire: int, reading_k: float,
+             sensor_variance: float) -> tuple[float, Matrix, Matrix]:
+    """Hypothesis "`wire` is the one read": its log likelihood, and the belief under it."""
+    other = 1 - wire
+    innovation_variance = prior[wire, wire] + sensor_variance
+    innovation = reading_k - prior_mean[wire]
+    gain = prior[:, wire] / innovation_variance
+    mean = prior_mean + gain * innovation
+    covariance = prior - np.outer(gain, prior[wire])
+    # The other wire is below the reading: its belief truncated there (its mean and variance), and
+    # every entry correlated with it moved with it.
+    variance = max(covariance[other, other], 1e-18)
+    spread = math.sqrt(variance)
+    below = (reading_k - mean[other]) / spread
+    log_below = float(log_ndtr(below))
+    ratio = math.exp(-0.5 * below * below - 0.5 * math.log(2 * math.pi) - log_below)  # phi / Phi
+    shrink = max(1.0 - below * ratio - ratio * ratio, 0.0)
+    regression = covariance[:, other] / variance
+    mean -= regression * (spread * ratio)
+    covariance -= np.outer(regression, covariance[other]) * (1.0 - shrink)
+    log_likelihood = -0.5 * (innovation * innovation / innovation_variance + math.log(innovation_variance))
+    return log_likelihood + log_below, mean, covariance

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sma_beam_model.joule import JouleLimits
+from sma_beam_model.joule import JouleLimits, WireBelief
 from sma_beam_model.statespace import Matrix
 
 from .qp import MpcQp
@@ -33,18 +33,22 @@ class JouleRows:
         self._qp, self._limits = qp, limits
         self._around_v = np.zeros(limits.horizon)
 
-    def solve(self, solver: QpSolver, temperatures_k: Matrix) -> tuple[SolveResult, int]:
-        """The tick's QP for the wires' temperatures above ambient, solved in as many rounds as
-        its lower limit takes; and the solver iterations of all of them."""
+    def solve(self, solver: QpSolver, temperatures_k: Matrix,
+              belief: WireBelief | None = None) -> tuple[SolveResult, int]:
+        """The tick's QP for the wires' temperatures above ambient (differing from the model as
+        `belief` says, if given), solved in as many rounds as its lower limit takes; and the
+        solver iterations of all of them."""
         limits = self._limits
         if limits.upper_k is not None:
-            self._qp.bound_first_voltage(*limits.first_voltage_range(temperatures_k))
+            self._qp.bound_first_voltage(*limits.first_voltage_range(temperatures_k, belief))
+            if belief is not None:  # else MpcQp.update wrote the model's
+                self._qp.write_bounds(limits.upper_first, limits.upper_bounds(temperatures_k, belief))
         if limits.lower_k is None or self._qp.floor_yielded:
             result = solver.solve()
             return result, result.iterations
         around, iterations = self._around_v.copy(), 0
         for _ in range(LOWER_LIMIT_ROUNDS):
-            rows, bounds = limits.lower_rows(temperatures_k, around)
+            rows, bounds = limits.lower_rows(temperatures_k, around, belief)
             self._qp.write_rows(limits.lower_first, rows, bounds)
             result = solver.solve()
             iterations += result.iterations

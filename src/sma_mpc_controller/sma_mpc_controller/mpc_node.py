@@ -30,6 +30,7 @@ ceilings (hard_*) are fixed at start: live limits can only be tighter.
 
 from __future__ import annotations
 
+import math
 import threading
 from collections.abc import Callable
 from functools import partial
@@ -57,6 +58,7 @@ from sma_common.sensors import SENSORS, Readout, SampleSink
 from sma_common.stamps import NANOSECONDS_PER_SECOND
 from sma_interfaces.msg import ControllerSettings, MpcDiagnostics, VoltageCommand
 
+from .adaptation import AdaptationEstimate
 from .config import MpcConfig
 from .controller import MpcController, Prediction, Slacks, TickResult
 from .measurements import Reading
@@ -76,6 +78,11 @@ DEFAULT_SCENARIO = "paper-simulation"
 FINAL_ACK_TIMEOUT = Duration(seconds=3.0)
 WATCHDOG_PERIODS = 3  # real time: 0 V when no command went out for this many periods
 NO_PREDICTION = ((), (), ())  # the diagnostics' predicted outputs of a tick without a plan
+# The adaptation's fields of a tick without its estimate (adaptation off, or no plan): two wires' NaN.
+NO_ADAPTATION: dict[str, Any] = dict(
+    wire_heating_factor=[math.nan] * 2, wire_heating_factor_std=[math.nan] * 2, wire_cooling_factor=[math.nan] * 2,
+    wire_cooling_factor_std=[math.nan] * 2, ambient_offset=math.nan, ambient_offset_std=math.nan,
+    limit_margin=[math.nan] * 2)
 TICKING_SENSOR = "deflection"  # published last of a sample: its reading completes the sample
 SAMPLE_VALUES = tuple((sensor.name, sensor.value_attribute) for sensor in SENSORS)  # (sensor, readout attribute)
 
@@ -445,7 +452,17 @@ def _diagnostics(result: TickResult, prediction: Prediction | None, slacks: Slac
         slack_power=slacks.power_w, planned_voltage=result.planned_voltage, voltage=result.voltage,
         safety_action=int(result.safety_action), fallback_active=result.fallback_active,
         floor_yielded=result.floor_yielded, deadline_misses=result.deadline_misses, predicted_deflection=predicted[0],
-        predicted_temperature=predicted[1], predicted_power=predicted[2])
+        predicted_temperature=predicted[1], predicted_power=predicted[2], **_adaptation(result.adaptation))
+
+
+def _adaptation(estimate: AdaptationEstimate | None) -> dict[str, Any]:
+    """The MpcDiagnostics fields of the online thermal adaptation (NaN without an estimate)."""
+    if estimate is None:
+        return NO_ADAPTATION
+    return dict(wire_heating_factor=estimate.heating, wire_heating_factor_std=estimate.heating_std,
+                wire_cooling_factor=estimate.cooling, wire_cooling_factor_std=estimate.cooling_std,
+                ambient_offset=estimate.ambient_offset_k, ambient_offset_std=estimate.ambient_offset_std_k,
+                limit_margin=estimate.margin_k)
 
 
 def main(args: list[str] | None = None) -> None:

@@ -31,6 +31,7 @@ from sma_beam_model.settings import (
 )
 from sma_common import published_counts
 
+from .adaptation import AdaptationSettings
 from .config import HardCeilings, MpcConfig, SafetySettings
 from .estimator import EstimatorSettings
 from .qp import QpSettings
@@ -46,7 +47,7 @@ NODE_SPECS = (ParameterSpec(published_counts.PARAMETER, "", published_counts.DES
 # Where each group of declared settings lives: (dotted prefix in a scenario, or None for the
 # controller's own settings; the class).
 _SCENARIO_GROUPS: tuple[tuple[str, type], ...] = (("", Scenario), ("controller.", ControllerSettings))
-_OWN_GROUPS: tuple[type, ...] = (QpSettings, SafetySettings, EstimatorSettings)
+_OWN_GROUPS: tuple[type, ...] = (QpSettings, SafetySettings, EstimatorSettings, AdaptationSettings)
 
 
 def _scenario_settings() -> Iterator[tuple[str, DeclaredSetting]]:
@@ -93,6 +94,7 @@ def config_from_parameters(values: Mapping[str, ParameterValue], ceilings: HardC
         config = MpcConfig(scenario=scenario, models=models, solver=str(values["solver"]),
                            qp=options_from_parameters(QpSettings, values),
                            estimator=options_from_parameters(EstimatorSettings, values),
+                           adaptation=options_from_parameters(AdaptationSettings, values),
                            safety=options_from_parameters(SafetySettings, values))
         if ceilings is None:
             ceilings = _starting_ceilings(config, values)

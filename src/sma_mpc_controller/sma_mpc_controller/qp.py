@@ -132,6 +132,13 @@ class MpcQp:
         if self.floor_yielded:
             self._lift_floor()
 
+    def write_bounds(self, first: int, b: Matrix) -> None:
+        """Set the bounds of the thermal rows first .. first + len(b) - 1 (rows as written)."""
+        rows = slice(first, first + len(b))
+        np.multiply(b, self.row_scale[rows], out=self.row_upper[rows])
+        if self.floor_yielded:
+            self._lift_floor()
+
     def _lift_floor(self) -> None:
         self.row_upper[self._floor_rows] = INFINITY
 

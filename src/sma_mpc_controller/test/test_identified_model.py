@@ -15,6 +15,7 @@ from sma_beam_model.model_file import BeamModels
 from sma_beam_model.plant import LinearPlant, PhysicalPlant
 from sma_beam_model.scenario import ThermalKind
 from sma_beam_model.thermal import thermal_figures
+from sma_mpc_controller.adaptation import AdaptationSettings
 from sma_mpc_controller.closed_loop import run_closed_loop
 from sma_mpc_controller.config import MpcConfig
 from sma_mpc_controller.controller import MpcController
@@ -78,11 +79,13 @@ def test_a_chirp_on_joule_wires_identifies_their_joule_model_within_5_percent(jo
 
 
 def _physical_run(scenario, plant_models: BeamModels, mpc_models: BeamModels):
-    """physical-simulation on the true wire, the MPC on `mpc_models`: settling, each wire's range
-    and the band violation of the hotter and the colder wire [K s]."""
+    """physical-simulation on the true wire, the MPC on `mpc_models` as they are (no online
+    adaptation, which would mend a wrong model: test_adaptation): settling, each wire's range and
+    the band violation of the hotter and the colder wire [K s]."""
     plant = PhysicalPlant(scenario, plant_models)
     wires = []
-    closed = run_closed_loop(MpcController(MpcConfig(scenario, mpc_models)), plant, scenario.ticks,
+    config = MpcConfig(scenario, mpc_models, adaptation=AdaptationSettings(thermal_adaptation=False))
+    closed = run_closed_loop(MpcController(config), plant, scenario.ticks,
                              lambda _: wires.append(plant.wire_temperatures_k.copy()))
     wires_c = np.array(wires) + scenario.ambient_temperature_c
     c, ts = scenario.controller, scenario.sample_time_s

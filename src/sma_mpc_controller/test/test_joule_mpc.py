@@ -17,6 +17,7 @@ from sma_beam_model.design import mpc_design
 from sma_beam_model.errors import ConfigError
 from sma_beam_model.joule import JouleWires
 from sma_beam_model.plant import PhysicalPlant
+from sma_mpc_controller.adaptation import AdaptationSettings
 from sma_mpc_controller.closed_loop import run_closed_loop
 from sma_mpc_controller.config import MpcConfig
 from sma_mpc_controller.controller import MpcController
@@ -213,15 +214,17 @@ def test_the_mpc_never_sees_the_plant_mismatch(loaded):
         plant.advance(ticks[0].voltage, loaded.scenario.sample_time_s)
 
 
-def test_a_wire_of_20_percent_less_resistance_than_modelled_stays_in_the_band():
+def test_a_wire_of_20_percent_less_resistance_than_modelled_stays_in_the_band_without_adaptation():
     # Before the filtered estimate (one fixed-gain pull on the wire hotter by a hair) this case
-    # held the negative wire up to 59.4 degC, 268 K s outside the band (sma bench-thermal).
+    # held the negative wire up to 59.4 degC, 268 K s outside the band (sma bench-thermal). The
+    # filter alone, on the model as it is (test_adaptation has the adapted one).
     mismatched = load_scenario(SCENARIO, {f"plant.mismatch.{wire}_wire.resistance": -0.2
                                           for wire in ("positive", "negative")})
     scenario = mismatched.scenario
     plant = PhysicalPlant(scenario, mismatched.models)
     wires = []
-    run_closed_loop(MpcController(MpcConfig(scenario, mismatched.models)), plant, scenario.ticks,
+    config = MpcConfig(scenario, mismatched.models, adaptation=AdaptationSettings(thermal_adaptation=False))
+    run_closed_loop(MpcController(config), plant, scenario.ticks,
                     lambda _: wires.append(plant.wire_temperatures_k.copy()))
     wires_c = np.array(wires) + scenario.ambient_temperature_c
     c = scenario.controller

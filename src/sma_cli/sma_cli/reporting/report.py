@@ -123,6 +123,9 @@ def compute_report(closed: RunBag, opened: RunBag, run_dir: Path | None = None) 
         report["fallback_ticks_after_the_samples"] = _fallbacks_after_the_samples(diagnostics)
         yielded = diagnostics.fields.get("floor_yielded")  # a bag from before the field: none
         report["floor_yielded_ticks"] = 0 if yielded is None else int(np.sum(yielded))
+        adaptation = _adaptation(diagnostics)
+        if adaptation is not None:
+            report["thermal_adaptation"] = adaptation
     on_rig = run_dir is not None and (run_dir / RIG_FILE).is_file()
     if not on_rig and closed.get(topics.SHIELD_STATUS) is not None:
         report["amplifier"] = _amplifier(closed)
@@ -137,6 +140,23 @@ def compute_report(closed: RunBag, opened: RunBag, run_dir: Path | None = None) 
             report["rig"] = {**json.loads((run_dir / RIG_FILE).read_text()),
                              **{phase: _shield(bag) for phase, bag in ((CLOSED, closed), (OPEN, opened))}}
     return report
+
+
+def _adaptation(diagnostics: Series) -> dict[str, Any] | None:
+    """The online thermal adaptation's last estimates (None when it was off, or a bag from before it)."""
+    fields = diagnostics.fields
+    heating = fields.get("wire_heating_factor")
+    if heating is None or heating.ndim != 2 or heating.shape[1] != 2:
+        return None
+    estimated = np.flatnonzero(np.isfinite(heating[:, 0]))
+    if not estimated.size:
+        return None
+    last = int(estimated[-1])
+    return {"ambient_offset_k": float(fields["ambient_offset"][last]),
+            **{name: {"heating_factor": float(heating[last, i]),
+                      "heating_factor_std": float(fields["wire_heating_factor_std"][last, i]),
+                      "cooling_factor": float(fields["wire_cooling_factor"][last, i])}
+               for i, name in enumerate(WIRE_NAMES)}}
 
 
 def _amplifier(bag: RunBag) -> dict[str, Any]:

@@ -15,8 +15,8 @@ DESCRIPTION = (
     "A Joule scenario (physical-simulation by default) in lockstep, the controller core against the "
     "simulated plant, once per plant.mismatch case: each wire's resistance +-20 %, cooling +-30 %, "
     "heat capacity +-20 %, the ambient +-5 K, one at a time and the four worst together; the MPC "
-    "keeps the scenario's model. Per case: settling time, IAE ratio, each wire's range, the band "
-    "violation in K s, whether the cutoff was reached."
+    "keeps the scenario's model, adapted online (--adaptation off: as it is). Per case: settling time, "
+    "IAE ratio, each wire's range, the band violation in K s, whether the cutoff was reached."
 )
 
 
@@ -24,6 +24,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scenario", default="physical-simulation", help="a Joule scenario (default: %(default)s)")
     add_overrides_argument(parser, "override a scenario value in every case, e.g. plant.temperature_noise_c=0 "
                            "(repeatable)")
+    parser.add_argument("--adaptation", choices=("on", "off"), default="on",
+                        help="the MPC's online thermal adaptation (default: %(default)s)")
     add_json_argument(parser)
 
 
@@ -33,6 +35,7 @@ def main(args: argparse.Namespace) -> int:
     def progress(case: str) -> None:
         print(f"bench-thermal: {case}", file=sys.stderr, flush=True)
 
-    results = bench_thermal(args.scenario, overrides(args.overrides), progress=progress)
+    results = bench_thermal(args.scenario, overrides(args.overrides), progress=progress,
+                            adaptation=args.adaptation == "on")
     print(json.dumps([dataclasses.asdict(r) for r in results], indent=2) if args.json else as_table(results))
     return 0
