@@ -16,7 +16,10 @@ Wire resistance R = 2 / B_t[0] (from P' = (2/R) u); the amplifier current is u /
 `plant.mismatch` makes the simulated plant differ from the models the controller has (the beam's
 static gain, natural frequency and damping ratio; each wire's resistance, heat capacity and
 cooling; the ambient): `true_beam`, `true_wires` and `true_ambient_c` are the plant's own, and
-the controller sees them only through the sensors.
+the controller sees them only through the sensors. `plant.disturbance` pushes on the plant or its
+sensors beside the voltage (a deflection sensor offset, a constant or step force given as the
+static deflection it causes, a kick to the tip's velocity at a time, extra measurement noise);
+the controller sees that only through the sensors too.
 """
 
 from __future__ import annotations
@@ -31,7 +34,7 @@ from .discretize import at_sample_time
 from .errors import ConfigError
 from .joule import JouleWires
 from .model_file import BeamModels
-from .scenario import PlantKind, PlantMismatch, Scenario, WireMismatch
+from .scenario import PlantDisturbance, PlantKind, PlantMismatch, Scenario, WireMismatch
 from .statespace import StateSpace
 from .thermal import POWER, TEMPERATURE, above_ambient_k, eq5_model, temperature_c, thermal_figures
 
@@ -97,31 +100,69 @@ def _true_start_c(scenario: Scenario) -> float:
     return true_ambient_c(scenario) if t0 is None else t0
 
 
+# The extra noise of plant.disturbance draws from its own generator, so that the sensors' own noise
+# is the same sequence with it as without.
+EXTRA_NOISE_SEED_OFFSET = 1_000_003
+
+
 class _Sensors:
-    """Seeded sensor noise, shared by both plants."""
+    """Seeded sensor noise, shared by both plants, and the disturbances on the sensors."""
 
     def __init__(self, scenario: Scenario) -> None:
         settings = scenario.plant
         self._sigma = (settings.deflection_noise_m, settings.temperature_noise_c, settings.power_noise_w)
         self._rng = np.random.default_rng(settings.seed)
+        disturbance = settings.disturbance
+        self._offset_m = disturbance.sensor_offset_m
+        self._extra_sigma = (disturbance.extra_deflection_noise_m, disturbance.extra_temperature_noise_c)
+        self._extra_rng = np.random.default_rng(settings.seed + EXTRA_NOISE_SEED_OFFSET) \
+            if disturbance.any_noise else None
 
     def read(self, deflection_m: float, temperature_c: float, power_w: float) -> tuple[float, float, float]:
         noise = self._rng.standard_normal(3) * self._sigma
-        return deflection_m + noise[0], temperature_c + noise[1], power_w + noise[2]
+        deflection_m, temperature_c = deflection_m + noise[0] + self._offset_m, temperature_c + noise[1]
+        if self._extra_rng is not None:
+            extra = self._extra_rng.standard_normal(2) * self._extra_sigma
+            deflection_m, temperature_c = deflection_m + extra[0], temperature_c + extra[1]
+        return deflection_m, temperature_c, power_w + noise[2]
 
 
 class _Beam:
-    """The deformation model (eq. 1-3) advanced under a held voltage."""
+    """The deformation model (eq. 1-3) advanced under a held voltage, and the disturbances on it:
+    a force as the voltage of the same static deflection, added from its start; an impulse as a
+    jump of the velocity state (x = [q, q'], as the initial state has it) at its time."""
 
     def __init__(self, scenario: Scenario, models: BeamModels) -> None:
         self.step_s = scenario.plant_step_s
         self._model = at_sample_time(true_beam(models, scenario.plant.mismatch), self.step_s, "deformation")
         self.state = np.array([scenario.initial.deflection_m, scenario.initial.velocity_m_s])
+        disturbance = scenario.plant.disturbance
+        self._force_v = _force_voltage(self._model, disturbance)
+        self._force_start_s = disturbance.force_start_s
+        self._impulse_m_s, self._impulse_time_s = disturbance.impulse_m_s, disturbance.impulse_time_s
+        self._step = 0  # plant steps taken
 
     def advance(self, voltage_v: float, steps: int) -> None:
-        a, b = self._model.A, self._model.B[:, 0] * voltage_v
+        a, b = self._model.A, self._model.B[:, 0]
         for _ in range(steps):
-            self.state = a @ self.state + b
+            now_s = self._step * self.step_s + TIME_ROUNDING_S
+            if self._impulse_m_s and now_s >= self._impulse_time_s:
+                self.state = self.state + np.array([0.0, self._impulse_m_s])
+                self._impulse_m_s = 0.0  # once
+            held_v = voltage_v + (self._force_v if now_s >= self._force_start_s else 0.0)
+            self.state = a @ self.state + b * held_v
+            self._step += 1
+
+
+TIME_ROUNDING_S = 1e-12  # a disturbance's time against the plant's step count times its step
+
+
+def _force_voltage(beam: StateSpace, disturbance: PlantDisturbance) -> float:
+    """The voltage whose static deflection is the force's: force_static_m / (C (I - A)^-1 B)."""
+    if not disturbance.force_static_m:
+        return 0.0
+    static_gain = float((beam.C @ np.linalg.solve(np.eye(beam.n_states) - beam.A, beam.B))[0, 0])
+    return disturbance.force_static_m / static_gain
 
 
 def _steps(step_s: float, duration_s: float) -> int:

@@ -9,13 +9,16 @@
     ambient_temperature_c: 22.0
     mode: closed_loop          # or chirp: open-loop identification run
     controller: {horizon, output_weight, input_weight, voltage_min_v, voltage_max_v,
-                 temperature_min_c, temperature_max_c, power_min_w, power_max_w, soft_state_limits}
+                 temperature_min_c, temperature_max_c, power_min_w, power_max_w, soft_state_limits,
+                 offset_free}
     thermal: {kind}            # the MPC's thermal model: linear-eq5 (the paper's) or joule
     initial: {deflection_m, velocity_m_s, temperature_c, power_w}
     chirp: {amplitude_v, start_hz, end_hz, wire_limit_c}     # mode chirp only
     plant: {kind, step_s, deflection_noise_m, temperature_noise_c, power_noise_w, seed, amplifier_limit_v,
             wire_guard, mismatch: {deformation_gain, natural_frequency, damping, ambient_k,
-                                   positive_wire: {resistance, heat_capacity, cooling}, negative_wire}}
+                                   positive_wire: {resistance, heat_capacity, cooling}, negative_wire},
+            disturbance: {sensor_offset_m, force_static_m, force_start_s, impulse_m_s, impulse_time_s,
+                          extra_deflection_noise_m, extra_temperature_noise_c}}
 """
 
 from __future__ import annotations
@@ -61,6 +64,9 @@ class ControllerSettings:
                                    unit="W")
     soft_state_limits: bool = setting(True, "Thermal limits as soft constraints with an exact penalty (true) "
                                       "or hard (false)")
+    offset_free: bool = setting(False, "Estimate a constant offset of the deflection reading (a sensor offset, a "
+                                "constant force) and damp around it, instead of holding it off with a DC "
+                                "voltage the wires pay for")
 
     def __post_init__(self) -> None:
         for name, value in (("voltage_min_v", -self.voltage_min_v), ("voltage_max_v", self.voltage_max_v)):
@@ -184,6 +190,32 @@ class PlantMismatch:
 
 
 @dataclass(frozen=True, kw_only=True)
+class PlantDisturbance:
+    """What pushes on the simulated plant beside the voltage, or on its sensors: the MPC sees it
+    only through the sensors."""
+
+    sensor_offset_m: float = 0.0  # added to every deflection reading
+    force_static_m: float = 0.0  # a force on the beam, as the static deflection it gives
+    force_start_s: float = 0.0  # the force acts from then on: 0 constant, later a step
+    impulse_m_s: float = 0.0  # a kick to the tip's velocity ...
+    impulse_time_s: float = 0.0  # ... at this time
+    extra_deflection_noise_m: float = 0.0  # measurement noise beyond the sensor's, standard deviation
+    extra_temperature_noise_c: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name, bound in (("sensor_offset_m", 0.1), ("force_static_m", 0.1), ("impulse_m_s", 10.0)):
+            value = getattr(self, name)
+            require(math.isfinite(value) and abs(value) <= bound, name, f"must be within +-{bound}, got {value}")
+        for name in ("force_start_s", "impulse_time_s", "extra_deflection_noise_m", "extra_temperature_noise_c"):
+            value = getattr(self, name)
+            require(math.isfinite(value) and value >= 0, name, f"must be >= 0, got {value}")
+
+    @property
+    def any_noise(self) -> bool:
+        return bool(self.extra_deflection_noise_m or self.extra_temperature_noise_c)
+
+
+@dataclass(frozen=True, kw_only=True)
 class PlantSettings:
     """The simulated plant and its sensors."""
 
@@ -199,6 +231,7 @@ class PlantSettings:
     # test the other layers of protection alone.
     wire_guard: bool = True
     mismatch: PlantMismatch = PlantMismatch()
+    disturbance: PlantDisturbance = PlantDisturbance()
 
     def __post_init__(self) -> None:
         if self.kind is PlantKind.LINEAR:

@@ -122,7 +122,8 @@ class MpcController:
         self._floor_slacks = [i for i, g in enumerate(groups) if g.startswith(FLOOR_GROUP)]
         self._floor = FloorYield(self.sample_time_s) if self.qp.has_floor else None
         self._power_slacks = [i for i, g in enumerate(groups) if g.startswith("P")]
-        self._deformation = DeformationEstimator(self.design.deformation, config.estimator)
+        self._deformation = DeformationEstimator(self.design.deformation, config.estimator,
+                                                 scenario.controller.offset_free)
         joule = self.design.joule
         self._joule_rows = None if joule is None else JouleRows(self.qp, joule)
         self._thermal = self._thermal_estimator(config)
@@ -153,6 +154,7 @@ class MpcController:
     def continue_from(self, previous: MpcController) -> None:
         """Carry on from `previous`: its estimates, over-temperature latch, sources, counters and stamps."""
         self._deformation.state, self._thermal.state = previous.estimates
+        self._deformation.offset_m = previous._deformation.offset_m
         if isinstance(self._thermal, WireTemperatureEstimator) and isinstance(previous._thermal,
                                                                              WireTemperatureEstimator):
             self._thermal.covariance = previous._thermal.covariance  # the belief with its mean

@@ -13,7 +13,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import solve_discrete_are
+from scipy.linalg import block_diag, solve_discrete_are
 from scipy.special import log_ndtr
 
 from sma_beam_model.joule import JouleWires
@@ -39,16 +39,22 @@ class EstimatorSettings:
                                            "standard deviation", unit="W", low=1e-12, high=100.0)
     temperature_process_noise_k: float = setting(0.001, "Thermal filters: temperature disturbance per period, "
                                                  "standard deviation", unit="K", low=1e-12, high=100.0)
-    heating_uncertainty: float = setting(0.4, "Joule filter: a wire's heating over a period is known to this "
-                                         "fraction (its resistance, heat capacity), standard deviation",
-                                         low=0.0, high=1.0)
+    heating_uncertainty: float = setting(0.4, "Joule filter without thermal adaptation: a wire's heating over a "
+                                         "period is known to this fraction (its resistance, heat capacity), "
+                                         "standard deviation", low=0.0, high=1.0)
+    offset_process_noise_m: float = setting(5e-8, "Offset-free (controller.offset_free): the deflection offset's "
+                                            "drift per period, standard deviation; larger learns an offset faster",
+                                            unit="m", low=1e-15, high=1.0)
 
     def __post_init__(self) -> None:
         check_ranges(self)
 
 
 class DeformationEstimator:
-    """Steady-state Kalman filter on the discrete deformation model (deflection and velocity).
+    """Steady-state Kalman filter on the discrete deformation model (deflection and velocity), with
+    `offset_free` also a constant offset of the deflection reading: y = C x + d, d a slow random
+    walk (`offset_process_noise_m`), so that a sensor offset or a constant force is estimated as
+    d and not regulated with a DC voltage the wires pay for; the MPC damps x.
 
     Prediction and correction in one product: x(k|k) = (I - L C)(A x + B u) + L y, as
     [(I - L C) A, (I - L C) B, L] @ [x; u; y], so a tick costs one small matrix product. The
@@ -56,34 +62,63 @@ class DeformationEstimator:
     ufunc machinery that costs `@` about 0.5 us on arrays this small.
     """
 
-    def __init__(self, model: StateSpace, settings: EstimatorSettings) -> None:
+    def __init__(self, model: StateSpace, settings: EstimatorSettings, offset_free: bool = False) -> None:
         require(model.sample_time_s is not None, "deformation", "the estimator needs the discrete model")
         a, b, c = model.A, model.B, model.C
         ts = float(model.sample_time_s or 0.0)
         # Disturbance on the velocity, and a little on the deflection so W is positive definite.
-        w = np.diag(np.array([(settings.process_noise_m_s * ts) ** 2, settings.process_noise_m_s**2]))
-        self.gain = steady_state_gain(a, c, w, np.array([[settings.deflection_noise_m**2]]))
-        correct = np.eye(2) - self.gain @ c
+        noise = [(settings.process_noise_m_s * ts) ** 2, settings.process_noise_m_s**2]
+        if offset_free:  # the augmented model [x; d]: d constant but for its walk, read with x
+            a, b, c = block_diag(a, np.eye(1)), np.vstack([b, np.zeros((1, 1))]), np.hstack([c, np.ones((1, 1))])
+            noise.append(settings.offset_process_noise_m**2)
+        self._n = n = a.shape[0]
+        self.gain = steady_state_gain(a, c, np.diag(np.array(noise)), np.array([[settings.deflection_noise_m**2]]))
+        correct = np.eye(n) - self.gain @ c
         self._filter = np.hstack([correct @ a, correct @ b, self.gain])
-        self._predict = np.hstack([a, b, np.zeros((2, 1))])
-        self._inputs = np.zeros(4)
-        self.state: Matrix | None = None
+        self._predict = np.hstack([a, b, np.zeros((n, 1))])
+        self._inputs = np.zeros(n + 2)
+        self._estimate: Matrix | None = None  # [x; d] or x
+
+    @property
+    def state(self) -> Matrix | None:
+        """The beam's state [m, m/s]; None before the first reading."""
+        return None if self._estimate is None else self._estimate[:2]
+
+    @state.setter
+    def state(self, value: Matrix | None) -> None:
+        """None forgets the estimate; a state starts from it, the offset from `offset_m`'s value."""
+        if value is None:
+            self._estimate = None
+        else:
+            offset = [self.offset_m] if self._n > 2 else []
+            self._estimate = np.concatenate([np.asarray(value, dtype=float)[:2], offset])
+
+    @property
+    def offset_m(self) -> float:
+        """The estimated offset of the deflection reading (0 without offset_free or an estimate)."""
+        return float(self._estimate[2]) if self._estimate is not None and self._n > 2 else 0.0
+
+    @offset_m.setter
+    def offset_m(self, value: float) -> None:
+        if self._estimate is not None and self._n > 2:
+            self._estimate[2] = value
 
     def update(self, applied_voltage: float, deflection_m: float | None) -> Matrix | None:
         """x(k|k) after applying `applied_voltage` over the last period and seeing `deflection_m` (or None)."""
-        if self.state is None:
+        if self._estimate is None:
             if deflection_m is None:
                 return None
-            self.state = np.array([deflection_m, 0.0])
+            # Offset-free, the first reading is all deflection: an offset shows as what does not vibrate.
+            self._estimate = np.array([deflection_m, 0.0, 0.0][: self._n])
             return self.state
         inputs = self._inputs
-        inputs[0:2] = self.state
-        inputs[2] = applied_voltage
+        inputs[: self._n] = self._estimate
+        inputs[self._n] = applied_voltage
         if deflection_m is None:
-            self.state = self._predict.dot(inputs)
+            self._estimate = self._predict.dot(inputs)
         else:
-            inputs[3] = deflection_m
-            self.state = self._filter.dot(inputs)
+            inputs[self._n + 1] = deflection_m
+            self._estimate = self._filter.dot(inputs)
         return self.state
 
 
