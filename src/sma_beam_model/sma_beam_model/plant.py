@@ -54,6 +54,9 @@ class Plant(Protocol):
     step_s: float
     time_s: float
 
+    @property
+    def wire_temperatures_c(self) -> np.ndarray: ...
+
     def advance(self, voltage_v: float, duration_s: float) -> None: ...
 
     def measure(self) -> PlantOutput: ...
@@ -200,6 +203,11 @@ class LinearPlant:
     def deformation_state(self) -> np.ndarray:
         return self._beam.state
 
+    @property
+    def wire_temperatures_c(self) -> np.ndarray:
+        """Both wires' true temperatures, no sensor between (eq. 5's one temperature for both)."""
+        return np.full(2, temperature_c(float(self.thermal_state[TEMPERATURE]), self._ambient_c))
+
     def advance(self, voltage_v: float, duration_s: float) -> None:
         """Hold `voltage_v` for `duration_s` (a whole number of plant steps)."""
         _check_voltage(voltage_v)
@@ -232,6 +240,11 @@ class PhysicalPlant:
         self.wire_temperatures_k = np.array([start, start])  # above ambient: [positive wire, negative wire]
         self.voltage_v = 0.0
         self.time_s = 0.0
+
+    @property
+    def wire_temperatures_c(self) -> np.ndarray:
+        """Both wires' true temperatures [positive, negative], no sensor between."""
+        return self.wire_temperatures_k + self._ambient_c
 
     def advance(self, voltage_v: float, duration_s: float) -> None:
         _check_voltage(voltage_v)

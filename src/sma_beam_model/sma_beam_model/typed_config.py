@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import enum
 import math
+import re
 import types
 import typing
 from collections.abc import Callable, Mapping
@@ -80,15 +81,22 @@ def with_overrides(config: T, overrides: Mapping[str, object]) -> T:
     return from_mapping(type(config), data)
 
 
+_EXPONENT_NUMBER = re.compile(r"[-+]?\d+(\.\d*)?[eE][-+]?\d+")
+
+
 def parse_assignment(text: str) -> tuple[str, object]:
     """Split a `key=value` override; the value is read as a YAML scalar or list."""
     key, sep, raw = text.partition("=")
     if not sep or not key:
         raise ConfigError(text, "expected key=value")
     try:
-        return key.strip(), yaml.safe_load(raw)
+        value = yaml.safe_load(raw)
     except yaml.YAMLError as error:
         raise ConfigError(key.strip(), f"value is not valid YAML: {error}") from None
+    # YAML 1.1 reads 1e-4 (no dot) as a string; on a command line it is the number it looks like.
+    if isinstance(value, str) and _EXPONENT_NUMBER.fullmatch(value.strip()):
+        value = float(value)
+    return key.strip(), value
 
 
 def require(condition: bool, field: str, problem: str) -> None:

@@ -9,6 +9,7 @@ from sma_cli.verbs import (
                            bench_graph,
                            bench_recorder,
                            bench_shield,
+                           bench_study,
                            bench_thermal,
                            describe,
                            identify,
@@ -19,8 +20,9 @@ from sma_cli.verbs import (
                            report,
                            rig_key,
                            run,
+                           study,
 )
 
 VERBS: tuple[ModuleType, ...] = (describe, bench, bench_flood, bench_shield, bench_graph, bench_recorder,
-                                 bench_thermal, parameters, run, report, play, identify, recover, replay_controller,
-                                 rig_key)
+                                 bench_thermal, bench_study, parameters, run, report, play, identify, recover,
+                                 replay_controller, rig_key, study)
