@@ -17,6 +17,7 @@ controller:
   power_min_w: null
   power_max_w: null
   soft_state_limits: true
+  offset_free: false
 thermal:
   kind: linear-eq5
 initial:
@@ -47,3 +48,11 @@ plant:
       heat_capacity: 0.0
       cooling: 0.0
     ambient_k: 0.0
+  disturbance:
+    sensor_offset_m: 0.0
+    force_static_m: 0.0
+    force_start_s: 0.0
+    impulse_m_s: 0.0
+    impulse_time_s: 0.0
+    extra_deflection_noise_m: 0.0
+    extra_temperature_noise_c: 0.0

@@ -202,14 +202,17 @@ rosbag2_bagfile_information:
       controller:\n  horizon: 10\n  output_weight: 1.0\n  input_weight: 1.0e-09\n\
       \  voltage_min_v: -8.0\n  voltage_max_v: 8.0\n  temperature_min_c: 50.0\n  temperature_max_c:\
       \ 55.0\n  power_min_w: 0.0\n  power_max_w: 1.0\n  soft_state_limits: true\n\
-      thermal:\n  kind: linear-eq5\ninitial:\n  deflection_m: 0.005\n  velocity_m_s:\
-      \ 0.0\n  temperature_c: 50.0\n  power_w: 0.0\nchirp: null\nplant:\n  kind: linear\n\
-      \  step_s: 0.001\n  deflection_noise_m: 2.0e-06\n  temperature_noise_c: 0.02\n\
-      \  power_noise_w: 0.002\n  seed: 29\n  amplifier_limit_v: null\n  wire_guard:\
-      \ true\n  mismatch:\n    deformation_gain: 0.0\n    natural_frequency: 0.0\n\
-      \    damping: 0.0\n    positive_wire:\n      resistance: 0.0\n      heat_capacity:\
+      \  offset_free: false\nthermal:\n  kind: linear-eq5\ninitial:\n  deflection_m:\
+      \ 0.005\n  velocity_m_s: 0.0\n  temperature_c: 50.0\n  power_w: 0.0\nchirp:\
+      \ null\nplant:\n  kind: linear\n  step_s: 0.001\n  deflection_noise_m: 2.0e-06\n\
+      \  temperature_noise_c: 0.02\n  power_noise_w: 0.002\n  seed: 29\n  amplifier_limit_v:\
+      \ null\n  wire_guard: true\n  mismatch:\n    deformation_gain: 0.0\n    natural_frequency:\
+      \ 0.0\n    damping: 0.0\n    positive_wire:\n      resistance: 0.0\n      heat_capacity:\
       \ 0.0\n      cooling: 0.0\n    negative_wire:\n      resistance: 0.0\n     \
-      \ heat_capacity: 0.0\n      cooling: 0.0\n    ambient_k: 0.0\n"
+      \ heat_capacity: 0.0\n      cooling: 0.0\n    ambient_k: 0.0\n  disturbance:\n\
+      \    sensor_offset_m: 0.0\n    force_static_m: 0.0\n    force_start_s: 0.0\n\
+      \    impulse_m_s: 0.0\n    impulse_time_s: 0.0\n    extra_deflection_noise_m:\
+      \ 0.0\n    extra_temperature_noise_c: 0.0\n"
     sma.model: "# The identified models of the paper, eq. 29 (Takacs et al., \"Model\
       \ predictive control of SMA\n# actuated vibration with thermal constraints\"\
       ): continuous state matrices Gamma and input\n# matrices Psi of the deformation\

@@ -2,10 +2,13 @@
 and which bags it can replay at all."""
 
 import dataclasses
+import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
+from sma_beam_model.errors import ConfigError
 from sma_cli.replay import ReplayResult, recorded_configs
 from sma_common import topics
 from sma_recording.errors import BagError
@@ -29,3 +32,15 @@ def test_the_controller_is_rebuilt_from_the_recorded_settings_and_a_bag_without_
     unset = dataclasses.replace(bag, series={k: v for k, v in bag.series.items() if k != f"/{topics.MPC_SETTINGS}"})
     with pytest.raises(BagError, match="no mpc_settings recorded"):
         recorded_configs(unset)
+
+
+def test_settings_recorded_before_a_parameter_existed_are_refused_naming_it():
+    bag = read_run(SHIPPED)
+    name = f"/{topics.MPC_SETTINGS}"
+    settings = bag.series[name]
+    older = [json.dumps({k: v for k, v in json.loads(text).items() if k != "offset_free"})
+             for text in settings.fields["parameters_json"]]
+    damaged = dataclasses.replace(bag, series={**bag.series, name: dataclasses.replace(
+        settings, fields={"parameters_json": np.array(older)})})
+    with pytest.raises(ConfigError, match="mpc_settings: has no parameter offset_free: recorded by an older MPC"):
+        recorded_configs(damaged)

@@ -135,8 +135,12 @@ def settings_json(values: Mapping[str, ParameterValue], ceilings: HardCeilings) 
 def config_from_settings_json(text: str, source: ScenarioSource) -> MpcConfig:
     """The configuration that a recorded mpc_settings message describes."""
     values = json.loads(text)
-    ceilings = HardCeilings(**{d.field: float(values[d.name]) for d in declared_settings(HardCeilings)})
-    return config_from_parameters(values, ceilings, source)
+    try:
+        ceilings = HardCeilings(**{d.field: float(values[d.name]) for d in declared_settings(HardCeilings)})
+        return config_from_parameters(values, ceilings, source)
+    except KeyError as missing:
+        raise ConfigError("mpc_settings", f"has no parameter {missing.args[0]}: recorded by an older MPC that "
+                          "did not have it; record the run again") from None
 
 
 def _starting_ceilings(config: MpcConfig, values: Mapping[str, ParameterValue]) -> HardCeilings:

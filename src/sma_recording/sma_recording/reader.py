@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import struct
 import zlib
 from collections.abc import Callable, Iterator, Mapping
@@ -65,13 +66,15 @@ class RunBag:
         return self.series.get(_base_name(topic))
 
 
+# A field named "name[0]" reads the first element of a sequence (NaN where it is empty).
+FIRST_PREDICTED_TEMPERATURE = "predicted_temperature[0]"  # T(k+1) as the MPC predicted it at k
 FIELDS: dict[str, tuple[str, ...]] = {
     **SENSOR_FIELDS,
     topics.VOLTAGE_COMMAND: ("voltage",),
     topics.MPC_DIAGNOSTICS: ("status", "solve_time", "tick_time", "iterations", "fallback_active",
                              "floor_yielded", "deadline_misses", "slack_temperature", "slack_power", "planned_voltage",
                              "status_name", "solver_name", "wire_heating_factor", "wire_heating_factor_std",
-                             "wire_cooling_factor", "ambient_offset"),
+                             "wire_cooling_factor", "ambient_offset", FIRST_PREDICTED_TEMPERATURE),
     topics.MPC_SETTINGS: ("parameters_json",),
     topics.SHIELD_STATUS: ("samples", "trips", "clamped_commands", "malformed_frames", "sequence_errors",
                            "stale_samples", "device_silences", "link_errors", "forged_frames",
@@ -223,13 +226,23 @@ def _read_series(path: Path, fields: Mapping[str, tuple[str, ...]], progress: Ca
             msg = reader.deserialize(raw, connection.msgtype)
             stamps[topic].append(stamp_ns(raw))
             for name in names:
-                # A field the bag's definition lacks (recorded before the message gained it) is None.
-                columns[topic][name].append(getattr(msg, name, None))
+                columns[topic][name].append(_field(msg, name))
     series = {topic: Series(np.array(stamps[topic], dtype=np.int64),
                             {name: np.array(values) for name, values in columns[topic].items()
                              if not values or values[0] is not None})
               for topic in wanted if stamps[topic]}
     return series, counts, recorded
+
+
+def _field(msg: Any, name: str) -> Any:
+    """A message's field, or a sequence's first element for "name[0]"; None where the bag's definition
+    lacks it (recorded before the message gained it)."""
+    if not name.endswith("[0]"):
+        return getattr(msg, name, None)
+    sequence = getattr(msg, name[:-3], None)
+    if sequence is None:
+        return None
+    return float(sequence[0]) if len(sequence) else math.nan
 
 
 def _base_name(topic: str) -> str:
