@@ -18,6 +18,7 @@ from conftest import sma
 
 from sma_beam_model.catalog import load_scenario
 from sma_beam_model.errors import ConfigError
+from sma_cli.study.bench import as_table, bench_study
 from sma_cli.study.case import closed_loop, run_case
 from sma_cli.study.runner import RESULTS_FILE, run_study
 from sma_cli.study.spec import load_study, parse_study
@@ -48,6 +49,8 @@ def test_the_cases_are_the_grid_times_the_samples_drawn_with_the_seed():
     ({"grid": {"controller.horizon": 20}}, "grid.controller.horizon"),
     ({"plot": {"x": "controller.horizon"}}, "plot.x"),
     ({"plot": {"metric": "speed"}}, "plot.metric"),
+    ({"plot": {"panels": "controller.horizon"}}, "plot.panels"),
+    ({"plot": {"colour": "red"}}, "plot.colour"),
     ({"random": {"samples": 0, "ranges": {"plant.mismatch.damping": [0.1, -0.1]}}},
      "random.ranges.plant.mismatch.damping"),
     ({"set": {"plant.mismatch.deformation_gain": 0.1}}, "plant.mismatch.deformation_gain"),
@@ -69,6 +72,14 @@ def test_a_bad_setting_is_refused_naming_the_case_before_anything_runs(tmp_path)
 def test_a_case_that_fails_is_a_row_with_its_error():
     row = run_case("paper-simulation", {"model": "no-such-model"})
     assert "no-such-model" in row["error"] and "settling_s" not in row
+
+
+def test_a_sensor_offset_costs_a_dc_voltage_only_without_the_offset_free_estimator():
+    offset = {"plant.disturbance.sensor_offset_m": 1e-4}
+    plain = run_case("physical-simulation", offset)
+    offset_free = run_case("physical-simulation", {**offset, "controller.offset_free": True})
+    assert abs(plain["final_mean_voltage_v"]) > 0.05
+    assert abs(offset_free["final_mean_voltage_v"]) < 0.01
 
 
 def test_a_study_case_gives_the_commands_of_sma_run_with_the_same_settings(ros_env, tmp_path):
@@ -164,9 +175,28 @@ def test_a_study_started_again_runs_only_the_cases_without_a_row(tmp_path):
 def test_sma_study_writes_the_table_and_the_plot(ros_env, tmp_path):
     spec_file = tmp_path / "offsets.yaml"
     spec_file.write_text(yaml.safe_dump({**SPEC, "plot": {"x": "plant.mismatch.deformation_gain",
-                                                          "y": "controller.offset_free", "metric": "iae_ratio"}}))
+                                                          "y": "plant.mismatch.natural_frequency",
+                                                          "panels": "controller.offset_free", "metric": "iae_ratio"}}))
     assert load_study(spec_file).plot["metric"] == "iae_ratio"
     result = sma("study", str(spec_file), "--workers", "2", "--out", str(tmp_path / "out"), env=ros_env)
     assert result.returncode == 0, result.stderr
     assert "8 cases (0 failed)" in result.stdout and "8/8 cases" in result.stderr
     assert (tmp_path / "out" / "study.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("path", sorted((Path(__file__).resolve().parent.parent / "docs" / "studies").glob("*.yaml")),
+                         ids=lambda path: path.name)
+def test_the_shipped_studies_are_valid_in_every_case(path):
+    spec = load_study(path)
+    spec.check()
+    assert {spec.plot["x"], spec.plot["y"], spec.plot["panels"]} <= set(spec.keys)
+
+
+def test_bench_study_gives_the_rate_of_each_layout_and_the_speed_up():
+    one, two = bench_study(cases=10, sma_runs=0)
+    assert (one.layout, two.layout) == ("sma study --workers 1", "sma study --workers 2")
+    assert one.cases == two.cases == 10
+    for speed in (one, two):
+        assert speed.cases_per_s < speed.steady_cases_per_s  # the start is paid once, before the first row
+        assert 0 <= speed.overhead_per_case_s < speed.wall_s / speed.cases
+    assert "speed-up from 1 to 2 workers" in as_table([one, two])

@@ -24,6 +24,7 @@ from sma_mpc_controller.config import MpcConfig
 from sma_mpc_controller.controller import MpcController
 from sma_mpc_controller.safety import SafetyAction
 
+FINAL_S = 5.0  # the mean voltage of the run's last seconds: the DC a held offset or force costs the wires
 WIRE_COLUMNS = tuple(f"{wire}_wire_{end}_c" for wire in WIRE_NAMES for end in ("min", "max"))
 
 
@@ -65,6 +66,7 @@ def figures(loaded: LoadedScenario, closed: Trajectory, wires_c: Matrix) -> dict
     return {"settling_s": settling_time_5pct_s(closed.time_s, deflection),
             "iae_ratio": iae(deflection, ts) / _open_loop_iae(loaded),
             "max_abs_voltage_v": float(np.max(np.abs(closed.voltage_v))),
+            "final_mean_voltage_v": float(np.mean(closed.voltage_v[closed.time_s >= closed.time_s[-1] - FINAL_S])),
             "band_violation_k_s": violation,
             "over_temperature_ticks": sum(t.safety_action is SafetyAction.ZERO_OVER_TEMPERATURE for t in closed.ticks),
             "fallback_ticks": sum(t.fallback_active for t in closed.ticks),

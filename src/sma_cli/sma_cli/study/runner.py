@@ -46,8 +46,9 @@ def run_study(spec: StudySpec, out: Path, workers: int = 2, scheduler: str | Non
     total = len(spec.cases())
     failed = sum(1 for row in done.values() if row["error"])
     if todo:
+        # On loopback only, its HTTP routes on a free port (a fixed one would clash with any other cluster).
         cluster = None if scheduler else LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                                       host="127.0.0.1", dashboard_address=None,
+                                                       host="127.0.0.1", dashboard_address="127.0.0.1:0",
                                                        silence_logs=logging.ERROR)
         with Client(scheduler or cluster) as client, _AppendingCsv(out / RESULTS_FILE, columns(spec)) as writer:
             futures = {client.submit(run_case, spec.scenario, spec.overrides(case), key=f"sma-study-case-{case.index}",

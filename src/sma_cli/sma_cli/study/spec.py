@@ -10,7 +10,8 @@
       samples: 20
       seed: 1
       ranges: {plant.mismatch.natural_frequency: [-0.2, 0.2]}
-    plot: {x: plant.mismatch.deformation_gain, y: controller.offset_free, metric: settling_s}
+    plot: {x: plant.mismatch.deformation_gain, y: plant.mismatch.natural_frequency,
+           panels: controller.offset_free, metric: settling_s}   # a heat map per panels value
 
 Every case's settings are checked (the scenario loaded with them) before anything runs, so a bad
 key or value is refused naming the case and the field.
@@ -31,8 +32,8 @@ from sma_beam_model.errors import ConfigError
 from sma_beam_model.typed_config import require
 
 FORMAT = "sma-study/1"
-METRICS = ("settling_s", "iae_ratio", "max_abs_voltage_v", "band_violation_k_s", "over_temperature_ticks",
-           "fallback_ticks", "solve_p99_us")
+METRICS = ("settling_s", "iae_ratio", "max_abs_voltage_v", "final_mean_voltage_v", "band_violation_k_s",
+           "over_temperature_ticks", "fallback_ticks", "solve_p99_us")
 
 
 @dataclass(frozen=True)
@@ -126,7 +127,9 @@ def parse_study(data: Mapping[str, object], relative_to: Path | None = None) -> 
     require(bool(grid) or bool(ranges), "grid", "a study varies something: give a grid or random ranges")
     plot = {str(k): str(v) for k, v in _mapping(data, "plot").items()}
     keys = [*grid, *ranges]
-    for axis in ("x", "y"):
+    unknown = set(plot) - {"x", "y", "metric", "panels"}
+    require(not unknown, f"plot.{sorted(unknown)[0]}" if unknown else "", "is not a plot key (x, y, metric, panels)")
+    for axis in ("x", "y", "panels"):
         require(axis not in plot or plot[axis] in keys, f"plot.{axis}", f"must be one of the varied keys {keys}")
     require(plot.get("metric", METRICS[0]) in METRICS, "plot.metric", f"must be one of {', '.join(METRICS)}")
     return StudySpec(scenario, shared, grid, samples, seed, ranges, plot)

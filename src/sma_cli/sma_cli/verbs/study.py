@@ -12,9 +12,10 @@ DESCRIPTION = (
     "random ranges of settings) as a lockstep closed loop of the controller core against the plant, the "
     "same code and commands as `sma run` without the graph, on a local Dask cluster of --workers "
     "processes or on the scheduler --scheduler names. Writes OUT/results.csv (one row per case: its "
-    "settings, settling, IAE ratio, max |u|, each wire's range and band violation, over-temperature and "
-    "fallback ticks, solve p99, or its error), OUT/study.png (a metric over the two main axes) and "
-    "OUT/study.yaml. Started again on the same OUT, it runs only the cases without a row."
+    "settings, settling, IAE ratio, max |u|, the mean voltage of the last 5 s, each wire's range and band "
+    "violation, over-temperature and fallback ticks, solve p99, or its error), OUT/study.png (a metric over "
+    "the two main axes, a panel per value of plot.panels) and OUT/study.yaml. Started again on the same "
+    "OUT, it runs only the cases without a row."
 )
 
 
