@@ -18,6 +18,7 @@
   <test_depend>sma_common</test_depend>
   <test_depend>sma_mpc_controller</test_depend>
   <test_depend>sma_hardware_bridge</test_depend>
+  <test_depend>sma_live_view</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

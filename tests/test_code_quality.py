@@ -9,7 +9,7 @@ PACKAGES = ["src/sma_beam_model/sma_beam_model", "src/sma_common/sma_common",
             "src/sma_mpc_controller/sma_mpc_controller", "src/sma_plant_sim/sma_plant_sim",
             "src/sma_bringup/sma_bringup", "src/sma_hardware_bridge/sma_hardware_bridge",
             "src/sma_recording/sma_recording", "src/sma_cli/sma_cli", "src/sma_testing/sma_testing",
-            "src/sma_benchmarks/sma_benchmarks"]
+            "src/sma_benchmarks/sma_benchmarks", "src/sma_live_view/sma_live_view"]
 
 
 def run(*command: str) -> subprocess.CompletedProcess[str]:

@@ -14,6 +14,7 @@
   <exec_depend>sma_plant_sim</exec_depend>
   <exec_depend>sma_hardware_bridge</exec_depend>
   <exec_depend>sma_recording</exec_depend>
+  <exec_depend>sma_live_view</exec_depend>
   <exec_depend>sma_benchmarks</exec_depend>
   <exec_depend>sma_bringup</exec_depend>
   <exec_depend>rclpy</exec_depend>

@@ -7,10 +7,12 @@ import numpy as np
 
 from .statespace import Matrix
 
+SETTLING_FRACTION = 0.05  # of the initial deflection: the band a settled beam stays in
+
 
 def settling_time_5pct_s(time_s: Matrix, deflection_m: Matrix) -> float:
     """Last time |y| exceeds 5 % of its initial value (0 if it never does)."""
-    over = np.nonzero(np.abs(deflection_m) > 0.05 * abs(deflection_m[0]))[0]
+    over = np.nonzero(np.abs(deflection_m) > SETTLING_FRACTION * abs(deflection_m[0]))[0]
     return float(time_s[over[-1]]) if over.size else 0.0
 
 

@@ -18,13 +18,12 @@ import matplotlib.pyplot as plt
 from sma_beam_model.deformation import mode_figures
 from sma_beam_model.errors import ConfigError
 from sma_beam_model.joule import WIRE_NAMES
-from sma_beam_model.run_figures import settling_time_5pct_s
+from sma_beam_model.run_figures import SETTLING_FRACTION, settling_time_5pct_s
 from sma_beam_model.scenario import PlantKind
 from sma_cli.reporting.wire_temperatures import wire_temperatures_c
 from sma_common import topics
 from sma_recording.reader import FIRST_PREDICTED_TEMPERATURE, RunBag, Series
 
-SETTLING_BAND = 0.05  # of the initial deflection, as settling_time_5pct_s
 LEGEND_OFF_THE_TRACES = {"loc": "upper left", "bbox_to_anchor": (1.01, 1.0), "borderaxespad": 0.0, "fontsize": 8}
 
 
@@ -75,7 +74,7 @@ def _plot_deflection(ax: Any, envelope_ax: Any, closed: RunBag, opened: RunBag) 
                              xytext=(3, -12 if bag is closed else -24), textcoords="offset points", fontsize=8,
                              color=color)
         if bag is closed:
-            band_mm = SETTLING_BAND * abs(deflection_mm[0])
+            band_mm = SETTLING_FRACTION * abs(deflection_mm[0])
             ax.axhspan(-band_mm, band_mm, color="C0", alpha=0.15, label="5 % band")
             envelope_ax.axhline(band_mm, color="k", linestyle="--", linewidth=0.8, label="5 % band")
     ax.set_ylabel("deflection [mm]")

@@ -55,6 +55,8 @@ from sma_common.process import ros_process
 from sma_common.sensors import SENSORS
 from sma_hardware_bridge.calibration import load_calibration, virtual_rig_calibration, with_new_key
 from sma_hardware_bridge.devices.udp import free_udp_port
+from sma_live_view.address import check_bind, parse_address
+from sma_live_view.layout import layout_file
 from sma_mpc_controller.parameters import config_from_parameters, parameter_specs, parameter_values
 from sma_recording.bag_format import CLOSED, OPEN
 
@@ -102,6 +104,8 @@ class RunOptions:
     rt_priority: int | None = None  # SCHED_FIFO priority of the control path in real time (scheduling.py)
     compose: bool = False  # the closed loop's simulator and MPC in one process (sim_mpc.py)
     stall_timeout_s: float = 30.0  # a simulator that makes no progress this long: stopped, exit 1
+    live: str | None = None  # HOST:PORT: serve the closed loop to Foxglove (sma_live_view)
+    live_remote: bool = False  # allow --live on an address other machines reach
 
 
 def rig_of(options: RunOptions) -> tuple[Rig, Path] | None:
@@ -122,6 +126,8 @@ def prepare(options: RunOptions) -> tuple[LoadedScenario, Path, tuple[Rig, Path]
             raise RunError("--rt-priority schedules a real-time run: add --realtime or --rig")
         check_rt_priority(options.rt_priority)
     rig = rig_of(options)
+    if options.live is not None:
+        check_bind(parse_address(options.live), options.live_remote, "--live")
     if rig is not None and loaded.scenario.mode is Mode.CHIRP:
         raise RunError(f"--rig with {loaded.scenario.name}: an identification chirp needs the simulator "
                        "(the bridge drives only what a controller commands)")
@@ -168,6 +174,8 @@ class Orchestrator:
         # Through a rig, wire_temperature exists only where the calibration has the channel.
         self.measures_temperature = rig is None or load_calibration(str(rig[1])).temperature is not None
         self.scenario_file = str((out / "scenario.yaml").resolve())
+        self.live = None if options.live is None else parse_address(options.live)
+        self.live_remote = options.live_remote
         self.node = Node("sma_run")
         self.executor = EventsExecutor()
         self.executor.add_node(self.node)
@@ -253,6 +261,8 @@ class Orchestrator:
             else:
                 self.start(f"{phase}-hardware_bridge", [executable("sma_hardware_bridge", "hardware_bridge_node"),
                                                         *_ros_args(bridge)])
+        if closed and self.live is not None:
+            self._start_live_view(phase)
         plant_side = "plant_sim" if self.rig is None else "hardware_bridge"
         self._expected_counts += [published_counts_path(self.out, phase, node)
                                   for node in (["mpc_node"] if closed else []) + [plant_side]]
@@ -272,6 +282,16 @@ class Orchestrator:
                                else lambda: time.monotonic() - started >= scenario.duration_s,
                                scenario.duration_s, phase)
         self.stop_all()
+
+    def _start_live_view(self, phase: str) -> None:
+        """The live view of the closed loop (its open-loop reference is not served), niced like the
+        recorder in real time: it only reads, and a view that falls behind loses its own samples."""
+        assert self.live is not None
+        self.start(f"{phase}-live_view", [executable("sma_live_view", "live_view"), *_ros_args(
+            {"host": yaml_string(self.live.host), "port": str(self.live.port),
+             "allow_remote": str(self.live_remote)})])
+        self.progress(f"live view: {self.live.url}; in Foxglove: Open connection, Foxglove WebSocket, "
+                      f"then import the layout {layout_file()}")
 
     def _recorded_topics(self, closed: bool) -> list[str]:
         """What a phase's recorder records: every sensor of the table (an optional one, the
@@ -475,6 +495,7 @@ def run(options: RunOptions, progress: Callable[[str], None] | None = None) -> d
          f"{out / 'report.json'}, {out / 'report.png'}" if identification
          else f"wrote {out / CLOSED}, {out / OPEN}, {out / 'report.json'}, {out / 'report.png'}")
     print(summary(report), flush=True)
+    show(f"to look at the bags in Foxglove: open {out / CLOSED / (CLOSED + '.mcap')} with the layout {layout_file()}")
     if report["dropped_messages"]:
         raise RunError(f"the bags lack {report['dropped_messages']} messages (see messages_lost_at_end and "
                        f"the recorder's counts in {out / 'report.json'}): this run is incomplete")

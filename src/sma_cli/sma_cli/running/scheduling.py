@@ -1,11 +1,12 @@
 """How a real-time run's processes are scheduled by `sma run`. No ROS here.
 
-In real time the recorder runs niced (RECORDER_NICE), so that it yields the CPU to the control
-path: its deep queues let it catch up, and its counts show it if it could not. With
-`--rt-priority N` the control path (simulator or virtual rig, bridge, MPC) runs under SCHED_FIFO
-at priority N, where the system allows it (root, CAP_SYS_NICE or an rtprio limit); where it does
-not, the run refuses to start and says so. Lockstep runs are scheduled as usual (they are paced
-by the graph, and the recorder must keep up with it).
+In real time the recorder and the live view run niced (RECORDER_NICE), so that they yield the CPU
+to the control path: the recorder's deep queues let it catch up, and its counts show it if it
+could not; the live view loses its own samples. With `--rt-priority N` the control path (simulator
+or virtual rig, bridge, MPC) runs under SCHED_FIFO at priority N, where the system allows it
+(root, CAP_SYS_NICE or an rtprio limit); where it does not, the run refuses to start and says so.
+Lockstep runs are scheduled as usual (they are paced by the graph, and the recorder must keep up
+with it).
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from dataclasses import dataclass
 from sma_cli.errors import RunError
 
 RECORDER_NICE = 10
+NICED = ("recorder", "live_view")  # what only reads the graph, and may fall behind
 CONTROL_PATH = ("mpc_node", "plant_sim", "sim_mpc", "hardware_bridge", "bridge_mpc", "virtual_rig")  # *_mpc: composed
 
 
@@ -31,7 +33,7 @@ class Scheduling:
         if not self.realtime:
             return command
         node = name.split("-", 1)[-1]
-        if node == "recorder":
+        if node in NICED:
             return ["nice", "-n", str(RECORDER_NICE), *command]
         if self.rt_priority is not None and node in CONTROL_PATH:
             return ["chrt", "--fifo", str(self.rt_priority), *command]

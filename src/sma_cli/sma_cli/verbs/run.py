@@ -7,6 +7,7 @@ from pathlib import Path
 
 from sma_beam_model.errors import ConfigError
 from sma_cli.arguments import add_scenario_arguments, overrides, raw_assignment
+from sma_live_view.address import DEFAULT_HOST, DEFAULT_PORT, Address
 
 NAME = "run"
 HELP = "run a scenario closed loop and open loop, record, report"
@@ -20,7 +21,7 @@ DESCRIPTION = (
     "chirp. The MPC's whole configuration is recorded (mpc_settings), so replay and report use what "
     "the run really ran with. --compose runs the simulator (or the bridge) and the MPC in one "
     "process: samples and commands pass by direct call while every message is still published, and "
-    "the commands are the same."
+    "the commands are the same. --live serves the closed loop to Foxglove as it runs (sma_live_view)."
 )
 
 
@@ -45,6 +46,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="the closed loop's simulator (or, with --rig, the bridge) and MPC in one "
                         "process, on one executor (lockstep about twice as fast; the MPC is then not a "
                         "process of its own)")
+    parser.add_argument("--live", nargs="?", const=str(Address(DEFAULT_HOST, DEFAULT_PORT)), metavar="HOST:PORT",
+                        help="serve the closed loop live over the Foxglove WebSocket protocol (default "
+                        f"{Address(DEFAULT_HOST, DEFAULT_PORT)}; a loopback address unless --live-remote)")
+    parser.add_argument("--live-remote", action="store_true",
+                        help="allow --live on an address other machines reach (the protocol has no "
+                        "authentication: they see the whole graph)")
     parser.add_argument("--stall-timeout", type=float, default=30.0, metavar="SECONDS",
                         help="a simulator whose tick does not move this long ends the run: every node "
                         "stopped (0 V), exit 1, naming a stranger's /clock (default: %(default)s)")
@@ -57,5 +64,6 @@ def main(args: argparse.Namespace) -> int:
     if not args.stall_timeout > 0:
         raise ConfigError("--stall-timeout", f"must be a positive number of seconds, got {args.stall_timeout}")
     run(RunOptions(args.scenario, overrides(args.overrides), args.out, args.realtime, parameters, args.compression,
-                   args.rig, args.calibration, args.rt_priority, args.compose, args.stall_timeout))
+                   args.rig, args.calibration, args.rt_priority, args.compose, args.stall_timeout, args.live,
+                   args.live_remote))
     return 0

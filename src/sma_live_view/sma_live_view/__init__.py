@@ -1,0 +1,1 @@
+"""The live view: the running graph in Foxglove."""
