@@ -1,6 +1,7 @@
-"""`sma bench-graph --json`: the floors (bare, and with the design's messages) and the project's loops
-(simulator and rig, apart and composed) measured in one run, valid JSON with every set of figures
-and their ratios (figures, not asserted bounds: timing belongs to benchmarks)."""
+"""The graph benchmarks' JSON: `sma bench-graph` (the floors, bare and with the design's messages,
+and the project's loops, simulator and rig, apart and composed, with their ratios), `bench-live`
+(the loop without a live view, with a reading and with a stalled client) and `bench-recorder`:
+every set of figures present (figures, not asserted bounds: timing belongs to benchmarks)."""
 
 import json
 
@@ -33,3 +34,16 @@ def test_bench_recorder_gives_the_writers_growth_per_second_of_bag_time(ros_env)
     assert 100 <= figures["growth_kb_per_s"] * 1e3 / figures["chunks_per_s"] <= 5000, figures
     too_short = sma("bench-recorder", "--seconds", "5", env=ros_env)
     assert too_short.returncode == 2 and "--seconds: must be at least 20" in too_short.stderr
+
+
+def test_bench_live_runs_the_loop_without_a_view_with_a_reading_client_and_with_a_stalled_one(ros_env):
+    result = sma("bench-live", "--seconds", "1", "--json", env=ros_env)
+    assert result.returncode == 0, result.stderr
+    figures = json.loads(result.stdout)
+    for layout in ("composed", "project"):
+        for client in ("none", "reading", "stalled"):
+            run = figures[f"{layout}_{client}"]
+            assert run["answered"] > 0 and run["lost"] == 0, (layout, client)
+            assert (run["client_received"] is None) == (client != "reading")
+        # The reading client saw the loop's streams: five messages a tick, the first ones before it connected aside.
+        assert figures[f"{layout}_reading"]["client_received"] >= 0.5 * 5 * figures[f"{layout}_reading"]["answered"]

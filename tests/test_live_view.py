@@ -14,21 +14,19 @@ from pathlib import Path
 
 import psutil
 import pytest
-import websockets
 from rosbags.rosbag2 import Reader
 
 from sma_common.executables import executable
+from sma_live_view.client import LiveClient, connect
 from sma_live_view.forwarding import LIMITS_TOPIC, SERVED_TOPICS, decimated_topic
 from sma_recording.bag_format import stamp_ns, typestore
 
 BAGS = Path(__file__).resolve().parent.parent / "bags"
-SUBPROTOCOL = "foxglove.sdk.v1"
 STARTUP_TIMEOUT_S = 60.0
 PLAY_TIMEOUT_S = 120.0
 QUIET_S = 3.0  # after the player has gone: no message this long, and everything has arrived
 STALLED_RECEIVE_BUFFER = 4096  # bytes: else the kernel's socket buffers (megabytes) hold a stalled client's seconds
 STALLED_PLAYS = 3  # 15 s of 1 kHz: more than the kernel's socket buffers hold
-MESSAGE_DATA = 0x01  # the server's binary opcode for a message: subscription id (u32), time (u64), payload
 
 
 def recorded(bag: Path) -> dict[str, dict[int, list[bytes]]]:
@@ -57,44 +55,19 @@ def live_view(ros_env):
         process.wait(timeout=30)
 
 
-async def connect(url: str, topics: list[str], receive_buffer: int | None = None):
-    """A client connected and subscribed to `topics`; returns (client, channels by topic, topic by subscription).
-    `receive_buffer` caps the socket's buffer so that a stalled client's backlog stays at the server."""
-    host, port = url.removeprefix("ws://").rsplit(":", 1)
-    sock = socket.socket()
-    if receive_buffer is not None:
-        sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, receive_buffer)  # before connect: no autotuning
-    sock.setblocking(False)
-    await asyncio.get_running_loop().sock_connect(sock, (host, int(port)))
-    client = await websockets.connect(url, sock=sock, subprotocols=[SUBPROTOCOL], max_size=None, max_queue=16)
-    assert json.loads(await client.recv())["op"] == "serverInfo"
-    channels: dict[str, dict] = {}
-    while not set(topics) <= set(channels):
-        message = json.loads(await asyncio.wait_for(client.recv(), STARTUP_TIMEOUT_S))
-        if message["op"] == "advertise":
-            channels |= {channel["topic"]: channel for channel in message["channels"]}
-    subscriptions = {index: topic for index, topic in enumerate(topics, 1)}
-    await client.send(json.dumps({"op": "subscribe", "subscriptions": [
-        {"id": index, "channelId": channels[topic]["id"]} for index, topic in subscriptions.items()]}))
-    return client, channels, subscriptions
-
-
-async def receive_until_quiet(client, subscriptions, player) -> dict[str, list[tuple[int, bytes]]]:
+async def receive_until_quiet(client: LiveClient, player) -> dict[str, list[tuple[int, bytes]]]:
     """Every message until the player has exited and nothing came for QUIET_S: topic -> (time, payload)."""
-    received: dict[str, list[tuple[int, bytes]]] = {topic: [] for topic in subscriptions.values()}
+    received: dict[str, list[tuple[int, bytes]]] = {}
     deadline = time.monotonic() + PLAY_TIMEOUT_S
     while True:
         playing = player.returncode is None
-        try:
-            frame = await asyncio.wait_for(client.recv(), QUIET_S)
-        except TimeoutError:
+        message = await client.next_message(QUIET_S)
+        if message is None:
             if not playing:
                 return received
             assert time.monotonic() < deadline, "the player never finished"
             continue
-        if isinstance(frame, bytes) and frame[0] == MESSAGE_DATA:
-            subscription = int.from_bytes(frame[1:5], "little")
-            received[subscriptions[subscription]].append((int.from_bytes(frame[5:13], "little"), frame[13:]))
+        received.setdefault(message.topic, []).append((message.log_time_ns, message.payload))
 
 
 async def play(bag: Path, env, rate: float):
@@ -110,12 +83,12 @@ def test_a_client_sees_every_channel_and_receives_what_the_recorder_stored(live_
     wanted = [*whole, decimated_topic("/tip_deflection"), LIMITS_TOPIC]
 
     async def session():
-        client, channels, subscriptions = await connect(url, wanted)
-        async with client:
-            player = await play(bag, ros_env, rate=10.0)
-            received = await receive_until_quiet(client, subscriptions, player)
-            assert await player.wait() == 0, (await player.stderr.read()).decode()
-        return channels, received
+        client = await connect(url, wanted)
+        player = await play(bag, ros_env, rate=10.0)
+        received = await receive_until_quiet(client, player)
+        assert await player.wait() == 0, (await player.stderr.read()).decode()
+        await client.close()
+        return client.channels, received
 
     channels, received = asyncio.run(session())
     store = typestore()
@@ -156,17 +129,18 @@ def test_a_stalled_client_loses_only_its_own_messages_and_memory_stays_bounded(l
     server = psutil.Process(process.pid)
 
     async def session():
-        stalled, _, stalled_subscriptions = await connect(url, everything, receive_buffer=STALLED_RECEIVE_BUFFER)
-        reading, _, reading_subscriptions = await connect(url, ["/voltage_command"])
-        async with stalled, reading:
-            before = server.memory_info().rss
-            received = 0
-            for _ in range(STALLED_PLAYS):  # the stalled client reads nothing until every play is done
-                player = await play(bag, ros_env, rate=1.0)
-                received += len((await receive_until_quiet(reading, reading_subscriptions, player))["/voltage_command"])
-                assert await player.wait() == 0, (await player.stderr.read()).decode()
-            grown = server.memory_info().rss - before
-            late = await receive_until_quiet(stalled, stalled_subscriptions, player)
+        stalled = await connect(url, everything, receive_buffer=STALLED_RECEIVE_BUFFER)
+        reading = await connect(url, ["/voltage_command"])
+        before = server.memory_info().rss
+        received = 0
+        for _ in range(STALLED_PLAYS):  # the stalled client reads nothing until every play is done
+            player = await play(bag, ros_env, rate=1.0)
+            received += len((await receive_until_quiet(reading, player))["/voltage_command"])
+            assert await player.wait() == 0, (await player.stderr.read()).decode()
+        grown = server.memory_info().rss - before
+        late = await receive_until_quiet(stalled, player)
+        await stalled.close()
+        await reading.close()
         return received, late, grown
 
     received, late, grown = asyncio.run(session())

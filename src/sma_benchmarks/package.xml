@@ -13,6 +13,7 @@
   <exec_depend>sma_mpc_controller</exec_depend>
   <exec_depend>sma_plant_sim</exec_depend>
   <exec_depend>sma_hardware_bridge</exec_depend>
+  <exec_depend>sma_live_view</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>lifecycle_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>

@@ -27,7 +27,7 @@ import sys
 import tempfile
 import threading
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -169,25 +169,31 @@ def project(seconds: float, compose: bool = False, rig: bool = False) -> GraphFi
     """`sma run paper-experiment` for `seconds`: real time (latencies) and, on the simulator, lockstep
     (ticks per second); on the virtual rig (`rig`), real time only."""
     layout = (["--compose"] if compose else []) + (["--rig", "virtual-udp"] if rig else [])
+    figures = realtime(seconds, layout)
+    if rig:
+        return figures
     with tempfile.TemporaryDirectory(prefix="sma-bench-graph-") as scratch:
-        duration = f"duration_s={seconds}"
-        _sma_run(["--realtime", *layout, "--set", duration, "--out", str(Path(scratch) / "realtime")])
-        report = json.loads((Path(scratch) / "realtime" / "report.json").read_text())
-        rate = None
-        if not rig:
-            lockstep = _sma_run([*layout, "--set", duration, "--out", str(Path(scratch) / "lockstep")])
-            match = re.search(r"closed_loop: \d+ ticks in [\d.]+ s \((\d+) ticks/s\)", lockstep)
-            if match is None:
-                raise BenchError(f"no tick rate in the lockstep run's output:\n{lockstep[-2000:]}")
-            rate = float(match.group(1))
+        lockstep = sma_run([*layout, "--set", f"duration_s={seconds}", "--out", str(Path(scratch) / "lockstep")])
+    match = re.search(r"closed_loop: \d+ ticks in [\d.]+ s \((\d+) ticks/s\)", lockstep)
+    if match is None:
+        raise BenchError(f"no tick rate in the lockstep run's output:\n{lockstep[-2000:]}")
+    return replace(figures, round_trips_per_s=float(match.group(1)))
+
+
+def realtime(seconds: float, arguments: list[str]) -> GraphFigures:
+    """`sma run paper-experiment --realtime ARGUMENTS` for `seconds`: the simulator's (or the device's)
+    command latencies, late commands, fallbacks and lost messages, from its report."""
+    with tempfile.TemporaryDirectory(prefix="sma-bench-graph-") as scratch:
+        sma_run(["--realtime", *arguments, "--set", f"duration_s={seconds}", "--out", str(Path(scratch) / "run")])
+        report = json.loads((Path(scratch) / "run" / "report.json").read_text())
     timing = report["realtime"]
     latency = {k: v for k, v in timing["command_latency_us"].items() if k != "count"}
     lost = int(report["dropped_messages"]) + sum(report["messages_lost_at_end"].values())
     return GraphFigures(latency, int(timing["late_commands"]), int(timing["command_latency_us"]["count"]),
-                        rate, int(report["fallback_ticks"]) - int(report["fallback_ticks_after_the_samples"]), lost)
+                        None, int(report["fallback_ticks"]) - int(report["fallback_ticks_after_the_samples"]), lost)
 
 
-def _sma_run(arguments: list[str]) -> str:
+def sma_run(arguments: list[str]) -> str:
     result = subprocess.run(["sma", "run", SCENARIO, *arguments], capture_output=True, text=True,
                             env=os.environ.copy(), timeout=1800)
     if result.returncode != 0:

@@ -18,28 +18,15 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from sma_beam_model.errors import ConfigError
-from sma_beam_model.settings import ParameterSpec
 from sma_common import topics
 from sma_common.message_types import message_class
 from sma_common.node_main import run_node
 from sma_common.parameters import NodeConfigError, declare
-from sma_live_view.address import DEFAULT_HOST, DEFAULT_PORT, Address, check_bind
-from sma_live_view.forwarding import DEFAULT_DECIMATED_RATE_HZ, SERVED_TOPICS
-from sma_live_view.server import DEFAULT_BACKLOG, LiveServer
+from sma_live_view.address import Address, check_bind
+from sma_live_view.forwarding import SERVED_TOPICS
+from sma_live_view.parameters import NODE_NAME, PARAMETERS
+from sma_live_view.server import LiveServer
 
-NODE_NAME = "live_view"
-PARAMETERS = (
-    ParameterSpec("host", DEFAULT_HOST, "the address to serve on; a non-loopback one needs allow_remote",
-                  read_only=True),
-    ParameterSpec("port", DEFAULT_PORT, "the TCP port to serve on (0: any free port, printed)", read_only=True,
-                  range=(0, 65535)),
-    ParameterSpec("allow_remote", False, "serve on an address other machines reach (the protocol has no "
-                  "authentication: whoever reaches it sees the whole graph)", read_only=True),
-    ParameterSpec("decimated_rate_hz", DEFAULT_DECIMATED_RATE_HZ, "the rate of the /decimated/... copy of each "
-                  "stream, for a client on a slow link [Hz]", read_only=True, range=(0.1, 1000.0)),
-    ParameterSpec("backlog", DEFAULT_BACKLOG, "messages queued per client at most; the oldest is dropped beyond",
-                  read_only=True, range=(16, 1_000_000)),
-)
 # A view: the newest samples matter, and it must never hold a publisher back.
 VIEW_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.BEST_EFFORT,
                       durability=DurabilityPolicy.VOLATILE)

@@ -20,7 +20,6 @@ from sma_live_view.forwarding import LIMITS_SCHEMA, LIMITS_TOPIC, WHOLE_ONLY, De
 from sma_recording.bag_format import stamp_ns, typestore
 
 SERVER_NAME = "sma-beam-mpc live view"
-DEFAULT_BACKLOG = 1024  # messages per client: about a second of the 1 kHz topics
 
 
 @dataclass
@@ -36,7 +35,7 @@ class _Served:
 class LiveServer:
     """The channels and the server; `forward` is called with each message as the middleware gives it."""
 
-    def __init__(self, address: Address, decimated_rate_hz: float, backlog: int = DEFAULT_BACKLOG) -> None:
+    def __init__(self, address: Address, decimated_rate_hz: float, backlog: int) -> None:
         self._context = Context()
         self._server = foxglove.start_server(name=SERVER_NAME, host=address.host, port=address.port,
                                              context=self._context, message_backlog_size=backlog)

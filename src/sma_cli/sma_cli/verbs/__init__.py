@@ -7,6 +7,7 @@ from sma_cli.verbs import (
                            bench,
                            bench_flood,
                            bench_graph,
+                           bench_live,
                            bench_recorder,
                            bench_shield,
                            bench_study,
@@ -23,6 +24,6 @@ from sma_cli.verbs import (
                            study,
 )
 
-VERBS: tuple[ModuleType, ...] = (describe, bench, bench_flood, bench_shield, bench_graph, bench_recorder,
+VERBS: tuple[ModuleType, ...] = (describe, bench, bench_flood, bench_shield, bench_graph, bench_live, bench_recorder,
                                  bench_thermal, bench_study, parameters, run, report, play, identify, recover,
                                  replay_controller, rig_key, study)

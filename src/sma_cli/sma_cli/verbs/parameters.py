@@ -7,7 +7,7 @@ import argparse
 NAME = "parameters"
 HELP = "every node parameter, as a Markdown table"
 DESCRIPTION = (
-    "Every parameter of mpc_node, plant_sim_node and hardware_bridge_node as a Markdown table "
+    "Every parameter of mpc_node, plant_sim_node, hardware_bridge_node and live_view as a Markdown table "
     "(default, range, live or fixed, description), generated from the settings' declarations; "
     "docs/parameters.md is its output."
 )
