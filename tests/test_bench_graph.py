@@ -1,6 +1,6 @@
 """The graph benchmarks' JSON: `sma bench-graph` (the floors, bare and with the design's messages,
 and the project's loops, simulator and rig, apart and composed, with their ratios), `bench-live`
-(the loop without a live view, with a reading and with a stalled client) and `bench-recorder`:
+(the loop without a live view, with a reading, a decimated and a stalled client) and `bench-recorder`:
 every set of figures present (figures, not asserted bounds: timing belongs to benchmarks)."""
 
 import json
@@ -41,9 +41,12 @@ def test_bench_live_runs_the_loop_without_a_view_with_a_reading_client_and_with_
     assert result.returncode == 0, result.stderr
     figures = json.loads(result.stdout)
     for layout in ("composed", "project"):
-        for client in ("none", "reading", "stalled"):
+        for client in ("none", "reading", "decimated", "stalled"):
             run = figures[f"{layout}_{client}"]
             assert run["answered"] > 0 and run["lost"] == 0, (layout, client)
-            assert (run["client_received"] is None) == (client != "reading")
-        # The reading client saw the loop's streams: five messages a tick, the first ones before it connected aside.
-        assert figures[f"{layout}_reading"]["client_received"] >= 0.5 * 5 * figures[f"{layout}_reading"]["answered"]
+            assert (run["client_received"] is None) == (client in ("none", "stalled"))
+        # The reading client saw the loop's streams: five messages a tick, the first ones before it connected aside;
+        # the decimated one five every 20 ms.
+        whole, decimated = figures[f"{layout}_reading"], figures[f"{layout}_decimated"]
+        assert whole["client_received"] >= 0.5 * 5 * whole["answered"]
+        assert 0 < decimated["client_received"] <= 1.1 * 5 * decimated["answered"] / 20

@@ -1,10 +1,10 @@
 """`sma bench-live`: does a Foxglove client of the live view disturb the 1 kHz loop? In one sitting,
 `sma run paper-experiment --realtime` (composed, then two processes) without a live view, with
-`--live` and a client reading every whole topic, and with `--live` and a client that subscribes to
-every whole topic and then never reads (its socket's receive buffer capped, so the server's queue
-for it fills at once). The figures are the simulator's command latencies, as `sma bench-graph`'s,
-and what the reading client received. The client connects as soon as the view serves, which is
-before the closed loop's first sample."""
+`--live` and a client reading every whole topic, with one reading only the 50 Hz /decimated/...
+copies (a slow link's), and with one that subscribes to every whole topic and then never reads
+(its socket's receive buffer capped, so the server's queue for it fills at once). The figures are
+the simulator's command latencies, as `sma bench-graph`'s, and what each reading client received.
+A client connects as soon as the view serves, which is before the closed loop's first sample."""
 
 from __future__ import annotations
 
@@ -18,21 +18,25 @@ from websockets.exceptions import ConnectionClosed
 
 from sma_benchmarks.graph import PERIOD_S, SCENARIO, GraphFigures, realtime
 from sma_live_view.client import connect
-from sma_live_view.forwarding import SERVED_TOPICS
+from sma_live_view.forwarding import SERVED_TOPICS, WHOLE_ONLY, decimated_topic
 
 LAYOUTS = {"composed": ["--compose"], "project": []}
-CLIENTS = ("none", "reading", "stalled")
+CLIENTS = ("none", "reading", "decimated", "stalled")
 WHOLE_TOPICS = [f"/{name}" for name in SERVED_TOPICS]
+# What each client subscribes to, and whether it reads.
+SUBSCRIBED = {"reading": (WHOLE_TOPICS, True), "stalled": (WHOLE_TOPICS, False),
+              "decimated": ([decimated_topic(topic) for topic in WHOLE_TOPICS if topic[1:] not in WHOLE_ONLY], True)}
 STALLED_RECEIVE_BUFFER = 4096  # bytes
 RETRY_S = 0.1
 
 
 class _Client(threading.Thread):
-    """A client of ws://127.0.0.1:PORT, connecting until the view serves; reading counts every message."""
+    """A client of ws://127.0.0.1:PORT subscribed to `topics`, connecting until the view serves; one
+    that is `reading` counts every message, one that is not never reads."""
 
-    def __init__(self, port: int, reading: bool) -> None:
+    def __init__(self, port: int, topics: list[str], reading: bool) -> None:
         super().__init__(daemon=True)
-        self.url, self.reading = f"ws://127.0.0.1:{port}", reading
+        self.url, self.topics, self.reading = f"ws://127.0.0.1:{port}", topics, reading
         self.received = 0
         self._stop_event = threading.Event()
 
@@ -46,7 +50,7 @@ class _Client(threading.Thread):
     async def _session(self) -> None:
         while not self._stop_event.is_set():
             try:
-                client = await connect(self.url, WHOLE_TOPICS,
+                client = await connect(self.url, self.topics,
                                        receive_buffer=None if self.reading else STALLED_RECEIVE_BUFFER)
                 break
             except OSError:
@@ -74,13 +78,14 @@ def _run(seconds: float, layout: list[str], client: str) -> tuple[GraphFigures, 
     if client == "none":
         return realtime(seconds, layout), None
     port = _free_port()
-    viewer = _Client(port, reading=client == "reading")
+    topics, reading = SUBSCRIBED[client]
+    viewer = _Client(port, topics, reading)
     viewer.start()
     try:
         figures = realtime(seconds, [*layout, "--live", f"127.0.0.1:{port}"])
     finally:
         viewer.stop()
-    return figures, viewer.received if client == "reading" else None
+    return figures, viewer.received if reading else None
 
 
 def bench_live(seconds: float) -> dict[str, Any]:
@@ -107,5 +112,6 @@ def as_table(result: dict[str, Any]) -> str:
                          f"{f['lost']:>5} | {received:>15}")
     lines.append(f"sma run {SCENARIO} --realtime for {result['seconds']:g} s, composed (--compose) and in two "
                  f"processes: none without a live view; reading: --live with a client reading every whole topic; "
-                 f"stalled: --live with a client subscribed to them that never reads")
+                 f"decimated: one reading the /decimated/... copies; stalled: one subscribed to every whole topic "
+                 f"that never reads")
     return "\n".join(lines)

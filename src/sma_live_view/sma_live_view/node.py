@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Sequence
+from typing import Any
 
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -33,8 +34,8 @@ VIEW_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=Re
 
 
 class LiveViewNode(Node):
-    def __init__(self) -> None:
-        super().__init__(NODE_NAME)
+    def __init__(self, name: str = NODE_NAME, **kwargs: Any) -> None:
+        super().__init__(name, **kwargs)
         try:
             values = declare(self, PARAMETERS)
             address = Address(str(values["host"]), int(values["port"]))

@@ -8,12 +8,13 @@ import json
 from sma_cli.arguments import add_json_argument
 
 NAME = "bench-live"
-HELP = "the 1 kHz loop's latency without a live view, with a Foxglove client reading it and with a stalled one"
+HELP = "the 1 kHz loop's latency without a live view and with Foxglove clients: reading, decimated, stalled"
 DESCRIPTION = (
     "Does the live view disturb the loop? In one sitting, `sma run paper-experiment --realtime` "
     "(composed, then in two processes) without --live, with --live and a client reading every topic, "
-    "and with --live and a client that subscribes and never reads; each run's command latency, late "
-    "commands, stale-data fallbacks and lost messages, and what the reading client received."
+    "with one reading only the 50 Hz /decimated/... copies, and with one that subscribes and never "
+    "reads; each run's command latency, late commands, stale-data fallbacks and lost messages, and "
+    "what each reading client received."
 )
 
 
