@@ -46,7 +46,8 @@ def test_bench_live_runs_the_loop_without_a_view_with_a_reading_client_and_with_
             assert run["answered"] > 0 and run["lost"] == 0, (layout, client)
             assert (run["client_received"] is None) == (client in ("none", "stalled"))
         # The reading client saw the loop's streams: five messages a tick, the first ones before it connected aside;
-        # the decimated one five every 20 ms.
+        # the decimated one five every 20 ms of the samples' stamps, a twentieth of the ticks (twice that if a
+        # loaded machine stretched the ticks over twice the time; a view that did not decimate would give them all).
         whole, decimated = figures[f"{layout}_reading"], figures[f"{layout}_decimated"]
         assert whole["client_received"] >= 0.5 * 5 * whole["answered"]
-        assert 0 < decimated["client_received"] <= 1.1 * 5 * decimated["answered"] / 20
+        assert 0 < decimated["client_received"] <= 2 * 5 * decimated["answered"] / 20

@@ -362,9 +362,10 @@ class HardwareBridgeNode(LifecycleNode):
                     self._say_hello()
                 if self._take_samples():
                     last_sample_s = time.monotonic()
-                elif time.monotonic() - last_sample_s > timeout_s:
-                    self._on_silence()
                 failed = False
+            if time.monotonic() - last_sample_s > timeout_s:  # a device failing every read is silent too
+                with self._zero_volts_on_any_error("I/O error"):
+                    self._on_silence()
             if failed:
                 self._stop_io.wait(POLL_S)  # no busy loop on a broken device
 
@@ -522,7 +523,7 @@ class HardwareBridgeNode(LifecycleNode):
             with self._lock:
                 if self._active:
                     self.shield.trip(Trip.IO_ERROR)
-                self._write(0.0)
+                self._write_best_effort_zero()  # a device gone may not take it: the status goes out all the same
             self.get_logger().error(f"device silent: no sample for {self.options.device_timeout_periods} periods; "
                                     "publishing nothing, 0 V written")
             self._publish_later(partial(self._send_status, self._status_message()))
