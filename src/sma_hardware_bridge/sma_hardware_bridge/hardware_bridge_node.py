@@ -237,7 +237,7 @@ class HardwareBridgeNode(LifecycleNode):
         tail. Then the device is released."""
         with self._lock:
             self._active = False  # no sample taken from now on is published
-            self._write(0.0)
+            self._write_best_effort_zero()  # a rig already gone cannot take it (its own watchdog gives 0 V)
         deadline = time.monotonic() + FINAL_ACK_TIMEOUT_S
         if self._taking.acquire(timeout=FINAL_ACK_TIMEOUT_S):  # what the I/O thread took is in the outbox
             self._taking.release()
@@ -291,7 +291,7 @@ class HardwareBridgeNode(LifecycleNode):
         with self._lock:
             self._active = False
             self.shield.trip(reason)
-            self._write(0.0)
+            self._write_best_effort_zero()
         self._publish_status()
 
     # -- a controller in this process ----------------------------------------------------------------
