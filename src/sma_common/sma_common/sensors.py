@@ -63,7 +63,8 @@ class Sensor:
         return next(iter(self.fields.values()))
 
 
-# In publication order: the deflection last, as the MPC ticks on it.
+# In publication order in lockstep and in a hand-over in one process: the deflection last, so that
+# the tick it makes due sees the whole sample. In real time it goes first (`SensorPublishers`).
 SENSORS: tuple[Sensor, ...] = (
     Sensor("temperature", topics.WIRE_TEMPERATURE, "sensor_msgs/msg/Temperature", WIRE_FRAME,
            {"temperature": "temperature_c"}, {"variance": 0.0}, optional=True),
@@ -72,25 +73,35 @@ SENSORS: tuple[Sensor, ...] = (
     Sensor("deflection", topics.TIP_DEFLECTION, "sma_interfaces/msg/TipDeflection", LASER_FRAME,
            {"deflection": "deflection_m"}),
 )
+TICKING_SENSOR = "deflection"  # a controller ticks on its reading; a command answers its stamp
 SENSOR_TOPICS = tuple(sensor.topic for sensor in SENSORS)
 SENSOR_TYPES = {sensor.topic: sensor.type_name for sensor in SENSORS}
 SENSOR_FIELDS = {sensor.topic: tuple(sensor.fields) for sensor in SENSORS}  # what a bag's reader takes
 
 
 class SensorPublishers:
-    """A producer's publisher of each of its sensors, writing each message as bytes (cdr.py)."""
+    """A producer's publisher of each of its sensors, writing each message as bytes (cdr.py).
 
-    def __init__(self, create_publisher: Callable[[Any, str, Any], Any], sensors: tuple[Sensor, ...] = SENSORS
-                 ) -> None:
+    With `ticking_first` (real time) the ticking sensor's message goes out before the others: a
+    controller that needs no thermal reading to tick answers it while the rest are still being
+    published, and one that does waits for them anyway (the MPC's `SampleGate` takes a sample's
+    readings in any order). Two processes at 1 kHz answered 50-60 us sooner at the median
+    (docs/performance.md, "The loop through the graph")."""
+
+    def __init__(self, create_publisher: Callable[[Any, str, Any], Any], sensors: tuple[Sensor, ...] = SENSORS,
+                 ticking_first: bool = False) -> None:
         self.publishers: dict[str, Any] = {}
         self._outputs: list[tuple[Callable[[bytes], None], MessageWriter, Sensor]] = []
         for sensor in sensors:
             msg_type = message_class(sensor.type_name)
             publisher = self.publishers[sensor.name] = create_publisher(msg_type, sensor.topic, topics.STREAM_QOS)
             self._outputs.append((publisher.publish, MessageWriter(msg_type), sensor))
+        if ticking_first:
+            self._outputs.sort(key=lambda output: output[2].name != TICKING_SENSOR)  # stable: the rest keep order
 
     def publish(self, stamp: Stamp, readout: Readout) -> None:
-        """One message per sensor the readout has a value of, stamped `stamp`, in table order."""
+        """One message per sensor the readout has a value of, stamped `stamp`, in table order (the
+        ticking sensor first with `ticking_first`)."""
         for publish, write, sensor in self._outputs:
             values = {name: getattr(readout, attribute) for name, attribute in sensor.fields.items()}
             if sensor.optional and values[next(iter(values))] is None:

@@ -177,7 +177,8 @@ class HardwareBridgeNode(LifecycleNode):
         qos = topics.STREAM_QOS
         has_temperature = self.calibration.temperature is not None
         self._sensors = SensorPublishers(self._published.counting(self.create_lifecycle_publisher),
-                                         tuple(s for s in SENSORS if not s.optional or has_temperature))
+                                         tuple(s for s in SENSORS if not s.optional or has_temperature),
+                                         ticking_first=True)
         self._status = self._published.counting(self.create_publisher)(ShieldStatus, topics.SHIELD_STATUS, qos)
         if not self._commands_direct:
             self._sources = Sources(self, self._on_command_sources)

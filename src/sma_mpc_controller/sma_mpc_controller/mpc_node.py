@@ -54,7 +54,7 @@ from sma_common.message_types import message_class
 from sma_common.node_main import run_node
 from sma_common.parameters import NodeConfigError, accept_number_texts, declare
 from sma_common.sensor_subscription import ReadingCallback, SensorSubscription
-from sma_common.sensors import SENSORS, Readout, SampleSink
+from sma_common.sensors import SENSORS, TICKING_SENSOR, Readout, SampleSink
 from sma_common.stamps import NANOSECONDS_PER_SECOND
 from sma_interfaces.msg import ControllerSettings, MpcDiagnostics, VoltageCommand
 
@@ -83,7 +83,6 @@ NO_ADAPTATION: dict[str, Any] = dict(
     wire_heating_factor=[math.nan] * 2, wire_heating_factor_std=[math.nan] * 2, wire_cooling_factor=[math.nan] * 2,
     wire_cooling_factor_std=[math.nan] * 2, ambient_offset=math.nan, ambient_offset_std=math.nan,
     limit_margin=[math.nan] * 2)
-TICKING_SENSOR = "deflection"  # published last of a sample: its reading completes the sample
 SAMPLE_VALUES = tuple((sensor.name, sensor.value_attribute) for sensor in SENSORS)  # (sensor, readout attribute)
 
 

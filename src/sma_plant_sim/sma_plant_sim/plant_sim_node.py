@@ -1,7 +1,8 @@
 """`plant_sim_node`: the simulated beam on the graph. Thin: `Simulation` does the physics.
 
-Publishes tip_deflection, wire_temperature and wire_power each controller period and applies
-voltage_command. Two modes:
+Publishes tip_deflection, wire_temperature and wire_power each controller period (deflection last
+in lockstep, first in real time: `SensorPublishers`) and applies voltage_command, read from its
+bytes as the bridge reads it (a malformed one is 0 V in real time, ignored in lockstep). Two modes:
 - lockstep (default): publishes /clock; after a sample it waits for the command answering that
   sample (same stamp), then advances one period. Deterministic, and as fast as the graph runs.
   The other nodes run on sim time (use_sim_time). In open loop there is no answer to wait
@@ -47,14 +48,14 @@ from sma_beam_model.plant import PlantOutput
 from sma_beam_model.settings import options_from_parameters, parameter_specs_of
 from sma_beam_model.wire_guard import GuardTrip
 from sma_common import topics
-from sma_common.cdr import MessageWriter
+from sma_common.cdr import MessageWriter, stamped_value
 from sma_common.log_throttle import LogThrottle
 from sma_common.node_main import run_node
 from sma_common.parameters import NodeConfigError, accept_number_texts, declare
 from sma_common.published_counts import PublishedCounts
 from sma_common.sensors import SampleSink, SensorPublishers
 from sma_common.sources import Sources
-from sma_common.stamps import NANOSECONDS_PER_SECOND, from_nanoseconds, to_nanoseconds
+from sma_common.stamps import NANOSECONDS_PER_SECOND, from_nanoseconds
 from sma_common.timing import Timing
 from sma_interfaces.msg import ShieldStatus, VoltageCommand
 
@@ -72,6 +73,7 @@ FINAL_SAMPLES_ACK_TIMEOUT = Duration(seconds=10.0)
 # Lockstep with a controller in the process: ticks run one after the other for this many before
 # the executor has its turn (services, signals, timers), about 30 ms (docs/performance.md, "The loop").
 LOCKSTEP_TICKS_PER_TURN = 100
+Command = tuple[int, int, float]  # a voltage_command's header.stamp (sec, nanosec) and voltage
 
 
 class PlantSimNode(Node):
@@ -100,14 +102,16 @@ class PlantSimNode(Node):
         self._published = PublishedCounts()
         create_publisher = self._published.counting(self.create_publisher)
         self._clock_publisher = create_publisher(Clock, topics.CLOCK, qos) if self.lockstep else None
-        self._sensors = SensorPublishers(create_publisher)
+        self._sensors = SensorPublishers(create_publisher, ticking_first=not self.lockstep)
         self._write_clock = MessageWriter(Clock)
         self._status = create_publisher(ShieldStatus, topics.SHIELD_STATUS, qos)
         self._last_trip = ShieldStatus.TRIP_NONE
         self._sources = Sources(self, self._on_command_sources)
+        # As bytes, as the bridge reads them: the stamp and voltage straight from the message (cdr.py).
         self._command_subscription = self.create_subscription(VoltageCommand, topics.VOLTAGE_COMMAND,
-                                                              self._on_command, topics.SUBSCRIBER_QOS,
-                                                              event_callbacks=self._sources.event_callbacks())
+                                                              self._on_command_bytes, topics.SUBSCRIBER_QOS,
+                                                              event_callbacks=self._sources.event_callbacks(),
+                                                              raw=True)
         self._log = LogThrottle()  # a flood of bad commands gets one error a second
         self._sample_sinks: list[SampleSink] = []
         self._applying = False  # lockstep: a command from a controller in this process is being applied
@@ -153,9 +157,10 @@ class PlantSimNode(Node):
         self.destroy_subscription(self._command_subscription)
         executor, spinning = self.executor, threading.get_ident()
         assert executor is not None, "add the node to its executor first"
-        waiting: list[VoltageCommand] = []  # lockstep: commands answered inside the one being applied
+        waiting: list[Command] = []  # lockstep: commands answered inside the one being applied
 
-        def take_command(command: VoltageCommand) -> None:
+        def take_command(msg: VoltageCommand) -> None:
+            command: Command = (msg.header.stamp.sec, msg.header.stamp.nanosec, msg.voltage)
             if threading.get_ident() != spinning:
                 # From the MPC's watchdog thread: the node's state is the executor thread's to change.
                 executor.create_task(self._on_command, command)
@@ -170,7 +175,7 @@ class PlantSimNode(Node):
 
         return take_command
 
-    def _apply_in_turn(self, command: VoltageCommand, waiting: list[VoltageCommand], executor: Executor) -> None:
+    def _apply_in_turn(self, command: Command, waiting: list[Command], executor: Executor) -> None:
         """Lockstep commands from a controller in this process, each answer applied after the
         last, LOCKSTEP_TICKS_PER_TURN at a time; then the next goes through the executor."""
         self._applying = True
@@ -239,19 +244,33 @@ class PlantSimNode(Node):
         else:
             self.get_logger().info(f"one publisher of {topics.VOLTAGE_COMMAND} again ({names})")
 
-    def _on_command(self, msg: VoltageCommand) -> None:
+    def _on_command_bytes(self, data: bytes) -> None:
+        command = stamped_value(data)
+        if command is not None:
+            self._on_command(command)
+            return
+        # Not a well-formed VoltageCommand: no voltage can be read from it, nor the sample it answers.
+        if self._log.allows("malformed command"):
+            self.get_logger().error(f"a {topics.VOLTAGE_COMMAND} message that is not a well-formed VoltageCommand "
+                                    f"({len(data)} bytes): " + ("ignored" if self.lockstep else "applying 0 V"))
+        if self._started and not self._finished and not self.lockstep:
+            self._hold.command(0.0, time.monotonic())
+
+    def _on_command(self, command: Command) -> None:
         if not self._started or self._finished or self.sim.open_loop:
             return
-        voltage = msg.voltage if math.isfinite(msg.voltage) and not self._sources.several else 0.0
-        if not math.isfinite(msg.voltage) and self._log.allows("non-finite command"):
-            self.get_logger().error(f"non-finite command {msg.voltage}: applying 0 V")
+        sec, nanosec, commanded = command
+        voltage = commanded if math.isfinite(commanded) and not self._sources.several else 0.0
+        if not math.isfinite(commanded) and self._log.allows("non-finite command"):
+            self.get_logger().error(f"non-finite command {commanded}: applying 0 V")
+        stamp_ns = sec * NANOSECONDS_PER_SECOND + nanosec
         if not self.lockstep:
             self._hold.command(voltage, time.monotonic())
-            latency = (self.get_clock().now().nanoseconds - to_nanoseconds(msg.header.stamp)) * 1e-9
+            latency = (self.get_clock().now().nanoseconds - stamp_ns) * 1e-9
             self._latencies_s.append(latency)
             self._late_commands += latency > self.sim.scenario.sample_time_s
             return
-        if to_nanoseconds(msg.header.stamp) != self.sim.stamp_ns:
+        if stamp_ns != self.sim.stamp_ns:
             return  # not the answer to the current sample (e.g. the MPC's 0 V on deactivate)
         self.sim.apply(voltage)
         self._report_guard()

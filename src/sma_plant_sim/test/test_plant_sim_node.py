@@ -4,6 +4,8 @@ import time
 
 import rclpy
 from rclpy.parameter import Parameter
+from rclpy.serialization import serialize_message
+from sensor_msgs.msg import Temperature
 
 from sma_common import topics
 from sma_interfaces.msg import TipDeflection, VoltageCommand, WirePower
@@ -57,3 +59,46 @@ def test_a_second_command_publisher_gives_zero_until_it_leaves(graph):
     rogue.destroy_node()
     assert spin_until(executor, lambda: not plant._sources.several)
     assert spin_until(executor, lambda: applied[-1] == CONTROLLER_V) and max(applied) <= 8.0
+
+
+def _controller_answering(context, executor, add, lockstep: bool, answers):
+    """The simulator (real time or lockstep) and a controller that answers every sample with the
+    raw messages `answers(sample)` gives; the voltages the plant applied, as its wire_power reports."""
+    plant = add(PlantSimNode(context=context, parameter_overrides=[
+        Parameter("lockstep", value=lockstep), Parameter("autostart", value=True),
+        Parameter("expected_subscribers", value=1)]))
+    controller = add(rclpy.create_node("controller", context=context))
+    commands = controller.create_publisher(VoltageCommand, topics.VOLTAGE_COMMAND, topics.STREAM_QOS)
+
+    def answer(sample):
+        for data in answers(sample):
+            commands.publish(data)
+
+    controller.create_subscription(TipDeflection, topics.TIP_DEFLECTION, answer, topics.SUBSCRIBER_QOS)
+    controller.create_subscription(Temperature, topics.WIRE_TEMPERATURE, lambda _: None, topics.SUBSCRIBER_QOS)
+    applied: list[float] = []
+    controller.create_subscription(WirePower, topics.WIRE_POWER, lambda msg: applied.append(msg.voltage),
+                                   topics.SUBSCRIBER_QOS)
+    return plant, applied
+
+
+def _command_bytes(sample, voltage: float) -> bytes:
+    return serialize_message(VoltageCommand(header=sample.header, voltage=voltage))
+
+
+def test_a_malformed_command_in_real_time_gives_zero_volts(graph):
+    """Each sample answered with 2 V and then bytes that are no VoltageCommand: the 2 V never
+    stands, as the bridge's shield gives 0 V for a command it cannot read."""
+    context, executor, add = graph
+    _, applied = _controller_answering(context, executor, add, False,
+                                       lambda sample: [_command_bytes(sample, CONTROLLER_V), b"\x00\x01\x00\x00junk"])
+    assert spin_until(executor, lambda: len(applied) > 50)
+    assert max(abs(voltage) for voltage in applied) == 0.0
+
+
+def test_a_malformed_command_in_lockstep_is_ignored_and_the_answer_after_it_drives(graph):
+    context, executor, add = graph
+    plant, applied = _controller_answering(context, executor, add, True,
+                                           lambda sample: [b"junk", _command_bytes(sample, CONTROLLER_V)])
+    assert spin_until(executor, lambda: len(applied) > 50)
+    assert plant.sim.tick >= 50 and applied[1:] == [CONTROLLER_V] * (len(applied) - 1)
