@@ -7,7 +7,6 @@ import itertools
 import json
 import re
 import select
-import socket
 import subprocess
 import time
 from pathlib import Path
@@ -17,7 +16,7 @@ import pytest
 from rosbags.rosbag2 import Reader
 
 from sma_common.executables import executable
-from sma_live_view.client import LiveClient, connect
+from sma_live_view.client import STALLED_RECEIVE_BUFFER, LiveClient, connect, free_port
 from sma_live_view.forwarding import LIMITS_TOPIC, SERVED_TOPICS, decimated_topic
 from sma_recording.bag_format import stamp_ns, typestore
 
@@ -25,7 +24,6 @@ BAGS = Path(__file__).resolve().parent.parent / "bags"
 STARTUP_TIMEOUT_S = 60.0
 PLAY_TIMEOUT_S = 120.0
 QUIET_S = 3.0  # after the player has gone: no message this long, and everything has arrived
-STALLED_RECEIVE_BUFFER = 4096  # bytes: else the kernel's socket buffers (megabytes) hold a stalled client's seconds
 STALLED_PLAYS = 3  # 15 s of 1 kHz: more than the kernel's socket buffers hold
 
 
@@ -154,14 +152,8 @@ def test_a_stalled_client_loses_only_its_own_messages_and_memory_stays_bounded(l
     assert grown < 50 * 2**20, f"the server grew by {grown / 2**20:.1f} MB"
 
 
-def _free_port() -> int:
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        return int(probe.getsockname()[1])
-
-
 def test_sma_run_serves_the_closed_loop_live_and_says_how_to_open_it(ros_env, tmp_path):
-    port = _free_port()
+    port = free_port()
     result = subprocess.run(["sma", "run", "paper-simulation", "--set", "duration_s=3.0", "--live",
                              f"127.0.0.1:{port}", "--out", str(tmp_path / "run")], env=ros_env,
                             capture_output=True, text=True, timeout=600)

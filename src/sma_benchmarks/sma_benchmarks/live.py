@@ -9,7 +9,6 @@ A client connects as soon as the view serves, which is before the closed loop's 
 from __future__ import annotations
 
 import asyncio
-import socket
 import threading
 from dataclasses import asdict
 from typing import Any
@@ -17,7 +16,7 @@ from typing import Any
 from websockets.exceptions import ConnectionClosed
 
 from sma_benchmarks.graph import PERIOD_S, SCENARIO, GraphFigures, realtime
-from sma_live_view.client import connect
+from sma_live_view.client import STALLED_RECEIVE_BUFFER, connect, free_port
 from sma_live_view.forwarding import SERVED_TOPICS, WHOLE_ONLY, decimated_topic
 
 LAYOUTS = {"composed": ["--compose"], "project": []}
@@ -26,7 +25,6 @@ WHOLE_TOPICS = [f"/{name}" for name in SERVED_TOPICS]
 # What each client subscribes to, and whether it reads.
 SUBSCRIBED = {"reading": (WHOLE_TOPICS, True), "stalled": (WHOLE_TOPICS, False),
               "decimated": ([decimated_topic(topic) for topic in WHOLE_TOPICS if topic[1:] not in WHOLE_ONLY], True)}
-STALLED_RECEIVE_BUFFER = 4096  # bytes
 RETRY_S = 0.1
 
 
@@ -68,16 +66,10 @@ class _Client(threading.Thread):
         await client.close()
 
 
-def _free_port() -> int:
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        return int(probe.getsockname()[1])
-
-
 def _run(seconds: float, layout: list[str], client: str) -> tuple[GraphFigures, int | None]:
     if client == "none":
         return realtime(seconds, layout), None
-    port = _free_port()
+    port = free_port()
     topics, reading = SUBSCRIBED[client]
     viewer = _Client(port, topics, reading)
     viewer.start()

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import json
 import os
 import sys
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from typing import Any
 
 from sma_beam_model import catalog
 from sma_beam_model.typed_config import parse_assignment
@@ -36,6 +38,16 @@ def add_overrides_argument(parser: argparse.ArgumentParser, text: str = "overrid
 
 def add_json_argument(parser: argparse.ArgumentParser, text: str = "machine-readable output") -> None:
     parser.add_argument("--json", action="store_true", help=text)
+
+
+def add_seconds_argument(parser: argparse.ArgumentParser, each: str) -> None:
+    """A benchmark's `--seconds`, how long `each` of its runs lasts (default 10 s)."""
+    parser.add_argument("--seconds", type=float, default=10.0, help=f"seconds per {each} (default: 10)")
+
+
+def print_result(result: Any, as_text: Callable[[Any], str], as_json: bool) -> None:
+    """A verb's result on stdout: indented JSON with --json, else as text (a table, a summary)."""
+    print(json.dumps(result, indent=2) if as_json else as_text(result))
 
 
 @contextlib.contextmanager

@@ -86,7 +86,7 @@ class SensorPublishers:
     controller that needs no thermal reading to tick answers it while the rest are still being
     published, and one that does waits for them anyway (the MPC's `SampleGate` takes a sample's
     readings in any order). Two processes at 1 kHz answered 50-60 us sooner at the median
-    (docs/performance.md, "The loop through the graph")."""
+    (docs/performance.md, "The loop")."""
 
     def __init__(self, create_publisher: Callable[[Any, str, Any], Any], sensors: tuple[Sensor, ...] = SENSORS,
                  ticking_first: bool = False) -> None:

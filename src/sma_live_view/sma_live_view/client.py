@@ -17,6 +17,9 @@ from websockets.typing import Subprotocol
 SUBPROTOCOL = Subprotocol("foxglove.sdk.v1")
 MESSAGE_DATA = 0x01  # server binary opcode: subscription id (u32 LE), log time (u64 LE, ns), payload
 CONNECT_TIMEOUT_S = 60.0
+# A stalled client's receive buffer (bytes): else the kernel's socket buffers (megabytes, autotuned)
+# would hold seconds of the stream before the server's own queue for it filled.
+STALLED_RECEIVE_BUFFER = 4096
 
 
 @dataclass(frozen=True)
@@ -75,3 +78,10 @@ async def connect(url: str, topics: Collection[str], receive_buffer: int | None 
     await websocket.send(json.dumps({"op": "subscribe", "subscriptions": [
         {"id": index, "channelId": channels[topic]["id"]} for index, topic in subscriptions.items()]}))
     return LiveClient(websocket, channels, subscriptions)
+
+
+def free_port() -> int:
+    """A TCP port on 127.0.0.1 that nothing listens on now (for a view of one's own)."""
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return int(probe.getsockname()[1])

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from sma_beam_model import catalog
+from sma_cli.arguments import add_seconds_argument
 
 NAME = "bench-flood"
 HELP = "worst gap between the MPC's commands while an input is flooded (real mpc_node process)"
@@ -19,7 +20,7 @@ DESCRIPTION = (
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scenario", default="paper-simulation", help="scenario of the MPC (default: %(default)s)")
     parser.add_argument("--rate", type=float, default=20_000.0, help="flood messages per second (default: 20000)")
-    parser.add_argument("--seconds", type=float, default=10.0, help="seconds per phase (default: 10)")
+    add_seconds_argument(parser, "phase")
 
 
 def main(args: argparse.Namespace) -> int:

@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import argparse
-import json
 
-from sma_cli.arguments import add_json_argument
+from sma_cli.arguments import add_json_argument, add_seconds_argument, print_result
 
 NAME = "bench-graph"
 HELP = "the loop through the graph beside the floor of two bare rclpy processes, measured together"
@@ -23,7 +22,7 @@ DESCRIPTION = (
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--seconds", type=float, default=10.0, help="seconds per measurement (default: 10)")
+    add_seconds_argument(parser, "measurement")
     add_json_argument(parser)
 
 
@@ -31,5 +30,5 @@ def main(args: argparse.Namespace) -> int:
     from sma_benchmarks.graph import as_table, bench_graph
 
     result = bench_graph(args.seconds)
-    print(json.dumps(result, indent=2) if args.json else as_table(result))
+    print_result(result, as_table, args.json)
     return 0

@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import argparse
-import json
 
-from sma_cli.arguments import add_json_argument
+from sma_cli.arguments import add_json_argument, add_seconds_argument, print_result
 
 NAME = "bench-live"
 HELP = "the 1 kHz loop's latency without a live view and with Foxglove clients: reading, decimated, stalled"
@@ -19,7 +18,7 @@ DESCRIPTION = (
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--seconds", type=float, default=10.0, help="seconds per run (default: 10)")
+    add_seconds_argument(parser, "run")
     add_json_argument(parser)
 
 
@@ -27,5 +26,5 @@ def main(args: argparse.Namespace) -> int:
     from sma_benchmarks.live import as_table, bench_live
 
     result = bench_live(args.seconds)
-    print(json.dumps(result, indent=2) if args.json else as_table(result))
+    print_result(result, as_table, args.json)
     return 0

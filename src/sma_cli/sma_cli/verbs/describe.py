@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import json
 
 from sma_beam_model import catalog
-from sma_cli.arguments import add_json_argument, add_scenario_arguments, overrides
+from sma_cli.arguments import add_json_argument, add_scenario_arguments, overrides, print_result
 from sma_cli.describe import describe, render_text
 
 NAME = "describe"
@@ -25,5 +24,5 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def main(args: argparse.Namespace) -> int:
     description = describe(catalog.load_scenario(args.scenario, overrides(args.overrides)))
-    print(json.dumps(description, indent=2) if args.json else render_text(description))
+    print_result(description, render_text, args.json)
     return 0

@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
-from sma_cli.arguments import add_json_argument
+from sma_cli.arguments import add_json_argument, print_result
 
 NAME = "report"
 HELP = "recompute report.json and report.png from a run's bags"
@@ -27,5 +26,5 @@ def main(args: argparse.Namespace) -> int:
     from sma_cli.reporting.report import summary, write_report
 
     report = write_report(args.run_dir)
-    print(json.dumps(report, indent=2) if args.json else summary(report))
+    print_result(report, summary, args.json)
     return 0
