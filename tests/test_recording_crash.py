@@ -71,9 +71,8 @@ def test_after_kill_9_recovery_keeps_all_but_the_last_100_ms(ros_env, tmp_path, 
     assert again.returncode == 0 and "nothing to do" in again.stdout
 
 
-def ticks_done(node, executor, client):
-    """The simulator's tick now (its ~/progress service)."""
-    future = client.call_async(Trigger.Request())
+def ticks_done(executor, future):
+    """The simulator's tick when it answered `future`, a call of its ~/progress service."""
     executor.spin_until_future_complete(future, timeout_sec=10.0)
     assert future.done(), "no answer from /plant_sim/progress"
     return int(future.result().message.split("/")[0])
@@ -110,8 +109,12 @@ def test_after_kill_9_in_lockstep_recovery_keeps_all_but_the_last_100_ms_of_bag_
         assert progress.wait_for_service(timeout_sec=30.0)
         recorder = the_recorder(process)
         time.sleep(after_s)  # the moment of the crash is the parameter of the test
+        # Asked just before the kill, so that the simulator has answered (a little after the kill:
+        # the measured loss errs on the large side) before `sma run` sees the recorder gone and
+        # stops it; asked after, the question could come when the simulator is already stopping.
+        asked = progress.call_async(Trigger.Request())
         recorder.send_signal(signal.SIGKILL)
-        reached = ticks_done(node, executor, progress)
+        reached = ticks_done(executor, asked)
         output = process.communicate(timeout=RUN_TIMEOUT_S)[0]
     assert process.returncode == 1 and "recorder exited with code -9" in output, output
     result = sma("recover", str(out), env=ros_env)
