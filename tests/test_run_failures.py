@@ -127,7 +127,9 @@ def test_a_recorder_paused_at_the_end_is_caught_losing_the_tail(ros_env, tmp_pat
 def test_a_recorder_paused_mid_run_through_the_rig_loses_nothing_unreported(ros_env, tmp_path):
     """The recorder stopped 6 s of a 1 kHz run through the virtual rig (more samples than any
     publisher keeps for it): whatever the bag lacks against what each node says it published is
-    reported with exit 1, a complete bag exits 0; the MPC's final 0 V is in the bag either way."""
+    reported with exit 1; a complete bag exits 0 and ends with the MPC's final 0 V. (Over Fast DDS's
+    shared memory a reader stopped this long may receive nothing more from the rig's path, so the
+    final 0 V is then among what is reported lost: see docs/recording.md.)"""
     from sma_recording.reader import read_run
 
     out = tmp_path / "rig-run"
@@ -147,13 +149,13 @@ def test_a_recorder_paused_mid_run_through_the_rig_loses_nothing_unreported(ros_
     bag = read_run(out / "closed_loop")
     missing = {topic: count - bag.message_counts.get(topic, 0) for topic, count in published.items()
                if bag.message_counts.get(topic, 0) < count}
+    assert report["messages"]["closed_loop"]["/tip_deflection"] > 0
     if missing:
         assert process.returncode == 1 and "this run is incomplete" in stderr, (missing, stderr)
         assert report["dropped_messages"] >= sum(missing.values())
     else:
         assert process.returncode == 0, stdout + stderr
-    assert report["messages"]["closed_loop"]["/tip_deflection"] > 0
-    assert bag.get(topics.VOLTAGE_COMMAND).fields["voltage"][-1] == 0.0
+        assert bag.get(topics.VOLTAGE_COMMAND).fields["voltage"][-1] == 0.0
 
 
 @contextlib.contextmanager
