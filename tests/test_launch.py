@@ -63,8 +63,20 @@ def test_two_namespaced_beams_in_lockstep_each_send_what_a_single_beam_run_sends
         assert result.returncode == 0 and "identical: 3000" in result.stdout, result.stdout + result.stderr
 
 
+CLI_CALL_TIMEOUT_S = 30.0
+
+
 def lifecycle(env, *arguments):
-    return subprocess.run(["ros2", "lifecycle", *arguments], env=env, capture_output=True, text=True, timeout=120)
+    """`ros2 lifecycle ...`; a call still unanswered after CLI_CALL_TIMEOUT_S reads as no answer
+    (empty stdout), for the caller to retry. The CLI waits for a service's response without a
+    timeout, and a response the server sends before it has discovered the CLI's fresh reader is
+    lost: seen once in CI, a `get` hanging past 120 s."""
+    try:
+        return subprocess.run(["ros2", "lifecycle", *arguments], env=env, capture_output=True, text=True,
+                              timeout=CLI_CALL_TIMEOUT_S)
+    except subprocess.TimeoutExpired as timeout:
+        return subprocess.CompletedProcess(timeout.cmd, returncode=-1, stdout="",
+                                           stderr=f"no answer in {CLI_CALL_TIMEOUT_S:.0f} s")
 
 
 def wait_for_state(env, state, deadline_s=60.0, node="/mpc_node"):
@@ -91,16 +103,20 @@ def test_a_manual_deactivate_and_activate_under_the_launch_is_left_alone(ros_env
     process = launch(ros_env, "lockstep:=false", "record:=false")
     try:
         assert wait_for_state(ros_env, "active")
-        assert "Transitioning successful" in lifecycle(ros_env, "set", "/mpc_node", "deactivate").stdout
+        set_state(ros_env, "/mpc_node", "deactivate", "inactive")
         # The launch brought the node up once: it must neither re-activate it nor die.
-        assert wait_for_state(ros_env, "inactive") and process.poll() is None
+        assert process.poll() is None
         time.sleep(1.0)  # long enough for a wrongly re-triggered handler to act
-        assert lifecycle(ros_env, "get", "/mpc_node").stdout.startswith("inactive") and process.poll() is None
-        assert "Transitioning successful" in lifecycle(ros_env, "set", "/mpc_node", "activate").stdout
-        assert wait_for_state(ros_env, "active") and process.poll() is None
+        assert wait_for_state(ros_env, "inactive") and process.poll() is None
+        set_state(ros_env, "/mpc_node", "activate", "active")
+        assert process.poll() is None
         # An invalid request is refused, the node stays where it is.
-        assert "Transitioning successful" not in lifecycle(ros_env, "set", "/mpc_node", "configure").stdout
-        assert lifecycle(ros_env, "get", "/mpc_node").stdout.startswith("active")
+        for _ in range(3):  # a CLI that found no node or got no answer is asked again
+            refusal = lifecycle(ros_env, "set", "/mpc_node", "configure")
+            if "Unknown transition requested" in refusal.stderr or "Transitioning" in refusal.stdout:
+                break
+        assert "Unknown transition requested" in refusal.stderr, refusal.stdout + refusal.stderr
+        assert wait_for_state(ros_env, "active")
     finally:
         process.send_signal(signal.SIGINT)
         output, _ = process.communicate(timeout=RUN_TIMEOUT_S)
@@ -286,7 +302,12 @@ def test_a_deactivate_and_activate_mid_run_in_lockstep_resumes_control(ros_env, 
     beam is damped as in an uninterrupted run."""
     from sma_beam_model.run_figures import settling_time_5pct_s
 
-    process = launch(ros_env, "scenario:=paper-experiment", f"bag:={tmp_path / 'run'}")
+    # Long enough in lockstep for the CLI to find the node mid-run on a loaded machine (the 30 s
+    # run can be over in a few seconds of wall time).
+    scenario = tmp_path / "long.yaml"
+    scenario.write_text(scenario_path("paper-experiment").read_text().replace("duration_s: 30.0", "duration_s: 90.0"))
+    process = launch(ros_env, f"scenario:={scenario}", f"bag:={tmp_path / 'run'}")
+    assert wait_for_state(ros_env, "active"), "/mpc_node never active"  # the CLI has found it
     bag = tmp_path / "run" / "closed_loop"
     deadline = time.monotonic() + RUN_TIMEOUT_S
     while not list(bag.glob("*.mcap")) or next(bag.glob("*.mcap")).stat().st_size < 100_000:
@@ -294,11 +315,12 @@ def test_a_deactivate_and_activate_mid_run_in_lockstep_resumes_control(ros_env, 
         time.sleep(0.2)  # until the loop runs: the recorder's first chunk; nothing to wait on
     for transition, state in (("deactivate", "inactive"), ("activate", "active")):
         set_state(ros_env, "/mpc_node", transition, state)
+        assert process.poll() is None, "the run ended before the MPC was deactivated and activated"
     finish(process)
     run = read_run(bag)
     samples = run.get("tip_deflection")
-    assert len(samples) == 30_000  # every tick of the run, none lost to the pause
+    assert len(samples) == 90_000  # every tick of the run, none lost to the pause
     _, voltages = commands(bag)
-    assert voltages[-1] == 0.0 and np.count_nonzero(voltages) > 20_000, np.count_nonzero(voltages)
+    assert voltages[-1] == 0.0 and np.count_nonzero(voltages) > 60_000, np.count_nonzero(voltages)
     settling_s = settling_time_5pct_s(samples.stamp_ns * 1e-9, samples.fields["deflection"])
     assert settling_s < 18.0, settling_s  # uninterrupted: 14.8 s; open loop: 22.0 s
