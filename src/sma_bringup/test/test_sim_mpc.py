@@ -96,8 +96,8 @@ def test_garbage_handed_over_the_direct_path_gets_zero_volts_as_on_a_topic():
         for k, (temperature, power, deflection) in enumerate([good, *garbage]):
             source.take_sample((k + 1) * period_ns, PlantOutput(deflection, temperature, power, 0.0, 0.0))
         assert len(commands) == 1 + len(garbage)
-        assert commands[0].voltage != 0.0  # a good sample: the controller acts on it
-        assert [c.voltage for c in commands[1:]] == [0.0] * len(garbage)
+        assert commands[0][2] != 0.0  # a good sample: the controller acts on it (sec, nanosec, voltage)
+        assert [voltage for _, _, voltage in commands[1:]] == [0.0] * len(garbage)
 
 
 def test_the_watchdog_counts_in_the_diagnostics_only_the_zeros_it_published():
@@ -144,6 +144,6 @@ def test_the_watchdog_counts_in_the_diagnostics_only_the_zeros_it_published():
         wait_without_spinning(lambda: len(commands) >= 3)  # after a sample: 0 V, twice
         second = sample()
         zeros = commands[1:-1]
-        assert [c.voltage for c in zeros] == [0.0] * len(zeros) and commands[0].voltage != 0.0
+        assert [voltage for _, _, voltage in zeros] == [0.0] * len(zeros) and commands[0][2] != 0.0
         assert tick_answering(first).watchdog_trips == 0
         assert tick_answering(second).watchdog_trips == len(zeros)

@@ -35,7 +35,12 @@ _FIELDS = {_CDR_LITTLE_ENDIAN: (struct.Struct("<iII"), struct.Struct("<d")),
            _CDR_BIG_ENDIAN: (struct.Struct(">iII"), struct.Struct(">d"))}
 
 
-def stamped_value(data: bytes) -> tuple[int, int, float] | None:
+# A message's header.stamp (sec, nanosec) and the float64 after the header: a voltage command as
+# the plants take it, from the graph's bytes or handed over in the same process.
+StampedValue = tuple[int, int, float]
+
+
+def stamped_value(data: bytes) -> StampedValue | None:
     """(header.stamp.sec, header.stamp.nanosec, the float64 after the header), or None when `data`
     is not a well-formed plain-CDR message of that shape."""
     if len(data) < ENCAPSULATION_BYTES + 12:

@@ -54,7 +54,7 @@ from sma_beam_model.joule import JouleWires
 from sma_beam_model.settings import options_from_parameters, parameter_specs_of
 from sma_beam_model.wire_guard import WireGuard, WireGuardLimits
 from sma_common import topics
-from sma_common.cdr import stamped_value
+from sma_common.cdr import StampedValue, stamped_value
 from sma_common.lifecycle import refuse_impossible_transitions
 from sma_common.log_throttle import LogThrottle
 from sma_common.node_main import run_node
@@ -306,16 +306,11 @@ class HardwareBridgeNode(LifecycleNode):
     def detach(self, take_sample: SampleSink) -> None:
         self._sample_sinks = [sink for sink in self._sample_sinks if sink is not take_sample]
 
-    def take_commands_directly(self) -> Callable[[VoltageCommand], None]:
+    def take_commands_directly(self) -> Callable[[StampedValue], None]:
         """No voltage_command subscription, and the guard of overrunning ticks (from configure on):
         the function the controller hands its commands to, from any thread."""
         self._commands_direct = True
-
-        def take_command(command: VoltageCommand) -> None:
-            stamp = command.header.stamp
-            self._apply_command((stamp.sec, stamp.nanosec, command.voltage))
-
-        return take_command
+        return self._apply_command
 
     # -- commands (executor thread, or the thread a controller in this process ticks on) -------------
     def _on_command_sources(self, several: bool) -> None:
@@ -336,7 +331,7 @@ class HardwareBridgeNode(LifecycleNode):
     def _on_command(self, data: bytes) -> None:
         self._apply_command(stamped_value(data))
 
-    def _apply_command(self, command: tuple[int, int, float] | None) -> None:
+    def _apply_command(self, command: StampedValue | None) -> None:
         """A command (sec, nanosec, voltage), or None for one that could not be read."""
         with self._lock:
             if not self._active:

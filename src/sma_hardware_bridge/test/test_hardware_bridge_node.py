@@ -236,9 +236,8 @@ def test_a_bad_command_handed_over_directly_gives_zero_at_the_device_as_on_the_t
     now = time.time()
 
     def command(voltage, stamp_s):
-        msg = VoltageCommand(voltage=voltage)
-        msg.header.stamp = rclpy.time.Time(seconds=stamp_s).to_msg()
-        take_command(msg)
+        stamp = rclpy.time.Time(seconds=stamp_s).to_msg()
+        take_command((stamp.sec, stamp.nanosec, voltage))
 
     command(4.0, now)
     assert device.output_v == 2.0  # DAQ volts: half of it

@@ -36,7 +36,6 @@ from collections.abc import Callable
 from functools import partial
 from typing import Any, Protocol
 
-from builtin_interfaces.msg import Time
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.duration import Duration
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
@@ -47,7 +46,7 @@ from sma_beam_model.catalog import load_scenario
 from sma_beam_model.errors import ConfigError
 from sma_beam_model.settings import ParameterSpec, ParameterValue
 from sma_common import published_counts, topics
-from sma_common.cdr import MessageWriter
+from sma_common.cdr import MessageWriter, StampedValue
 from sma_common.lifecycle import refuse_impossible_transitions
 from sma_common.log_throttle import LogThrottle
 from sma_common.message_types import message_class
@@ -135,7 +134,7 @@ class MpcNode(LifecycleNode):
         self._lock = threading.RLock()
         self._sample_source: SampleSource | None = None
         self._lockstep = False  # on sim time (set on configure)
-        self._command_sinks: list[Callable[[VoltageCommand], None]] = []
+        self._command_sinks: list[Callable[[StampedValue], None]] = []
         self._write_command, self._write_diagnostics = MessageWriter(VoltageCommand), MessageWriter(MpcDiagnostics)
         self._log = LogThrottle()  # the watchdog's warning may come every few periods
         self._watchdog = CommandWatchdog(WATCHDOG_PERIODS * self.config.scenario.sample_time_s, self._on_watchdog)
@@ -302,9 +301,9 @@ class MpcNode(LifecycleNode):
     def _source_guards_the_wire(self) -> bool:
         return self._sample_source is not None and self._sample_source.guards_the_wire
 
-    def hand_commands_to(self, take_command: Callable[[VoltageCommand], None]) -> None:
-        """Every command published goes to `take_command` too (just after in lockstep, just before in
-        real time)."""
+    def hand_commands_to(self, take_command: Callable[[StampedValue], None]) -> None:
+        """Every command published goes to `take_command` too, as (sec, nanosec, voltage): just after
+        in lockstep, just before in real time."""
         self._command_sinks.append(take_command)
 
     def take_sample(self, stamp_ns: int, readout: Readout) -> None:
@@ -405,10 +404,7 @@ class MpcNode(LifecycleNode):
                 self._hand_on(stamp, voltage)  # lockstep: out first, as through the graph; the next sample follows
 
     def _hand_on(self, stamp: tuple[int, int], voltage: float) -> None:
-        if not self._command_sinks:
-            return
-        command = VoltageCommand(voltage=voltage)
-        command.header.stamp = Time(sec=stamp[0], nanosec=stamp[1])
+        command = (*stamp, voltage)
         for take_command in self._command_sinks:
             take_command(command)
 

@@ -48,7 +48,7 @@ from sma_beam_model.plant import PlantOutput
 from sma_beam_model.settings import options_from_parameters, parameter_specs_of
 from sma_beam_model.wire_guard import GuardTrip
 from sma_common import topics
-from sma_common.cdr import MessageWriter, stamped_value
+from sma_common.cdr import MessageWriter, StampedValue, stamped_value
 from sma_common.log_throttle import LogThrottle
 from sma_common.node_main import run_node
 from sma_common.parameters import NodeConfigError, accept_number_texts, declare
@@ -73,7 +73,6 @@ FINAL_SAMPLES_ACK_TIMEOUT = Duration(seconds=10.0)
 # Lockstep with a controller in the process: ticks run one after the other for this many before
 # the executor has its turn (services, signals, timers), about 30 ms (docs/performance.md, "The loop").
 LOCKSTEP_TICKS_PER_TURN = 100
-Command = tuple[int, int, float]  # a voltage_command's header.stamp (sec, nanosec) and voltage
 
 
 class PlantSimNode(Node):
@@ -151,16 +150,15 @@ class PlantSimNode(Node):
     def detach(self, take_sample: SampleSink) -> None:
         self._sample_sinks.remove(take_sample)
 
-    def take_commands_directly(self) -> Callable[[VoltageCommand], None]:
+    def take_commands_directly(self) -> Callable[[StampedValue], None]:
         """No voltage_command subscription any more: the function the controller hands its commands
         to, to be called on the thread that spins the executor (or any other, see below)."""
         self.destroy_subscription(self._command_subscription)
         executor, spinning = self.executor, threading.get_ident()
         assert executor is not None, "add the node to its executor first"
-        waiting: list[Command] = []  # lockstep: commands answered inside the one being applied
+        waiting: list[StampedValue] = []  # lockstep: commands answered inside the one being applied
 
-        def take_command(msg: VoltageCommand) -> None:
-            command: Command = (msg.header.stamp.sec, msg.header.stamp.nanosec, msg.voltage)
+        def take_command(command: StampedValue) -> None:
             if threading.get_ident() != spinning:
                 # From the MPC's watchdog thread: the node's state is the executor thread's to change.
                 executor.create_task(self._on_command, command)
@@ -175,7 +173,7 @@ class PlantSimNode(Node):
 
         return take_command
 
-    def _apply_in_turn(self, command: Command, waiting: list[Command], executor: Executor) -> None:
+    def _apply_in_turn(self, command: StampedValue, waiting: list[StampedValue], executor: Executor) -> None:
         """Lockstep commands from a controller in this process, each answer applied after the
         last, LOCKSTEP_TICKS_PER_TURN at a time; then the next goes through the executor."""
         self._applying = True
@@ -256,7 +254,7 @@ class PlantSimNode(Node):
         if self._started and not self._finished and not self.lockstep:
             self._hold.command(0.0, time.monotonic())
 
-    def _on_command(self, command: Command) -> None:
+    def _on_command(self, command: StampedValue) -> None:
         if not self._started or self._finished or self.sim.open_loop:
             return
         sec, nanosec, commanded = command
