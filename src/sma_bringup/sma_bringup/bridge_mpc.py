@@ -3,9 +3,10 @@ RIG --compose`).
 
 The nodes are the same as in their own processes: the same names, services, lifecycle and shield,
 their parameters from one `--params-file` with a `hardware_bridge` and an `mpc_node` section. The
-bridge's publisher thread hands each sample to the MPC, whose tick runs there, and the MPC hands
-its command straight to the shield and the device (`composition.py`); every message is still
-published. A rig's sample then reaches the device's answer without crossing the middleware twice.
+bridge's I/O thread hands each sample to the MPC, whose tick runs there, and the MPC hands its
+command straight to the shield and the device (`composition.py`); every message is still
+published, after the write. A rig's sample then reaches the device's answer without crossing the
+middleware twice.
 """
 
 from __future__ import annotations
