@@ -71,11 +71,17 @@ def test_after_kill_9_recovery_keeps_all_but_the_last_100_ms(ros_env, tmp_path, 
     assert again.returncode == 0 and "nothing to do" in again.stdout
 
 
-def ticks_done(executor, future):
-    """The simulator's tick when it answered `future`, a call of its ~/progress service."""
-    executor.spin_until_future_complete(future, timeout_sec=10.0)
-    assert future.done(), "no answer from /plant_sim/progress"
-    return int(future.result().message.split("/")[0])
+def tick_answered(executor, client, attempts=10):
+    """The simulator's tick, from its ~/progress service, asked until a call is answered:
+    `wait_for_service` sees only the request's way, and a response sent before the server has
+    discovered the client's reader is lost (its call is never answered; `sma run` asks again too)."""
+    for _ in range(attempts):
+        future = client.call_async(Trigger.Request())
+        executor.spin_until_future_complete(future, timeout_sec=2.0)
+        if future.done():
+            return int(future.result().message.split("/")[0])
+        client.remove_pending_request(future)
+    raise AssertionError(f"{client.srv_name} never answered")
 
 
 LOCKSTEP_RUN_S = 120
@@ -87,8 +93,8 @@ LOCKSTEP_KILLS = [(scenario, random.Random(f"{scenario}-{n}").uniform(0.2, 3.0))
 @pytest.mark.parametrize(("scenario", "after_s"), LOCKSTEP_KILLS)
 def test_after_kill_9_in_lockstep_recovery_keeps_all_but_the_last_100_ms_of_bag_time(ros_env, tmp_path, scenario,
                                                                                      after_s):
-    """The simulator's tick just after the kill is where the run had got to (a little later than the
-    kill: the measured loss errs on the large side); the recovered bag must reach within 100 ms of it."""
+    """The simulator's tick just before the kill is where the run had got to; the recovered bag must
+    reach within 100 ms of bag time of it."""
     import rclpy
 
     from sma_beam_model.catalog import load_scenario
@@ -109,12 +115,13 @@ def test_after_kill_9_in_lockstep_recovery_keeps_all_but_the_last_100_ms_of_bag_
         assert progress.wait_for_service(timeout_sec=30.0)
         recorder = the_recorder(process)
         time.sleep(after_s)  # the moment of the crash is the parameter of the test
-        # Asked just before the kill, so that the simulator has answered (a little after the kill:
-        # the measured loss errs on the large side) before `sma run` sees the recorder gone and
-        # stops it; asked after, the question could come when the simulator is already stopping.
-        asked = progress.call_async(Trigger.Request())
+        # Answered, then killed at once: the loss measured errs on the small side by the ticks of
+        # those microseconds. Asked just after (or just before) the kill, the question was not always
+        # answered (twice in fresh clones): the simulator may be held up writing to the killed
+        # recorder's shared-memory port (docs/recording.md), and `sma run` stops it within about a
+        # second of seeing the recorder gone.
+        reached = tick_answered(executor, progress)
         recorder.send_signal(signal.SIGKILL)
-        reached = ticks_done(executor, asked)
         output = process.communicate(timeout=RUN_TIMEOUT_S)[0]
     assert process.returncode == 1 and "recorder exited with code -9" in output, output
     result = sma("recover", str(out), env=ros_env)
