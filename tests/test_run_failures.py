@@ -198,10 +198,15 @@ def test_a_strangers_clock_in_a_lockstep_run_ends_it_with_exit_1_and_a_one_line_
     with ros_graph(int(ros_env["ROS_DOMAIN_ID"])) as (context, executor, add):
         stranger = rclpy.create_node("stranger_clock", context=context)
         clock = stranger.create_publisher(Clock, "/clock", 10)
-        stranger.create_timer(0.005, lambda: clock.publish(Clock()))
+        # The loop is held once a 0 lands between the simulator's /clock and its sample (the MPC
+        # then refuses the sample as from the future, and the simulator waits for its answer): the
+        # more often, the sooner. The run is long enough that it cannot end first (the 30 s run ended
+        # in 2 s once, on a loaded machine, before it was held).
+        stranger.create_timer(0.001, lambda: clock.publish(Clock()))
         add(stranger)
         out = tmp_path / "stalled"
-        process = subprocess.Popen(["sma", "run", "paper-simulation", "--stall-timeout", "5", "--out", str(out)],
+        process = subprocess.Popen(["sma", "run", "paper-simulation", "--set", "duration_s=600", "--stall-timeout", "5",
+                                    "--out", str(out)],
                                    env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         while process.poll() is None:
             executor.spin_once(timeout_sec=0.01)
