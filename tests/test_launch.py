@@ -31,6 +31,13 @@ def finish(process):
     return output
 
 
+def scenario_lasting(tmp_path, name, duration_s):
+    """A copy of the shipped scenario `name` (30 s) that lasts `duration_s`: launch takes a file."""
+    path = tmp_path / f"{name}-{duration_s:g}s.yaml"
+    path.write_text(scenario_path(name).read_text().replace("duration_s: 30.0", f"duration_s: {duration_s}"))
+    return path
+
+
 def commands(bag):
     series = read_run(bag).get("voltage_command")
     assert series is not None
@@ -171,8 +178,7 @@ def test_the_mpc_launch_for_a_rig_brings_the_node_up_once_in_its_namespace_or_le
 def test_two_namespaced_beams_in_real_time_each_answer_only_their_own_samples(ros_env, tmp_path):
     """Real time is not bit-identical to another run (wall-clock timing), but the beams stay apart:
     each MPC answers only its own simulator's samples, each bag holds only its own beam."""
-    scenario = tmp_path / "short.yaml"
-    scenario.write_text(scenario_path("paper-simulation").read_text().replace("duration_s: 30.0", "duration_s: 3.0"))
+    scenario = scenario_lasting(tmp_path, "paper-simulation", 3.0)
     beams = {name: launch(ros_env, f"namespace:={name}", "lockstep:=false", f"scenario:={scenario}",
                           f"bag:={tmp_path / name}") for name in ("beam1", "beam2")}
     for process in beams.values():
@@ -304,8 +310,7 @@ def test_a_deactivate_and_activate_mid_run_in_lockstep_resumes_control(ros_env, 
 
     # Long enough in lockstep for the CLI to find the node mid-run on a loaded machine (the 30 s
     # run can be over in a few seconds of wall time).
-    scenario = tmp_path / "long.yaml"
-    scenario.write_text(scenario_path("paper-experiment").read_text().replace("duration_s: 30.0", "duration_s: 90.0"))
+    scenario = scenario_lasting(tmp_path, "paper-experiment", 90.0)
     process = launch(ros_env, f"scenario:={scenario}", f"bag:={tmp_path / 'run'}")
     assert wait_for_state(ros_env, "active"), "/mpc_node never active"  # the CLI has found it
     bag = tmp_path / "run" / "closed_loop"
